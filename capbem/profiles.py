@@ -1,0 +1,206 @@
+"""Axisymmetric punch profiles f(r), with f(0) = 0 and f increasing.
+
+Every profile works in whatever length unit it is given and can be rescaled
+to another one with :meth:`scaled`: ``p.scaled(L)(rho) == p(L * rho) / L``.
+The solver sees only the rescaled, dimensionless profile.
+"""
+
+from dataclasses import dataclass, field
+import math
+
+import numpy as np
+
+__all__ = [
+    "PowerProfile",
+    "SphereProfile",
+    "PolynomialProfile",
+    "TableProfile",
+]
+
+
+@dataclass(frozen=True)
+class PowerProfile:
+    """The paper's punch f(r) = A r**(2n), n > 1/2 (real)."""
+
+    n: float
+    A: float = 1.0
+
+    def __post_init__(self):
+        if not (self.n > 0.5 and math.isfinite(self.n)):
+            raise ValueError(f"power profile needs n > 0.5, got n={self.n}")
+        if not (self.A > 0 and math.isfinite(self.A)):
+            raise ValueError(f"power profile needs A > 0, got A={self.A}")
+
+    def __call__(self, r):
+        return self.A * np.power(r, 2.0 * self.n)
+
+    def derivative(self, r):
+        return 2.0 * self.n * self.A * np.power(r, 2.0 * self.n - 1.0)
+
+    @property
+    def smooth_in_r2(self):
+        """True when f is an analytic function of r**2 (no grading toward r = 0 needed)."""
+        return float(self.n).is_integer()
+
+    @property
+    def r_max(self):
+        return math.inf
+
+    def length_scale(self):
+        """Length L with f(L) = L: A**(-1/(2n-1)), the paper's scale of section 2."""
+        return self.A ** (-1.0 / (2.0 * self.n - 1.0))
+
+    def scaled(self, L):
+        return PowerProfile(self.n, self.A * L ** (2.0 * self.n - 1.0))
+
+
+@dataclass(frozen=True)
+class SphereProfile:
+    """The exact sphere f(r) = R - sqrt(R**2 - r**2), defined for r < R."""
+
+    radius: float
+
+    def __post_init__(self):
+        if not (self.radius > 0 and math.isfinite(self.radius)):
+            raise ValueError(f"sphere needs radius > 0, got {self.radius}")
+
+    def __call__(self, r):
+        r = np.asarray(r, dtype=float)
+        R = self.radius
+        # r**2 / (R + sqrt(R**2 - r**2)) avoids the cancellation of R - sqrt(...)
+        return r * r / (R + np.sqrt((R - r) * (R + r)))
+
+    def derivative(self, r):
+        r = np.asarray(r, dtype=float)
+        return r / np.sqrt((self.radius - r) * (self.radius + r))
+
+    smooth_in_r2 = True
+
+    @property
+    def r_max(self):
+        return self.radius
+
+    def length_scale(self):
+        return 2.0 * self.radius
+
+    def scaled(self, L):
+        return SphereProfile(self.radius / L)
+
+
+@dataclass(frozen=True)
+class PolynomialProfile:
+    """f(r) = sum_k c_k r**p_k with every p_k > 0 and f increasing on the region used."""
+
+    terms: tuple
+
+    def __post_init__(self):
+        terms = tuple((float(c), float(p)) for c, p in self.terms)
+        if not terms:
+            raise ValueError("polynomial profile needs at least one [coefficient, power] term")
+        for c, p in terms:
+            if not (math.isfinite(c) and math.isfinite(p)):
+                raise ValueError(f"polynomial term [{c}, {p}] is not finite")
+            if p <= 1.0:
+                raise ValueError(
+                    f"polynomial power {p} must exceed 1 so that the punch is smooth at r = 0"
+                )
+        if terms[int(np.argmin([p for _, p in terms]))][0] <= 0:
+            raise ValueError("the lowest-power coefficient must be positive (f must rise from r = 0)")
+        object.__setattr__(self, "terms", terms)
+
+    def __call__(self, r):
+        r = np.asarray(r, dtype=float)
+        return sum(c * np.power(r, p) for c, p in self.terms)
+
+    def derivative(self, r):
+        r = np.asarray(r, dtype=float)
+        return sum(c * p * np.power(r, p - 1.0) for c, p in self.terms)
+
+    @property
+    def smooth_in_r2(self):
+        return all(p.is_integer() and int(p) % 2 == 0 for _, p in self.terms)
+
+    @property
+    def r_max(self):
+        return math.inf
+
+    def length_scale(self):
+        """Length L with f(L) = L, found by bisection on log L."""
+        g = lambda L: math.log(float(self(L)) / L)
+        lo, hi = 1e-30, 1e30
+        if g(lo) > 0 or g(hi) < 0:
+            return 1.0
+        for _ in range(200):
+            mid = math.sqrt(lo * hi)
+            if g(mid) < 0:
+                lo = mid
+            else:
+                hi = mid
+        return math.sqrt(lo * hi)
+
+    def scaled(self, L):
+        return PolynomialProfile(tuple((c * L ** (p - 1.0), p) for c, p in self.terms))
+
+
+@dataclass(frozen=True)
+class TableProfile:
+    """A tabulated profile (r, f), interpolated by a C2 cubic spline.
+
+    The table must start at r = 0 with f = 0, be strictly increasing in r and
+    non-decreasing in f, and the spline itself is checked to be monotone.
+    """
+
+    r: tuple
+    f: tuple
+    _spline: object = field(default=None, repr=False, compare=False)
+
+    def __post_init__(self):
+        from scipy.interpolate import make_interp_spline
+
+        r = np.asarray(self.r, dtype=float)
+        f = np.asarray(self.f, dtype=float)
+        if r.ndim != 1 or r.shape != f.shape or r.size < 4:
+            raise ValueError("profile table needs two equal columns r and f with at least 4 rows")
+        if not (np.all(np.isfinite(r)) and np.all(np.isfinite(f))):
+            raise ValueError("profile table holds a non-finite value")
+        if r[0] != 0.0 or f[0] != 0.0:
+            raise ValueError("profile table must start at r = 0 with f = 0")
+        if np.any(np.diff(r) <= 0):
+            i = int(np.argmax(np.diff(r) <= 0)) + 1
+            raise ValueError(f"profile table r must increase strictly (row {i + 1}: r={r[i]})")
+        if np.any(np.diff(f) < 0):
+            i = int(np.argmax(np.diff(f) < 0)) + 1
+            raise ValueError(f"profile table f must be monotone non-decreasing (row {i + 1}: f={f[i]})")
+        # Even extension about r = 0 makes the spline's slope vanish at the axis.
+        rr = np.concatenate([-r[:0:-1], r])
+        ff = np.concatenate([f[:0:-1], f])
+        spline = make_interp_spline(rr, ff, k=3)
+        fine = np.linspace(0.0, r[-1], 20 * r.size)
+        slope = spline.derivative()(fine)
+        if np.any(slope < -1e-12 * max(1.0, np.max(np.abs(slope)))):
+            bad = fine[np.argmax(slope < 0)]
+            raise ValueError(f"the smooth interpolant of the profile table is not monotone near r={bad:.6g}")
+        object.__setattr__(self, "r", tuple(r))
+        object.__setattr__(self, "f", tuple(f))
+        object.__setattr__(self, "_spline", spline)
+
+    def __call__(self, r):
+        r = np.asarray(r, dtype=float)
+        if np.any(r > self.r_max * (1 + 1e-12)):
+            raise ValueError(f"radius {float(np.max(r)):.6g} lies beyond the profile table (r_max={self.r_max:.6g})")
+        return self._spline(r)
+
+    def derivative(self, r):
+        return self._spline.derivative()(np.asarray(r, dtype=float))
+
+    smooth_in_r2 = False
+
+    @property
+    def r_max(self):
+        return self.r[-1]
+
+    def length_scale(self):
+        return self.r_max
+
+    def scaled(self, L):
+        return TableProfile(tuple(np.asarray(self.r) / L), tuple(np.asarray(self.f) / L))
