@@ -1,0 +1,408 @@
+"""Every numba kernel of capbem, on plain float arrays.
+
+Conventions
+-----------
+* Complete elliptic integrals use the *parameter* m = k**2 (scipy's
+  convention); the kernels take the complementary parameter m1 = 1 - m where
+  it matters, because m1 is what the geometry gives accurately.
+* Lengths are scaled so that the contact radius is 1: the pressure unknown
+  lives on [0, 1], and a point rho > 1 lies in the annulus or beyond.
+* The operator (1.5) is u(r) = (4/p*) int p(r') G(r, r') dr' with
+  G(r, r') = K(m) r' / (r + r'),  m = 4 r r' / (r + r')**2,
+  1 - m = ((r - r') / (r + r'))**2. The factor 4/p* is applied by callers.
+
+Ring elements carry a Legendre basis P_k(xi), xi in [-1, 1], times a weight:
+mode 0 has weight 1 (any load), mode 1 has weight sqrt(1 - r**2), the exact
+square-root behaviour of a smooth-punch pressure at its edge. Mode-1 elements
+are integrated in t = sqrt(1 - r), where the weight and the Jacobian are
+analytic, so Gauss-Legendre is exact to rounding away from the log singularity.
+"""
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+_JIT = dict(cache=True, nogil=True, error_model="numpy")
+
+_PI = math.pi
+_TINY_M1 = 1e-300
+
+
+# --- complete elliptic integrals -------------------------------------------------
+
+
+@njit(**_JIT)
+def ellipk_m1(m1):
+    """Complete elliptic integral K as a function of m1 = 1 - m (parameter m = k**2).
+
+    Arithmetic-geometric mean: K = pi / (2 AGM(1, sqrt(m1))). Accurate to a few
+    ulp for every m1 > 0, including the logarithmic end m1 -> 0.
+    """
+    if m1 <= 0.0:
+        return np.inf
+    a = 1.0
+    g = math.sqrt(m1)
+    for _ in range(60):
+        if abs(a - g) <= 1e-16 * a:
+            break
+        a, g = 0.5 * (a + g), math.sqrt(a * g)
+    return _PI / (a + g)
+
+
+@njit(**_JIT)
+def carlson_rd(x, y, z):
+    """Carlson's symmetric integral R_D(x, y, z) by duplication (DLMF 19.36.2)."""
+    s = 0.0
+    fac = 1.0
+    for _ in range(200):
+        sx = math.sqrt(x)
+        sy = math.sqrt(y)
+        sz = math.sqrt(z)
+        lam = sx * (sy + sz) + sy * sz
+        s += fac / (sz * (z + lam))
+        fac *= 0.25
+        x = 0.25 * (x + lam)
+        y = 0.25 * (y + lam)
+        z = 0.25 * (z + lam)
+        mu = 0.2 * (x + y + 3.0 * z)
+        dx = (mu - x) / mu
+        dy = (mu - y) / mu
+        dz = (mu - z) / mu
+        if max(abs(dx), abs(dy), abs(dz)) < 1.5e-3:
+            break
+    ea = dx * dy
+    eb = dz * dz
+    e2 = ea - 6.0 * eb
+    e3 = (3.0 * ea - 8.0 * eb) * dz
+    e4 = 3.0 * (ea - eb) * eb
+    e5 = ea * eb * dz
+    series = (
+        1.0
+        - 3.0 / 14.0 * e2
+        + e3 / 6.0
+        + 9.0 / 88.0 * e2 * e2
+        - 3.0 / 22.0 * e4
+        - 9.0 / 52.0 * e2 * e3
+        + 3.0 / 26.0 * e5
+    )
+    return 3.0 * s + fac * series / (mu * math.sqrt(mu))
+
+
+@njit(**_JIT)
+def _e_minus_m1k(m, m1):
+    """E(m) - m1 K(m) = m m1 R_D(0, 1, m1) / 3, free of cancellation as m1 -> 0."""
+    if m1 < _TINY_M1:
+        return 1.0
+    return m * m1 * carlson_rd(0.0, 1.0, m1) / 3.0
+
+
+@njit(**_JIT)
+def ellipe_m1(m, m1):
+    """Complete elliptic integral E(m), given m and m1 = 1 - m consistently.
+
+    Uses E = m1 K + m m1 R_D(0, 1, m1) / 3, whose two terms are positive for
+    0 <= m <= 1, so no cancellation occurs at either end.
+    """
+    if m1 < _TINY_M1:
+        return 1.0
+    return m1 * ellipk_m1(m1) + _e_minus_m1k(m, m1)
+
+
+@njit(**_JIT)
+def disk_integral(r, b):
+    """D(r, b) = int_0^b K(k) r' dr' / (r + r'), the closed form (2.3).
+
+    r <= b: b E((r/b)**2);  r > b: r [E((b/r)**2) - (1 - (b/r)**2) K((b/r)**2)].
+    The displacement of a unit uniform pressure on the disk of radius b is
+    (4/p*) D(r, b).
+    """
+    if b <= 0.0:
+        return 0.0
+    if r <= b:
+        m = (r / b) ** 2
+        m1 = (b - r) * (b + r) / (b * b)
+        return b * ellipe_m1(m, m1)
+    m = (b / r) ** 2
+    m1 = (r - b) * (r + b) / (r * r)
+    return r * _e_minus_m1k(m, m1)
+
+
+@njit(**_JIT)
+def green(r, rp, diff):
+    """G(r, r') = K(m) r' / (r + r'); ``diff`` = r - r' passed exactly by the caller."""
+    s = r + rp
+    if s <= 0.0:
+        return 0.0
+    m1 = (diff / s) ** 2
+    return ellipk_m1(m1) * rp / s
+
+
+# --- vectorised wrappers used by the Python layer and the tests ------------------
+
+
+@njit(**_JIT)
+def ellipk_array(m):
+    out = np.empty(m.size)
+    for i in range(m.size):
+        out[i] = ellipk_m1(1.0 - m[i])
+    return out
+
+
+@njit(**_JIT)
+def ellipkm1_array(m1):
+    out = np.empty(m1.size)
+    for i in range(m1.size):
+        out[i] = ellipk_m1(m1[i])
+    return out
+
+
+@njit(**_JIT)
+def ellipe_array(m):
+    out = np.empty(m.size)
+    for i in range(m.size):
+        out[i] = ellipe_m1(m[i], 1.0 - m[i])
+    return out
+
+
+@njit(**_JIT)
+def disk_integral_array(r, b):
+    out = np.empty(r.size)
+    for i in range(r.size):
+        out[i] = disk_integral(r[i], b)
+    return out
+
+
+@njit(**_JIT)
+def ring_matrix_constant(x, edges):
+    """Exact influence of piecewise-constant rings: D(x_i, e_{j+1}) - D(x_i, e_j)."""
+    n = edges.size - 1
+    out = np.empty((x.size, n))
+    for i in range(x.size):
+        prev = disk_integral(x[i], edges[0])
+        for j in range(n):
+            cur = disk_integral(x[i], edges[j + 1])
+            out[i, j] = cur - prev
+            prev = cur
+    return out
+
+
+# --- Legendre basis ------------------------------------------------------------
+
+
+@njit(**_JIT)
+def _legendre(xi, deg, out):
+    out[0] = 1.0
+    if deg >= 1:
+        out[1] = xi
+    for k in range(1, deg):
+        out[k + 1] = ((2 * k + 1) * xi * out[k] - k * out[k - 1]) / (k + 1)
+
+
+# --- element integrals ---------------------------------------------------------
+
+
+@njit(**_JIT)
+def _map_r(mode, t):
+    return t if mode == 0 else 1.0 - t * t
+
+
+@njit(**_JIT)
+def _jac_weight(mode, t):
+    """weight(r(t)) |dr/dt| for the element modes."""
+    if mode == 0:
+        return 1.0
+    return 2.0 * t * t * math.sqrt(2.0 - t * t)
+
+
+@njit(**_JIT)
+def _accumulate(r, rp, diff, jw, x0, x1, deg, pk, out):
+    # xi may leave [-1, 1] slightly in the extension pieces; the basis is polynomial there
+    xi = (2.0 * rp - x0 - x1) / (x1 - x0)
+    _legendre(xi, deg, pk)
+    val = jw * green(r, rp, diff)
+    for k in range(deg + 1):
+        out[k] += val * pk[k]
+
+
+@njit(**_JIT)
+def _offset_node(r, mode, ts, sgn, off, w, x0, x1, deg, pk, out):
+    """One node at t = ts + sgn*off, with r - r'(t) formed from the offset."""
+    t = ts + sgn * off
+    rp = _map_r(mode, t)
+    if mode == 0:
+        diff = -sgn * off
+    else:
+        diff = (sgn * off) * (2.0 * ts + sgn * off)
+    _accumulate(r, rp, diff, w * _jac_weight(mode, t), x0, x1, deg, pk, out)
+
+
+@njit(**_JIT)
+def _piece_singular(r, mode, ts, tend, sign, scale, x0, x1, deg, gl_x, gl_w, de_x, de_w, pk, out):
+    """sign * integral over t from ts (log singularity of G) to tend.
+
+    Tanh-sinh on the first stretch, no longer than half the distance ``scale``
+    from ts to the kernel's next singularity; beyond it, pieces growing by a
+    factor 3 with Gauss-Legendre, each at least half its length away from ts.
+    """
+    L = abs(tend - ts)
+    if L == 0.0:
+        return
+    sgn = 1.0 if tend > ts else -1.0
+    lam = min(L, 0.5 * scale)
+    for q in range(de_x.size):
+        _offset_node(r, mode, ts, sgn, lam * de_x[q], sign * de_w[q] * lam, x0, x1, deg, pk, out)
+    u = lam
+    while u < L:
+        v = min(3.0 * u, L)
+        for q in range(gl_x.size):
+            _offset_node(r, mode, ts, sgn, u + (v - u) * gl_x[q], sign * gl_w[q] * (v - u), x0, x1, deg, pk, out)
+        u = v
+
+
+@njit(**_JIT)
+def _gauss_piece(r, mode, ta, tb, x0, x1, deg, gl_x, gl_w, pk, out):
+    h = tb - ta
+    for q in range(gl_x.size):
+        t = ta + h * gl_x[q]
+        rp = _map_r(mode, t)
+        _accumulate(r, rp, r - rp, gl_w[q] * h * _jac_weight(mode, t), x0, x1, deg, pk, out)
+
+
+@njit(**_JIT)
+def _graded_gauss(r, mode, start, stop, first, x0, x1, deg, gl_x, gl_w, pk, out):
+    """Gauss-Legendre on pieces growing by 3 from ``start`` (nearest the singularity)."""
+    L = abs(stop - start)
+    sgn = 1.0 if stop > start else -1.0
+    u = 0.0
+    step = min(first, L)
+    while u < L:
+        v = min(u + step, L)
+        if L - v < 0.5 * step:
+            v = L
+        a = start + sgn * u
+        b = start + sgn * v
+        _gauss_piece(r, mode, min(a, b), max(a, b), x0, x1, deg, gl_x, gl_w, pk, out)
+        u = v
+        step = 2.0 * v + first
+
+
+@njit(**_JIT)
+def element_integrals(r, mode, x0, x1, deg, gl_x, gl_w, de_x, de_w, eta, out):
+    """out[k] = int_{x0}^{x1} w(r') P_k(xi(r')) G(r, r') dr' for k = 0..deg.
+
+    gl_x, gl_w: Gauss-Legendre rule on [0, 1]; de_x, de_w: tanh-sinh rule on
+    [0, 1] with nodes as offsets from its singular end 0; eta: separation, in
+    panel lengths, below which a point counts as near.
+
+    The panel is split at a log singularity inside it. A singularity just
+    outside (closer than 1e-3 panel lengths) is moved to the end of the pieces,
+    int_{t0}^{t1} = int_{ts}^{t1} - int_{ts}^{t0}; a farther near one gets
+    Gauss pieces graded toward it. A point beyond the contact edge (mode 1,
+    r > 1) puts the singularity at t = i sqrt(r - 1), handled by grading
+    toward t = 0.
+    """
+    for k in range(deg + 1):
+        out[k] = 0.0
+    pk = np.empty(deg + 1)
+    if mode == 0:
+        t0, t1 = x0, x1
+    else:
+        t0, t1 = math.sqrt(1.0 - x1), math.sqrt(1.0 - x0)
+    h = t1 - t0
+    if r == 0.0:
+        # G(0, r') = pi/2 for every r' > 0: no singularity
+        _gauss_piece(r, mode, t0, t1, x0, x1, deg, gl_x, gl_w, pk, out)
+        return
+    if mode == 1 and r > 1.0:
+        delta = math.sqrt(r - 1.0)
+        if math.sqrt(t0 * t0 + delta * delta) > eta * h:
+            _gauss_piece(r, mode, t0, t1, x0, x1, deg, gl_x, gl_w, pk, out)
+        else:
+            _graded_gauss(r, mode, t0, t1, delta, x0, x1, deg, gl_x, gl_w, pk, out)
+        return
+    if mode == 0:
+        ts = r
+        scale = 2.0 * r  # the kernel is also singular at r' = -r
+    else:
+        ts = math.sqrt(max(1.0 - r, 0.0))
+        # mirror singularities at t = -ts and t = +-sqrt(1 + r)
+        scale = min(2.0 * ts, math.sqrt(1.0 + r) - ts) if ts > 0.0 else math.sqrt(1.0 + r)
+    dist = max(t0 - ts, ts - t1, 0.0)
+    if dist > eta * h:
+        _gauss_piece(r, mode, t0, t1, x0, x1, deg, gl_x, gl_w, pk, out)
+        return
+    if dist == 0.0 or dist < 1e-3 * h:
+        s1 = 1.0 if ts <= t1 else -1.0
+        s0 = 1.0 if ts >= t0 else -1.0
+        _piece_singular(r, mode, ts, t1, s1, scale, x0, x1, deg, gl_x, gl_w, de_x, de_w, pk, out)
+        _piece_singular(r, mode, ts, t0, s0, scale, x0, x1, deg, gl_x, gl_w, de_x, de_w, pk, out)
+        return
+    if ts < t0:
+        _graded_gauss(r, mode, t0, t1, dist, x0, x1, deg, gl_x, gl_w, pk, out)
+    else:
+        _graded_gauss(r, mode, t1, t0, dist, x0, x1, deg, gl_x, gl_w, pk, out)
+
+
+@njit(parallel=True, **_JIT)
+def influence_matrix(pts, mode, edges, deg, gl_x, gl_w, de_x, de_w, eta):
+    """M[i, e*(deg+1)+k] = element_integrals(pts[i], element e)[k]; rows in parallel."""
+    n_el = edges.size - 1
+    nb = deg + 1
+    out = np.empty((pts.size, n_el * nb))
+    for i in prange(pts.size):
+        buf = np.empty(nb)
+        for e in range(n_el):
+            element_integrals(pts[i], mode, edges[e], edges[e + 1], deg, gl_x, gl_w, de_x, de_w, eta, buf)
+            for k in range(nb):
+                out[i, e * nb + k] = buf[k]
+    return out
+
+
+@njit(**_JIT)
+def weighted_moments(mode, edges, deg, beta, de_x, de_w):
+    """Integrals of each basis function against r, r D(r, beta) and r D(r, 1).
+
+    Returns (n_el*(deg+1), 3): columns int w P_k r dr, int w P_k r D(r, beta) dr,
+    int w P_k r D(r, 1) dr over each element. With reciprocity these give the
+    load and the volume of the meniscus without a double integral. The rule is
+    tanh-sinh on every element, which absorbs the endpoint behaviour of D(r, 1)
+    at r = 1 and of the weight.
+    """
+    n_el = edges.size - 1
+    nb = deg + 1
+    out = np.zeros((n_el * nb, 3))
+    pk = np.empty(nb)
+    for e in range(n_el):
+        x0 = edges[e]
+        x1 = edges[e + 1]
+        if mode == 0:
+            t0, t1 = x0, x1
+        else:
+            t0, t1 = math.sqrt(1.0 - x1), math.sqrt(1.0 - x0)
+        L = t1 - t0
+        for q in range(de_x.size):
+            t = t0 + L * de_x[q]
+            rp = _map_r(mode, t)
+            jw = de_w[q] * L * _jac_weight(mode, t)
+            xi = min(1.0, max(-1.0, (2.0 * rp - x0 - x1) / (x1 - x0)))
+            _legendre(xi, deg, pk)
+            c0 = jw * rp
+            c1 = c0 * disk_integral(rp, beta) if beta > 0 else 0.0
+            c2 = c0 * disk_integral(rp, 1.0)
+            for k in range(nb):
+                out[e * nb + k, 0] += c0 * pk[k]
+                out[e * nb + k, 1] += c1 * pk[k]
+                out[e * nb + k, 2] += c2 * pk[k]
+    return out
+
+
+@njit(**_JIT)
+def annulus_self_integral(beta, de_x, de_w):
+    """int_1^beta r D(r, beta) dr, by tanh-sinh (log endpoint behaviour at beta)."""
+    L = beta - 1.0
+    s = 0.0
+    for q in range(de_x.size):
+        r = 1.0 + L * de_x[q]
+        s += de_w[q] * r * disk_integral(r, beta)
+    return s * L
