@@ -1,0 +1,107 @@
+"""The smooth-punch contact under a given annulus load: the linear step of every solve.
+
+For a contact radius a, a meniscus radius b = a/gamma and a Laplace pressure
+p0, the pressure is p = p1 - p0 on [0, a] and -p0 on (a, b], with p1(a) = 0
+(1.3)-(1.4). In units of a (rho = r/a) the operator scales exactly,
+u(a rho) = a * U(rho), so the collocation matrix depends on the mesh alone
+and is factorised once: every a, b and p0 reuses it.
+
+Collocation: u(r_i) = c - f(r_i) at the Gauss points of every ring and at the
+contact edge rho = 1; p1 = sqrt(1 - rho**2) * (piecewise Legendre) makes the
+smoothness condition (1.4) hold exactly, and the extra point fixes c.
+The response is linear in p0, so each solve returns the dry part and the
+part per unit p0, and everything downstream is affine in p0.
+"""
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+from scipy.linalg import lu_factor, lu_solve
+
+from .operator import RingBasis, disk_displacement
+
+__all__ = ["ContactOperator", "LinearResponse"]
+
+
+@dataclass(frozen=True)
+class LinearResponse:
+    """Contact response at fixed (a, gamma), affine in p0: X = X_dry + p0 * X_p.
+
+    coef_*: pressure coefficients of p1 in units of p*; c_*: penetration;
+    q_*: load 2 pi int_0^b r p dr (the -pi b**2 of the annulus is in q_p).
+    """
+
+    a: float
+    gamma: float
+    coef_dry: np.ndarray
+    coef_p: np.ndarray
+    c_dry: float
+    c_p: float
+    q_dry: float
+    q_p: float
+
+    def coef(self, p0):
+        return self.coef_dry + p0 * self.coef_p
+
+    def c(self, p0):
+        return self.c_dry + p0 * self.c_p
+
+    def q(self, p0):
+        return self.q_dry + p0 * self.q_p
+
+
+class ContactOperator:
+    """Collocation system of one ring basis, factorised once.
+
+    Parameters
+    ----------
+    basis : RingBasis
+        A weighted basis (the smooth-punch pressure) on [0, 1].
+    """
+
+    def __init__(self, basis):
+        if not basis.weighted:
+            raise ValueError("the smooth-punch contact needs the weighted basis")
+        self.basis = basis
+        self.points = np.append(basis.collocation_points(), 1.0)
+        M = basis.displacement_matrix(self.points)
+        A = np.empty((M.shape[0], M.shape[1] + 1))
+        A[:, :-1] = M
+        A[:, -1] = -1.0
+        self._lu = lu_factor(A)
+        self.load_moment = basis.moments(0.0)[:, 0]
+        self._edge_row = M[-1]
+
+    def solve(self, profile, a, gamma=None):
+        """Contact response at radius a with a meniscus to b = a/gamma (None: dry)."""
+        rhs_f = -np.asarray(profile(a * self.points), dtype=float) / a
+        if gamma is None:
+            sol = lu_solve(self._lu, rhs_f)
+            zero = np.zeros_like(sol[:-1])
+            q = 2.0 * math.pi * a * a * float(self.load_moment @ sol[:-1])
+            return LinearResponse(a, 0.0, sol[:-1], zero, a * sol[-1], 0.0, q, 0.0)
+        beta = 1.0 / gamma
+        rhs_p = disk_displacement(self.points, beta)
+        sol = lu_solve(self._lu, np.column_stack([rhs_f, rhs_p]))
+        m = self.load_moment
+        q_dry = 2.0 * math.pi * a * a * float(m @ sol[:-1, 0])
+        q_p = 2.0 * math.pi * a * a * float(m @ sol[:-1, 1]) - math.pi * (a * beta) ** 2
+        return LinearResponse(
+            a, gamma, sol[:-1, 0], sol[:-1, 1], a * sol[-1, 0], a * sol[-1, 1], q_dry, q_p
+        )
+
+    def pressure(self, response, p0, r):
+        """Total pressure p(r) on [0, a] (p1 - p0), in units of p*."""
+        rho = np.asarray(r, dtype=float) / response.a
+        return self.basis.pressure(response.coef(p0), rho) - p0
+
+    def displacement(self, response, p0, r):
+        """Surface displacement u(r) anywhere, r in the same units as a."""
+        r = np.asarray(r, dtype=float)
+        rho = r.ravel() / response.a
+        M = self.basis.displacement_matrix(rho)
+        u = M @ response.coef(p0)
+        if response.gamma:
+            u = u - p0 * disk_displacement(rho, 1.0 / response.gamma)
+        return (response.a * u).reshape(r.shape)

@@ -1,0 +1,124 @@
+"""The ring-element operator (1.5) in dimensionless form.
+
+With pressures in units of p* = pi E / (1 - nu**2) and lengths in units of the
+contact radius, (1.5) reads u(r) = 4 int_0^R p(r') K(k) r' dr' / (r + r').
+A pressure on [0, 1] is expanded as p(r) = w(r) sum_e sum_k c_{e,k} P_k(xi_e(r))
+with Legendre polynomials on each ring and a weight w: w = 1 for a general
+load, w = sqrt(1 - r**2) for the pressure of a smooth punch, whose square-root
+edge behaviour it carries exactly.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _kernels
+from .mesh import RingMesh
+from .quadrature import gauss_legendre, tanh_sinh
+
+__all__ = ["RingBasis", "disk_displacement", "ellipk", "ellipe"]
+
+_GL = 20  # Gauss-Legendre points per well-separated panel
+_ETA = 1.0  # near-field threshold in panel lengths
+
+
+def _rules():
+    gx, gw = gauss_legendre(_GL)
+    dx, dw = tanh_sinh()
+    return gx, gw, dx, dw
+
+
+def ellipk(m):
+    """Complete elliptic integral of the first kind K(m), parameter m = k**2 (scipy's convention)."""
+    m = np.asarray(m, dtype=float)
+    return _kernels.ellipk_array(m.ravel()).reshape(m.shape)
+
+
+def ellipe(m):
+    """Complete elliptic integral of the second kind E(m), parameter m = k**2 (scipy's convention)."""
+    m = np.asarray(m, dtype=float)
+    return _kernels.ellipe_array(m.ravel()).reshape(m.shape)
+
+
+def disk_displacement(r, b):
+    """Displacement 4 D(r, b) of a unit uniform pressure on the disk of radius b, (2.3)."""
+    r = np.asarray(r, dtype=float)
+    return 4.0 * _kernels.disk_integral_array(r.ravel(), float(b)).reshape(r.shape)
+
+
+@dataclass(frozen=True)
+class RingBasis:
+    """Piecewise-Legendre pressure on the rings of ``mesh``.
+
+    Parameters
+    ----------
+    mesh : RingMesh
+        Rings on [0, 1].
+    degree : int
+        Polynomial degree on each ring.
+    weighted : bool
+        Multiply by sqrt(1 - r**2) (smooth-punch pressure) or not.
+    """
+
+    mesh: RingMesh
+    degree: int
+    weighted: bool = True
+
+    @property
+    def mode(self):
+        return 1 if self.weighted else 0
+
+    @property
+    def size(self):
+        return self.mesh.rings * (self.degree + 1)
+
+    def collocation_points(self):
+        """Gauss-Legendre points of every ring, degree+1 per ring."""
+        e = self.mesh.array()
+        x, _ = np.polynomial.legendre.leggauss(self.degree + 1)
+        lo, hi = e[:-1, None], e[1:, None]
+        return (lo + 0.5 * (x[None, :] + 1.0) * (hi - lo)).ravel()
+
+    def displacement_matrix(self, points):
+        """M with u(points) = M @ c for the load p = basis @ c (4 D-scaled)."""
+        pts = np.ascontiguousarray(np.asarray(points, dtype=float).ravel())
+        if np.any(pts < 0):
+            raise ValueError("evaluation radii must be non-negative")
+        gx, gw, dx, dw = _rules()
+        return 4.0 * _kernels.influence_matrix(
+            pts, self.mode, self.mesh.array(), self.degree, gx, gw, dx, dw, _ETA
+        )
+
+    def moments(self, beta=0.0):
+        """Columns: int p_j r dr, int p_j r u_beta dr, int p_j r u_1 dr per basis function.
+
+        u_beta = 4 D(r, beta) is the displacement of a unit pressure on the
+        disk of radius beta. By reciprocity int_1^beta r u_j dr equals
+        int_0^1 r p_j (u_beta - u_1) dr.
+        """
+        _, _, dx, dw = _rules()
+        m = _kernels.weighted_moments(self.mode, self.mesh.array(), self.degree, float(beta), dx, dw)
+        m[:, 1:] *= 4.0
+        return m
+
+    def pressure(self, coeffs, r):
+        """Evaluate the expanded pressure at radii r in [0, 1]."""
+        r = np.asarray(r, dtype=float)
+        e = self.mesh.array()
+        j = np.clip(np.searchsorted(e, r, side="right") - 1, 0, self.mesh.rings - 1)
+        xi = (2.0 * r - e[j] - e[j + 1]) / (e[j + 1] - e[j])
+        c = np.asarray(coeffs).reshape(self.mesh.rings, self.degree + 1)[j]
+        val = np.polynomial.legendre.legval(xi, c.T, tensor=False)
+        if self.weighted:
+            val = val * np.sqrt(np.clip((1.0 - r) * (1.0 + r), 0.0, None))
+        return np.where((r >= 0) & (r <= 1), val, 0.0)
+
+    def fit(self, func):
+        """Coefficients that interpolate func(r)/w(r) at the collocation points."""
+        pts = self.collocation_points()
+        vals = np.asarray(func(pts), dtype=float)
+        if self.weighted:
+            vals = vals / np.sqrt((1.0 - pts) * (1.0 + pts))
+        x, _ = np.polynomial.legendre.leggauss(self.degree + 1)
+        V = np.polynomial.legendre.legvander(x, self.degree)
+        return np.linalg.solve(V, vals.reshape(self.mesh.rings, -1).T).T.ravel()
