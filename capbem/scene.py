@@ -557,16 +557,26 @@ class Scene:
                               f"got {control!r} = {value!r}", "load")
         return self._assemble(control, float(value), blame=f"load.{control}")
 
-    def map_problem(self, x, y):
-        """The Problem at the map point (x, y), both in the scene's units of their axes."""
+    def map_problem(self, x, y, control=None, value=None):
+        """The Problem at the map point (x, y), both in the scene's units of their axes.
+
+        ``control``/``value`` (dimensionless, as in :meth:`problem`) set the load when
+        neither axis is a load, e.g. while searching the pull-off of a (K, V) map.
+        """
         if self.map is None:
             raise self._error("this scene has no [map]", "map")
         given = dict(zip((self.map.x.quantity, self.map.y.quantity), (float(x), float(y))))
         u = self.units
         load = next(((k, given[k]) for k in (_key(u, "Q"), _key(u, "alpha")) if k in given), None)
+        if load is None and control is not None:
+            if control not in CONTROLS or isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise self._error(f"control must be one of {', '.join(CONTROLS)} with a numeric value, "
+                                  f"got {control!r} = {value!r}", "load")
+            load = (control, float(value))
         if load is None:
             if self.load is None:
-                raise self._error("this map has no load: give [load] or a load axis", "load")
+                raise self._error("this map has no load axis and the scene no [load]: pass control= and value=",
+                                  "load")
             load = (self.load.key, self.load.given)
         return self._assemble(*load, n=given.get("n"), surface_tension=given.get(_key(u, "K")),
                               volume=given.get(_key(u, "V")), blame="map")
