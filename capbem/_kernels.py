@@ -344,19 +344,62 @@ def element_integrals(r, mode, x0, x1, deg, gl_x, gl_w, de_x, de_w, eta, out):
         _graded_gauss(r, mode, t1, t0, dist, x0, x1, deg, gl_x, gl_w, pk, out)
 
 
-@njit(parallel=True, **_JIT)
-def influence_matrix(pts, mode, edges, deg, gl_x, gl_w, de_x, de_w, eta):
-    """M[i, e*(deg+1)+k] = element_integrals(pts[i], element e)[k]; rows in parallel."""
-    n_el = edges.size - 1
+@njit(**_JIT)
+def _influence_row(r, mode, edges, deg, gl_x, gl_w, de_x, de_w, eta, row):
     nb = deg + 1
-    out = np.empty((pts.size, n_el * nb))
-    for i in prange(pts.size):
-        buf = np.empty(nb)
-        for e in range(n_el):
-            element_integrals(pts[i], mode, edges[e], edges[e + 1], deg, gl_x, gl_w, de_x, de_w, eta, buf)
-            for k in range(nb):
-                out[i, e * nb + k] = buf[k]
+    buf = np.empty(nb)
+    for e in range(edges.size - 1):
+        element_integrals(r, mode, edges[e], edges[e + 1], deg, gl_x, gl_w, de_x, de_w, eta, buf)
+        for k in range(nb):
+            row[e * nb + k] = buf[k]
+
+
+@njit(**_JIT)
+def influence_matrix(pts, mode, edges, deg, gl_x, gl_w, de_x, de_w, eta):
+    """M[i, e*(deg+1)+k] = element_integrals(pts[i], element e)[k]."""
+    out = np.empty((pts.size, (edges.size - 1) * (deg + 1)))
+    for i in range(pts.size):
+        _influence_row(pts[i], mode, edges, deg, gl_x, gl_w, de_x, de_w, eta, out[i])
     return out
+
+
+@njit(parallel=True, **_JIT)
+def influence_matrix_parallel(pts, mode, edges, deg, gl_x, gl_w, de_x, de_w, eta):
+    """As :func:`influence_matrix`, rows in parallel (each row is written by one thread)."""
+    out = np.empty((pts.size, (edges.size - 1) * (deg + 1)))
+    for i in prange(pts.size):
+        _influence_row(pts[i], mode, edges, deg, gl_x, gl_w, de_x, de_w, eta, out[i])
+    return out
+
+
+@njit(**_JIT)
+def lu_solve(lu, piv, b):
+    """Solve with a LAPACK getrf factorisation (scipy.linalg.lu_factor); b is (n, k).
+
+    Done here rather than by LAPACK because the systems are small and a
+    threaded BLAS costs more in start-up than the solve itself.
+    """
+    n = lu.shape[0]
+    x = b.copy()
+    for i in range(n):
+        p = piv[i]
+        if p != i:
+            for k in range(x.shape[1]):
+                tmp = x[i, k]
+                x[i, k] = x[p, k]
+                x[p, k] = tmp
+    for k in range(x.shape[1]):
+        for i in range(n):
+            s = x[i, k]
+            for j in range(i):
+                s -= lu[i, j] * x[j, k]
+            x[i, k] = s
+        for i in range(n - 1, -1, -1):
+            s = x[i, k]
+            for j in range(i + 1, n):
+                s -= lu[i, j] * x[j, k]
+            x[i, k] = s / lu[i, i]
+    return x
 
 
 @njit(**_JIT)

@@ -17,7 +17,9 @@ from dataclasses import dataclass
 import math
 
 import numpy as np
-from scipy.linalg import lu_factor, lu_solve
+from scipy.linalg import lu_factor
+
+from . import _kernels
 
 from .operator import RingBasis, disk_displacement
 
@@ -73,6 +75,10 @@ class ContactOperator:
         self.load_moment = basis.moments(0.0)[:, 0]
         self._edge_row = M[-1]
 
+    def _solve(self, rhs):
+        lu, piv = self._lu
+        return _kernels.lu_solve(lu, piv.astype(np.int64), np.ascontiguousarray(rhs))
+
     def solve(self, profile, a, gamma=None):
         """Contact response at radius a with a meniscus to b = a/gamma (None: dry)."""
         rhs_f = -np.asarray(profile(a * self.points), dtype=float) / a
@@ -83,7 +89,7 @@ class ContactOperator:
             return LinearResponse(a, 0.0, sol[:-1], zero, a * sol[-1], 0.0, q, 0.0)
         beta = 1.0 / gamma
         rhs_p = disk_displacement(self.points, beta)
-        sol = lu_solve(self._lu, np.column_stack([rhs_f, rhs_p]))
+        sol = self._solve(np.column_stack([rhs_f, rhs_p]))
         m = self.load_moment
         q_dry = 2.0 * math.pi * a * a * float(m @ sol[:-1, 0])
         q_p = 2.0 * math.pi * a * a * float(m @ sol[:-1, 1]) - math.pi * (a * beta) ** 2

@@ -85,9 +85,8 @@ class RingBasis:
         if np.any(pts < 0):
             raise ValueError("evaluation radii must be non-negative")
         gx, gw, dx, dw = _rules()
-        return 4.0 * _kernels.influence_matrix(
-            pts, self.mode, self.mesh.array(), self.degree, gx, gw, dx, dw, _ETA
-        )
+        kernel = _kernels.influence_matrix_parallel if pts.size >= 64 else _kernels.influence_matrix
+        return 4.0 * kernel(pts, self.mode, self.mesh.array(), self.degree, gx, gw, dx, dw, _ETA)
 
     def moments(self, beta=0.0):
         """Columns: int p_j r dr, int p_j r u_beta dr, int p_j r u_1 dr per basis function.

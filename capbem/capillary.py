@@ -1,0 +1,298 @@
+"""Capillary equilibrium on one discretisation: the Newton loop on (a, b, p0).
+
+The unknowns are the contact radius a, the meniscus radius b = a (1 + delta)
+and the Laplace pressure p0; the penetration c and the pressure p(r) follow
+from the linear contact step (:mod:`capbem.contact`). The equations are
+
+* Laplace (1.2):  p0 h(b) = 2 K cos(theta)   [+ K/b with the azimuthal term]
+* volume  (1.6):  2 pi int_a^b r h(r) dr = V
+* load    (1.7):  2 pi int_0^b r p(r) dr = Q
+
+with the gap h(r) = f(r) - f(a) + u(r) - u(a) (1.1). The control fixes some
+of (a, delta or gamma, p0, V, Q); Newton runs on the rest, in logarithms so
+that a, b - a and p0 stay positive. At fixed (a, b) every quantity is affine
+in p0, which gives the p0 column of the Jacobian exactly; the a and b columns
+are central differences. The step is damped by backtracking on the residual.
+"""
+
+from dataclasses import dataclass, field
+import math
+
+import numpy as np
+
+from .contact import ContactOperator
+from .errors import ConvergenceError, NoEquilibrium
+from .mesh import contact_mesh
+from .operator import RingBasis
+from .quadrature import tanh_sinh
+from . import _kernels
+
+__all__ = ["Affine", "Discretisation", "State", "Evaluator", "solve_state", "simplified_geometry"]
+
+
+@dataclass(frozen=True)
+class Discretisation:
+    """Rings and degree of the pressure expansion, and the grading target delta."""
+
+    rings: int
+    degree: int
+    delta: float | None
+
+    def basis(self, origin_layers=0):
+        mesh = contact_mesh(self.rings, self.delta, origin_layers=origin_layers)
+        return RingBasis(mesh, self.degree, weighted=True)
+
+
+@dataclass(frozen=True)
+class Affine:
+    """Gap at b, meniscus volume and load at fixed (a, delta): X = X0 + p0 X1."""
+
+    h0: float
+    h1: float
+    v0: float
+    v1: float
+    response: object
+
+
+@dataclass(frozen=True)
+class State:
+    """A converged equilibrium on one discretisation (dimensionless)."""
+
+    a: float
+    b: float
+    p0: float
+    c: float
+    q: float
+    q_dry: float
+    volume: float
+    h_b: float
+    iterations: int
+    history: tuple
+    response: object = field(repr=False)
+    operator: object = field(repr=False, compare=False)
+
+    @property
+    def gamma(self):
+        return self.a / self.b if self.b > 0 else 0.0
+
+    @property
+    def fa(self):
+        """Adhesion force (3.1): dry load at the same a minus the load."""
+        return self.q_dry - self.q
+
+
+def _profile_integral(profile, a, b, rule):
+    """int_a^b r (f(r) - f(a)) dr by tanh-sinh (f may be singular at r = b only mildly)."""
+    x, w = rule
+    r = a + (b - a) * x
+    return (b - a) * float(np.sum(w * r * (profile(r) - profile(a))))
+
+
+def simplified_geometry(problem, a):
+    """Meniscus radius and Laplace pressure with the outer deformation ignored.
+
+    The rigid gap h = f(r) - f(a) in (1.2) and (1.6); this is the paper's
+    simplified approach (2.21)-(2.22) for any profile, computed by quadrature.
+    Returns (b, p0).
+    """
+    prof = problem.profile
+    K2 = 2.0 * problem.K * problem.cos_theta
+    rule = tanh_sinh()
+    rmax = prof.r_max
+
+    def laplace_p0(b):
+        h = float(prof(b) - prof(a))
+        if problem.effects.azimuthal_curvature:
+            return K2 / h - problem.K / b
+        return K2 / h
+
+    if problem.P0 is not None:
+        # h(b) = 2 K cos / (P0 [+ K/b]) fixes b
+        def g(b):
+            return laplace_p0(b) - problem.P0
+    else:
+        def g(b):
+            return 2.0 * math.pi * _profile_integral(prof, a, b, rule) - problem.V
+
+    lo = a * (1.0 + 1e-14)
+    hi = a * 2.0
+    while g(hi) * g(lo) > 0:
+        hi = a + 2.0 * (hi - a)
+        if hi >= rmax or hi > 1e12 * max(a, 1e-300):
+            raise NoEquilibrium(f"no meniscus radius fits the liquid at a = {a:.6g} with the rigid gap")
+    from scipy.optimize import brentq
+
+    b = brentq(g, lo, hi, xtol=1e-15 * a, rtol=1e-15, maxiter=300)
+    p0 = problem.P0 if problem.P0 is not None else laplace_p0(b)
+    return b, p0
+
+
+class Evaluator:
+    """Residuals of (1.2), (1.6), (1.7) on one ring basis, with its factorised operator."""
+
+    def __init__(self, problem, basis):
+        self.problem = problem
+        self.basis = basis
+        self.op = ContactOperator(basis)
+        self._rule = tanh_sinh()
+
+    def affine(self, a, delta):
+        """Gap at b and meniscus volume at (a, b = a (1 + delta)), affine in p0."""
+        prob = self.problem
+        prof = prob.profile
+        if not prob.effects.meniscus:
+            return Affine(0.0, 0.0, 0.0, 0.0, self.op.solve(prof, a))
+        gamma = 1.0 / (1.0 + delta)
+        beta = 1.0 + delta
+        b = a * beta
+        resp = self.op.solve(prof, a, gamma)
+        df = float(prof(b) - prof(a))
+        vf = 2.0 * math.pi * _profile_integral(prof, a, b, self._rule)
+        if not prob.effects.outer_deformation:
+            return Affine(df, 0.0, vf, 0.0, resp)
+        row = self.basis.displacement_matrix(np.array([beta]))[0] - self.op._edge_row
+        w_b = 4.0 * (_kernels.disk_integral(beta, beta) - _kernels.disk_integral(1.0, beta))
+        du_dry = a * float(row @ resp.coef_dry)
+        du_p = a * (float(row @ resp.coef_p) - w_b)
+        # int_a^b r (u - u(a)) dr by reciprocity; u(a) = c - f(a) from the edge collocation
+        mom = self.basis.moments(beta)
+        recip = mom[:, 1] - mom[:, 2]
+        S = 4.0 * _kernels.annulus_self_integral(beta, *self._rule)
+        ua_dry = resp.c_dry - float(prof(a))
+        ua_p = resp.c_p
+        ring = 0.5 * (b * b - a * a)
+        iu_dry = a ** 3 * float(recip @ resp.coef_dry) - ua_dry * ring
+        iu_p = a ** 3 * (float(recip @ resp.coef_p) - S) - ua_p * ring
+        return Affine(df + du_dry, du_p, vf + 2.0 * math.pi * iu_dry, 2.0 * math.pi * iu_p, resp)
+
+    def residuals(self, a, delta, p0, aff=None):
+        """Relative residuals of the equations the control uses, and the affine data."""
+        prob = self.problem
+        aff = aff or self.affine(a, delta)
+        res = []
+        if prob.effects.meniscus:
+            h = aff.h0 + p0 * aff.h1
+            k2 = 2.0 * prob.K * prob.cos_theta
+            lap = p0 + (prob.K / (a * (1.0 + delta)) if prob.effects.azimuthal_curvature else 0.0)
+            res.append(lap * h / k2 - 1.0)
+            if prob.V is not None:
+                res.append((aff.v0 + p0 * aff.v1) / prob.V - 1.0)
+        if prob.control == "Q":
+            q = aff.response.q(p0)
+            scale = abs(prob.value) + abs(aff.response.q_dry) + abs(p0 * math.pi * (a * (1 + delta)) ** 2)
+            res.append((q - prob.value) / scale)
+        return np.array(res), aff
+
+
+def _unpack(problem, x, fixed):
+    """Map the log-unknown vector to (a, delta, p0)."""
+    vals = dict(fixed)
+    for name, v in zip(_free_names(problem), x):
+        vals[name] = math.exp(v)
+    return vals["a"], vals.get("delta", 0.0), vals.get("p0", 0.0)
+
+
+def _free_names(problem):
+    names = []
+    if problem.control == "Q":
+        names.append("a")
+    if problem.control == "gamma":
+        names.append("a")
+    if problem.effects.meniscus:
+        if problem.control in ("alpha", "Q"):
+            names.append("delta")
+        if problem.P0 is None:
+            names.append("p0")
+    return names
+
+
+def solve_state(problem, evaluator, a0, delta0, p00, tol=1e-13, max_iter=60):
+    """Damped Newton from (a0, delta0, p00) on the free unknowns of ``problem``.
+
+    Returns a :class:`State`; raises ConvergenceError (with the residual
+    history and the last iterate) or NoEquilibrium.
+    """
+    names = _free_names(problem)
+    start = {"a": a0, "delta": delta0, "p0": p00 if problem.P0 is None else problem.P0}
+    fixed = {k: v for k, v in start.items() if k not in names}
+    x = np.array([math.log(start[k]) for k in names])
+    history = []
+
+    def evaluate(xv):
+        a, d, p0 = _unpack(problem, xv, fixed)
+        r, aff = evaluator.residuals(a, d, p0)
+        return r, aff
+
+    r, aff = evaluate(x)
+    history.append(tuple(float(v) for v in r))
+    it = 0
+    while names and np.max(np.abs(r)) > tol:
+        if it >= max_iter:
+            a, d, p0 = _unpack(problem, x, fixed)
+            raise ConvergenceError(
+                f"Newton did not converge in {max_iter} iterations; try more rings, "
+                "a continuation start from a nearby state, or the contact-radius control",
+                history,
+                {"a": a, "b": a * (1 + d), "p0": p0},
+            )
+        it += 1
+        J = np.empty((len(r), len(names)))
+        for j in range(len(names)):
+            h = 1e-6
+            xp = x.copy()
+            xm = x.copy()
+            xp[j] += h
+            xm[j] -= h
+            J[:, j] = (evaluate(xp)[0] - evaluate(xm)[0]) / (2 * h)
+        try:
+            step = np.linalg.solve(J, -r)
+        except np.linalg.LinAlgError:
+            step = np.linalg.lstsq(J, -r, rcond=None)[0]
+        if not np.all(np.isfinite(step)):
+            a, d, p0 = _unpack(problem, x, fixed)
+            raise ConvergenceError("singular Newton Jacobian", history, {"a": a, "b": a * (1 + d), "p0": p0})
+        # keep each log-step modest, then backtrack on the residual norm
+        big = np.max(np.abs(step))
+        if big > 1.0:
+            step = step / big
+        lam = 1.0
+        norm0 = np.linalg.norm(r)
+        while True:
+            xn = x + lam * step
+            try:
+                rn, affn = evaluate(xn)
+                ok = np.all(np.isfinite(rn)) and np.linalg.norm(rn) < (1 - 1e-4 * lam) * norm0
+            except NoEquilibrium:
+                ok = False
+            if ok or lam < 1e-4:
+                break
+            lam *= 0.5
+        if not ok:
+            a, d, p0 = _unpack(problem, x, fixed)
+            if np.linalg.norm(r) < 1e3 * tol:
+                break  # stalled at the rounding floor of the residuals
+            raise ConvergenceError(
+                "Newton line search failed; the state may be beyond a turning point: "
+                "trace the curve with sweep or solve at a given contact radius",
+                history,
+                {"a": a, "b": a * (1 + d), "p0": p0},
+            )
+        x, r, aff = xn, rn, affn
+        history.append(tuple(float(v) for v in r))
+    a, d, p0 = _unpack(problem, x, fixed)
+    resp = aff.response
+    b = a * (1.0 + d) if problem.effects.meniscus else a
+    return State(
+        a=a,
+        b=b,
+        p0=p0,
+        c=resp.c(p0),
+        q=resp.q(p0),
+        q_dry=resp.q_dry,
+        volume=aff.v0 + p0 * aff.v1,
+        h_b=aff.h0 + p0 * aff.h1,
+        iterations=it,
+        history=tuple(history),
+        response=resp,
+        operator=evaluator.op,
+    )

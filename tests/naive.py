@@ -1,0 +1,69 @@
+"""Slow scipy references of the numba kernels, for tests only.
+
+Each function integrates the definition directly with scipy.integrate.quad,
+splitting at every point where the integrand is singular or changes scale,
+so that it shares no code or algorithm with capbem._kernels.
+"""
+
+import math
+import warnings
+
+import numpy as np
+from scipy import integrate, special
+
+
+def _quad(f, a, b, breaks=()):
+    pts = sorted({a, b, *[p for p in breaks if a < p < b]})
+    total = 0.0
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", integrate.IntegrationWarning)
+        for lo, hi in zip(pts[:-1], pts[1:]):
+            total += integrate.quad(f, lo, hi, limit=400, epsabs=1e-16, epsrel=1e-13)[0]
+    return total
+
+
+def _breaks(r):
+    """Split points around a log singularity at r, geometric in both directions."""
+    out = [r]
+    for s in (1e-6, 1e-4, 1e-2, 0.1, 0.5):
+        out += [r * (1 - s), r * (1 + s), r + s, r - s]
+    return out
+
+
+def green(r, rp):
+    """K(m) r'/(r + r') with m = 4 r r'/(r + r')**2, through scipy's ellipkm1."""
+    m1 = ((r - rp) / (r + rp)) ** 2
+    return special.ellipkm1(m1) * rp / (r + rp) if m1 > 0 else math.inf
+
+
+def disk_integral(r, b):
+    """int_0^b K(k) r' dr'/(r + r'), the left side of (2.3), by quadrature."""
+    return _quad(lambda rp: green(r, rp), 0.0, b, _breaks(r))
+
+
+def element_integral(r, x0, x1, k, weighted):
+    """int_{x0}^{x1} w(r') P_k(xi) G(r, r') dr' with w = sqrt(1 - r'^2) or 1."""
+
+    def f(rp):
+        xi = (2.0 * rp - x0 - x1) / (x1 - x0)
+        w = math.sqrt(max((1.0 - rp) * (1.0 + rp), 0.0)) if weighted else 1.0
+        return w * special.eval_legendre(k, xi) * green(r, rp)
+
+    return _quad(f, x0, x1, _breaks(r) + [1.0 - 1e-8, 1.0 - 1e-4])
+
+
+def displacement(pressure, r, R, breaks=()):
+    """u(r) = 4 int_0^R p(r') G(r, r') dr' (1.5) in units of p*, by quadrature."""
+    return 4.0 * _quad(lambda rp: pressure(rp) * green(r, rp), 0.0, R, _breaks(r) + list(breaks))
+
+
+def sneddon_dry(fprime, a):
+    """Penetration and load of a smooth axisymmetric punch (Sneddon 1965).
+
+    delta = a int_0^1 f'(a x) / sqrt(1 - x^2) dx,
+    P = 2 E* a^2 int_0^1 x^2 f'(a x) / sqrt(1 - x^2) dx, with E* = 1/pi here.
+    Computed with the substitution x = sin(t), which removes the end singularity.
+    """
+    c = _quad(lambda t: fprime(a * math.sin(t)), 0.0, math.pi / 2) * a
+    q = 2.0 / math.pi * a * a * _quad(lambda t: math.sin(t) ** 2 * fprime(a * math.sin(t)), 0.0, math.pi / 2)
+    return c, q

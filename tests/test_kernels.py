@@ -1,0 +1,112 @@
+"""The numba kernels against scipy and against the quadrature references in naive.py."""
+
+import numpy as np
+import pytest
+from scipy import special
+from scipy.linalg import lu_factor
+
+from capbem import _kernels
+from capbem.operator import RingBasis, ellipe, ellipk
+from capbem.mesh import RingMesh, uniform_mesh
+from capbem.quadrature import gauss_legendre, tanh_sinh
+
+import naive
+
+# m on the whole range used, the logarithmic end m -> 1 down to 1 - 1e-16 (closer is m1 input)
+M_GRID = np.concatenate(
+    [np.linspace(-10.0, 1.0, 4001)[:-1], 1.0 - np.logspace(-16, -1, 600), np.logspace(-300, -1, 100)]
+)
+
+
+def test_ellipk_matches_scipy_to_1e14():
+    # reference: scipy.special.ellipk (Cephes), same parameter convention m = k^2
+    rel = np.abs(ellipk(M_GRID) / special.ellipk(M_GRID) - 1.0)
+    assert rel.max() < 1e-14
+
+
+def test_ellipk_complementary_matches_scipy_ellipkm1():
+    m1 = np.logspace(-300, 1, 3000)
+    rel = np.abs(_kernels.ellipkm1_array(m1) / special.ellipkm1(m1) - 1.0)
+    assert rel.max() < 1e-14
+
+
+def test_ellipe_matches_scipy_to_1e14():
+    rel = np.abs(ellipe(M_GRID) / special.ellipe(M_GRID) - 1.0)
+    assert rel.max() < 1e-14
+
+
+def test_ellip_end_values():
+    # K(1) = inf, E(1) = 1, K(0) = E(0) = pi/2 (definitions)
+    assert np.isinf(ellipk(np.array([1.0]))[0])
+    assert ellipe(np.array([1.0]))[0] == 1.0
+    assert ellipk(np.array([0.0]))[0] == pytest.approx(np.pi / 2, rel=1e-16)
+    assert ellipe(np.array([0.0]))[0] == pytest.approx(np.pi / 2, rel=1e-16)
+
+
+def test_carlson_rd_matches_scipy():
+    rng = np.random.default_rng(1)
+    x, y = rng.uniform(0, 10, 500), rng.uniform(0, 3, 500)
+    z = rng.uniform(1e-6, 5, 500)
+    mine = np.array([_kernels.carlson_rd(*v) for v in zip(x, y, z)])
+    assert np.max(np.abs(mine / special.elliprd(x, y, z) - 1)) < 1e-14
+
+
+@pytest.mark.parametrize("r", [0.0, 1e-3, 0.3, 0.9, 0.999, 1.0, 1.001, 1.5, 10.0])
+def test_disk_closed_form_matches_quadrature(r):
+    # (2.3) evaluated by the kernel vs direct quadrature of its left side
+    assert _kernels.disk_integral(r, 1.0) == pytest.approx(naive.disk_integral(r, 1.0), rel=1e-12)
+
+
+def test_disk_closed_form_is_continuous_at_the_rim():
+    b = 0.7
+    inside = _kernels.disk_integral(b * (1 - 1e-12), b)
+    outside = _kernels.disk_integral(b * (1 + 1e-12), b)
+    assert inside == pytest.approx(b, rel=1e-10) and outside == pytest.approx(b, rel=1e-10)
+
+
+ELEMENTS = [(0.0, 0.3), (0.3, 0.7), (0.7, 0.9), (0.9, 0.99), (0.99, 1.0)]
+RADII = [0.0, 1e-4, 0.01, 0.3, 0.31, 0.5, 0.69, 0.7, 0.71, 0.95, 0.9899, 0.995, 1.0, 1.0001, 1.01, 1.5, 3.0]
+
+
+@pytest.mark.parametrize("weighted", [False, True])
+@pytest.mark.parametrize("x0,x1", ELEMENTS)
+def test_element_integrals_match_quadrature(weighted, x0, x1):
+    gx, gw = gauss_legendre(20)
+    dx, dw = tanh_sinh()
+    out = np.empty(5)
+    worst = 0.0
+    for r in RADII:
+        _kernels.element_integrals(r, int(weighted), x0, x1, 4, gx, gw, dx, dw, 1.0, out)
+        ref = np.array([naive.element_integral(r, x0, x1, k, weighted) for k in range(5)])
+        scale = abs(ref[0])
+        worst = max(worst, np.max(np.abs(out - ref)) / scale)
+    # quad's own accuracy on these log-singular integrands is ~1e-11
+    assert worst < 1e-10
+
+
+def test_constant_rings_quadrature_equals_disk_differences():
+    # two independent routes for piecewise-constant rings: quadrature vs (2.3)
+    edges = np.array([0.0, 0.05, 0.2, 0.5, 0.8, 0.95, 1.0])
+    pts = np.concatenate([0.5 * (edges[1:] + edges[:-1]), edges, [1.2, 2.0, 7.0]])
+    basis = RingBasis(RingMesh(tuple(edges)), 0, weighted=False)
+    quad = basis.displacement_matrix(pts) / 4.0
+    exact = _kernels.ring_matrix_constant(pts, edges)
+    assert np.max(np.abs(quad - exact)) < 1e-14 * np.max(np.abs(exact)) * 10
+
+
+def test_parallel_and_serial_assembly_agree_bitwise():
+    basis = RingBasis(uniform_mesh(5), 3)
+    gx, gw = gauss_legendre(20)
+    dx, dw = tanh_sinh()
+    pts = np.linspace(0, 2, 97)
+    args = (pts, 1, basis.mesh.array(), 3, gx, gw, dx, dw, 1.0)
+    assert np.array_equal(_kernels.influence_matrix(*args), _kernels.influence_matrix_parallel(*args))
+
+
+def test_lu_solve_matches_numpy():
+    rng = np.random.default_rng(0)
+    A = rng.normal(size=(30, 30))
+    b = rng.normal(size=(30, 3))
+    lu, piv = lu_factor(A)
+    x = _kernels.lu_solve(lu, piv.astype(np.int64), b)
+    assert np.allclose(x, np.linalg.solve(A, b), rtol=1e-12, atol=1e-12)
