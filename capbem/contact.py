@@ -83,7 +83,7 @@ class ContactOperator:
         """Contact response at radius a with a meniscus to b = a/gamma (None: dry)."""
         rhs_f = -np.asarray(profile(a * self.points), dtype=float) / a
         if gamma is None:
-            sol = lu_solve(self._lu, rhs_f)
+            sol = self._solve(rhs_f[:, None])[:, 0]
             zero = np.zeros_like(sol[:-1])
             q = 2.0 * math.pi * a * a * float(self.load_moment @ sol[:-1])
             return LinearResponse(a, 0.0, sol[:-1], zero, a * sol[-1], 0.0, q, 0.0)

@@ -1,0 +1,85 @@
+"""The ring operator (1.5) against closed-form displacements, with convergence rates.
+
+References: the uniform disk (2.3) (Johnson 1985, section 3.4), the Hertz
+pressure p = sqrt(1 - r^2) (Johnson 1985, eqs. 3.41-3.42), and a uniform
+annulus as the difference of two disks. Units: p* = 1, contact radius 1.
+"""
+
+import numpy as np
+import pytest
+
+from capbem.mesh import RingMesh, uniform_mesh
+from capbem.operator import RingBasis, disk_displacement
+
+RADII = np.array([0.0, 0.25, 0.5, 0.9, 0.999, 1.0, 1.001, 1.5, 4.0])
+
+
+def hertz_displacement(r):
+    """u for p = sqrt(1 - r^2) on the unit disk, E* = 1/pi (Johnson 3.41a, 3.42b)."""
+    r = np.asarray(r, dtype=float)
+    inner = np.pi ** 2 * (2.0 - r ** 2) / 4.0
+    ro = np.maximum(r, 1.0)
+    outer = np.pi / 2 * ((2.0 - ro ** 2) * np.arcsin(1.0 / ro) + np.sqrt(ro ** 2 - 1.0))
+    return np.where(r <= 1.0, inner, outer)
+
+
+def graded_mesh(n, power):
+    """Edges 1 - (1 - k/n)^power, crowded toward the edge r = 1."""
+    return RingMesh(tuple(1.0 - (1.0 - np.linspace(0.0, 1.0, n + 1)) ** power))
+
+
+@pytest.mark.parametrize("mesh", [uniform_mesh(1), uniform_mesh(7), graded_mesh(5, 2.0)])
+def test_uniform_disk_is_exact(mesh):
+    basis = RingBasis(mesh, 0, weighted=False)
+    u = basis.displacement_matrix(RADII) @ np.ones(basis.size)
+    assert np.allclose(u, disk_displacement(RADII, 1.0), rtol=1e-13, atol=0)
+
+
+def test_uniform_annulus_is_exact():
+    # load 1 on 0.4 <= r <= 1: u = 4 (D(r, 1) - D(r, 0.4))
+    mesh = RingMesh((0.0, 0.2, 0.4, 0.7, 1.0))
+    basis = RingBasis(mesh, 1, weighted=False)
+    coef = basis.fit(lambda r: (r >= 0.4).astype(float))
+    pts = np.array([0.0, 0.2, 0.399, 0.4, 0.401, 0.7, 1.0, 1.3, 3.0])
+    u = basis.displacement_matrix(pts) @ coef
+    ref = disk_displacement(pts, 1.0) - disk_displacement(pts, 0.4)
+    assert np.allclose(u, ref, rtol=1e-13, atol=1e-15)
+
+
+@pytest.mark.parametrize("degree", [0, 2])
+def test_hertz_is_exact_in_the_weighted_basis(degree):
+    basis = RingBasis(uniform_mesh(3), degree, weighted=True)
+    coef = basis.fit(lambda r: np.sqrt(1 - r * r))
+    u = basis.displacement_matrix(RADII) @ coef
+    assert np.allclose(u, hertz_displacement(RADII), rtol=1e-13, atol=0)
+
+
+def loglog_slope(n, err):
+    return np.polyfit(np.log(n), np.log(err), 1)[0]
+
+
+# Unweighted rings see the square-root edge of the Hertz pressure: a uniform
+# mesh is limited to O(h^1.5) whatever the degree, a mesh graded toward the
+# edge restores the rate of the element (measured: 1.97 for degree 0 with
+# power 2, 3.34 for degree 2 with power 7/3; benchmarks/convergence.py).
+@pytest.mark.parametrize(
+    "degree,power,slope_lo,slope_hi,ceiling",
+    [
+        (0, 1.0, 1.3, 1.6, 2e-3),
+        (2, 1.0, 1.3, 1.6, 2e-4),
+        (0, 2.0, 1.8, 2.3, 2e-4),
+        (2, 7.0 / 3.0, 3.1, 3.6, 5e-8),
+    ],
+)
+def test_hertz_convergence_with_unweighted_rings(degree, power, slope_lo, slope_hi, ceiling):
+    ns = np.array([8, 16, 32, 64])
+    errs = []
+    for n in ns:
+        mesh = uniform_mesh(n) if power == 1.0 else graded_mesh(n, power)
+        basis = RingBasis(mesh, degree, weighted=False)
+        coef = basis.fit(lambda r: np.sqrt(np.clip(1 - r * r, 0, None)))
+        u = basis.displacement_matrix(RADII) @ coef
+        errs.append(np.max(np.abs(u - hertz_displacement(RADII))) / hertz_displacement(0.0))
+    slope = -loglog_slope(ns, errs)
+    assert slope_lo < slope < slope_hi
+    assert errs[-1] < ceiling
