@@ -218,10 +218,9 @@ def solve_state(problem, evaluator, a0, delta0, p00, tol=1e-13, max_iter=60):
     x = np.array([math.log(start[k]) for k in names])
     history = []
 
-    def evaluate(xv):
+    def evaluate(xv, aff=None):
         a, d, p0 = _unpack(problem, xv, fixed)
-        r, aff = evaluator.residuals(a, d, p0)
-        return r, aff
+        return evaluator.residuals(a, d, p0, aff)
 
     r, aff = evaluate(x)
     history.append(tuple(float(v) for v in r))
@@ -236,14 +235,13 @@ def solve_state(problem, evaluator, a0, delta0, p00, tol=1e-13, max_iter=60):
                 {"a": a, "b": a * (1 + d), "p0": p0},
             )
         it += 1
+        # forward differences; the p0 column reuses the solve (everything is affine in p0)
         J = np.empty((len(r), len(names)))
-        for j in range(len(names)):
-            h = 1e-6
+        for j, name in enumerate(names):
+            h = 1e-7
             xp = x.copy()
-            xm = x.copy()
             xp[j] += h
-            xm[j] -= h
-            J[:, j] = (evaluate(xp)[0] - evaluate(xm)[0]) / (2 * h)
+            J[:, j] = (evaluate(xp, aff if name == "p0" else None)[0] - r) / h
         try:
             step = np.linalg.solve(J, -r)
         except np.linalg.LinAlgError:

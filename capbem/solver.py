@@ -1,0 +1,260 @@
+"""Tolerance-driven BEM solves of one dimensionless problem.
+
+A solve runs the Newton loop of :mod:`capbem.capillary` on a sequence of
+discretisations of rising polynomial degree on one graded mesh. The pressure
+converges geometrically in the degree (the basis carries the edge
+singularity, the mesh grading the nearby singularity at r = b), so with three
+successive levels x_{k-2}, x_{k-1}, x_k the error of x_k is estimated as
+|x_k - x_{k-1}|**2 / |x_{k-1} - x_{k-2}| (the geometric tail, Aitken). The
+sequence stops when this estimate is below ``tol`` for a, b, p0, c, q and F_a.
+"""
+
+from dataclasses import dataclass, field
+import math
+
+import numpy as np
+
+from .capillary import Discretisation, Evaluator, simplified_geometry, solve_state
+from .errors import ConvergenceError, NoEquilibrium
+from .quadrature import tanh_sinh
+
+__all__ = ["Solution", "QUANTITIES", "DEGREES", "solve_at", "initial_state", "mesh_delta"]
+
+QUANTITIES = ("a", "b", "p0", "c", "q", "fa")
+DEGREES = (4, 6, 8, 10, 12, 14, 16, 20, 24, 28, 32)
+_FLOOR = 4e-15  # relative rounding floor of the computed quantities
+
+
+@dataclass(frozen=True)
+class Solution:
+    """One equilibrium, dimensionless (lengths in L, pressures in p*, forces in p* L**2).
+
+    error_estimate holds relative error estimates per quantity; residuals the
+    relative residuals of (1.2), (1.3), (1.4), (1.6), (1.7) re-evaluated on a
+    finer set of points than the solve used.
+    """
+
+    a: float
+    b: float
+    p0: float
+    c: float
+    q: float
+    fa: float
+    volume: float
+    stable: bool | None
+    error_estimate: dict
+    residuals: dict
+    rings: int
+    degree: int
+    iterations: int
+    history: tuple
+    state: object = field(repr=False, compare=False)
+
+    @property
+    def gamma(self):
+        return self.a / self.b if self.b > 0 else 0.0
+
+    def values(self):
+        return {k: getattr(self, k) for k in QUANTITIES}
+
+
+def mesh_delta(problem, a, b):
+    """Relative distance from the contact edge to the nearest singularity of the effective punch."""
+    deltas = []
+    if problem.effects.meniscus and b > a:
+        deltas.append(b / a - 1.0)
+    rmax = problem.profile.r_max
+    if math.isfinite(rmax):
+        deltas.append(rmax / a - 1.0)
+    return min(deltas) if deltas else None
+
+
+def _origin_layers(problem):
+    return 0 if problem.profile.smooth_in_r2 else 6
+
+
+def initial_state(problem, a):
+    """(a, delta, p0) of the simplified approach at contact radius a: the Newton start."""
+    if not problem.effects.meniscus:
+        return a, 0.0, 0.0
+    b, p0 = simplified_geometry(problem, a)
+    return a, b / a - 1.0, p0
+
+
+def _gamma_start(problem):
+    """Contact radius of the simplified approach at fixed gamma = a/b (rigid gap)."""
+    from scipy.optimize import brentq
+
+    g = problem.value
+    prof = problem.profile
+    rule = tanh_sinh()
+    k2 = 2.0 * problem.K * problem.cos_theta
+
+    def resid(log_a):
+        a = math.exp(log_a)
+        b = a / g
+        if problem.P0 is not None:
+            lap = problem.P0 + (problem.K / b if problem.effects.azimuthal_curvature else 0.0)
+            return math.log(float(prof(b) - prof(a)) * lap / k2)
+        x, w = rule
+        r = a + (b - a) * x
+        v = 2 * math.pi * (b - a) * float(np.sum(w * r * (prof(r) - prof(a))))
+        return math.log(v / problem.V)
+
+    lo, hi = math.log(1e-12), math.log(min(1e6, prof.r_max * g * 0.999))
+    if resid(lo) * resid(hi) > 0:
+        raise NoEquilibrium(f"no contact radius fits gamma = {g} with the rigid gap")
+    a = math.exp(brentq(resid, lo, hi, xtol=1e-14))
+    b = a / g
+    if problem.P0 is not None:
+        return a, 1.0 / g - 1.0, problem.P0
+    lap = k2 / float(prof(b) - prof(a))
+    return a, 1.0 / g - 1.0, lap - (problem.K / b if problem.effects.azimuthal_curvature else 0.0)
+
+
+def _levels(problem):
+    num = problem.numerics
+    if num.degree is not None:
+        d = num.degree
+        # two coarser companions give the error estimate of an explicit discretisation;
+        # below degree 4 a finer companion does, and the solution stays at degree d
+        return ((d - 4, d - 2, d) if d >= 4 else (d + 2, d)), True
+    return DEGREES, False
+
+
+def _estimate(x2, x1, x0):
+    """Geometric-tail error estimate of the newest value x0 from three levels."""
+    d1 = abs(x0 - x1)
+    d2 = abs(x1 - x2)
+    scale = max(abs(x0), 1e-300)
+    if d2 <= _FLOOR * scale:
+        return max(d1, _FLOOR * scale) / scale
+    ratio = min(d1 / d2, 1.0)
+    return max(d1 * ratio, _FLOOR * scale) / scale
+
+
+def solve_at(problem, start, check=True, stability=True):
+    """Solve ``problem`` (alpha, gamma or Q control) from ``start`` = (a, delta, p0).
+
+    Returns a :class:`Solution` whose error estimate meets ``problem.numerics.tol``
+    (or, with an explicit degree, the estimate of that discretisation).
+    """
+    tol = problem.numerics.tol
+    if problem.control == "Q" and not problem.effects.meniscus and problem.value <= 0:
+        raise NoEquilibrium(
+            f"a dry smooth punch carries no tensile load (Q = {problem.value:g}); the pull-off force is 0",
+            pulloff=0.0,
+        )
+    degrees, explicit = _levels(problem)
+    a0, d0, p00 = start
+    delta = mesh_delta(problem, a0, a0 * (1 + d0))
+    rings = problem.numerics.rings
+    layers = _origin_layers(problem)
+    values = []
+    state = None
+    total_it = 0
+    for k, deg in enumerate(degrees):
+        disc = Discretisation(rings, deg, delta)
+        ev = Evaluator(problem, disc.basis(layers))
+        state = solve_state(problem, ev, a0, d0, p00, max_iter=problem.numerics.max_iter)
+        total_it += state.iterations
+        new_delta = mesh_delta(problem, state.a, state.b)
+        if k == 0 and delta is not None and new_delta is not None and not (0.6 < new_delta / delta < 1.6):
+            delta = new_delta
+            ev = Evaluator(problem, Discretisation(rings, deg, delta).basis(layers))
+            state = solve_state(problem, ev, state.a, state.b / state.a - 1.0, state.p0 or p00)
+        a0, d0, p00 = state.a, (state.b / state.a - 1.0) if state.b > state.a else 0.0, state.p0
+        values.append(np.array([state.a, state.b, state.p0, state.c, state.q, state.fa]))
+        if len(values) >= 2:
+            if len(values) >= 3:
+                est = {q: _estimate(values[-3][i], values[-2][i], values[-1][i]) for i, q in enumerate(QUANTITIES)}
+            else:
+                est = {q: max(abs(values[-1][i] - values[-2][i]), _FLOOR * abs(values[-1][i]))
+                       / max(abs(values[-1][i]), 1e-300) for i, q in enumerate(QUANTITIES)}
+            if problem.control == "alpha":
+                est["a"] = 0.0
+            if not problem.effects.meniscus:
+                est["b"] = est["a"]
+                est["p0"] = 0.0
+            if (explicit and k == len(degrees) - 1) or (not explicit and max(est.values()) < tol):
+                break
+    else:
+        raise ConvergenceError(
+            f"the error estimate {max(est.values()):.2e} did not reach tol = {tol:g} by degree "
+            f"{degrees[-1]}; loosen tol or give rings",
+            [h for h in state.history],
+            {"a": state.a, "b": state.b, "p0": state.p0},
+        )
+    stable = _stability(problem, ev, state) if stability else None
+    residuals = check_residuals(problem, state) if check else {}
+    return Solution(
+        a=state.a,
+        b=state.b,
+        p0=state.p0,
+        c=state.c,
+        q=state.q,
+        fa=state.fa,
+        volume=state.volume,
+        stable=stable,
+        error_estimate=est,
+        residuals=residuals,
+        rings=ev.basis.mesh.rings,
+        degree=ev.basis.degree,
+        iterations=total_it,
+        history=state.history,
+        state=state,
+    )
+
+
+def _stability(problem, evaluator, state):
+    """Sign of dq/da along the curve at fixed liquid (central difference of two nearby solves)."""
+    if not problem.effects.meniscus:
+        return True
+    probe = problem.replace(control="alpha", value=state.a)
+    qs = []
+    for s in (-1.0, 1.0):
+        a = state.a * (1.0 + s * 1e-5)
+        st = solve_state(probe.replace(value=a), evaluator, a, state.b / state.a - 1.0, state.p0)
+        qs.append(st.q)
+    return bool(qs[1] > qs[0])
+
+
+def check_residuals(problem, state):
+    """Relative residuals of (1.2)-(1.7) re-evaluated independently of the solve.
+
+    The displacement is evaluated at new points (200 in the contact, 120
+    tanh-sinh nodes on the annulus), the volume and the load by direct
+    quadrature of the gap and of the pressure instead of the reciprocity and
+    moment identities the solve uses.
+    """
+    op = state.operator
+    resp = state.response
+    a, b, p0 = state.a, state.b, state.p0
+    prof = problem.profile
+    out = {}
+    rho = np.linspace(0.0, 1.0, 201)[:-1] + 0.0025
+    u = op.displacement(resp, p0, a * rho)
+    target = state.c - prof(a * rho)
+    out["contact"] = float(np.max(np.abs(u - target)) / max(abs(state.c), np.max(np.abs(target)), 1e-300))
+    out["edge"] = float(abs(op.pressure(resp, p0, np.array([a]))[0] + p0) / max(p0, abs(resp.q_dry) / (a * a), 1e-300))
+    x, w = tanh_sinh(1.0 / 16.0)
+    r = a * x
+    q_contact = 2 * math.pi * a * float(np.sum(w * r * op.pressure(resp, p0, r)))
+    q = q_contact - p0 * math.pi * (b * b - a * a) if problem.effects.meniscus else q_contact
+    out["load"] = float(abs(q - state.q) / max(abs(state.q), abs(state.q_dry), 1e-300))
+    if problem.effects.meniscus:
+        ua = op.displacement(resp, p0, np.array([a]))[0]
+        if problem.effects.outer_deformation:
+            rr = a + (b - a) * x
+            h = prof(rr) - prof(a) + op.displacement(resp, p0, rr) - ua
+            hb = float(prof(b) - prof(a) + op.displacement(resp, p0, np.array([b]))[0] - ua)
+        else:
+            rr = a + (b - a) * x
+            h = prof(rr) - prof(a)
+            hb = float(prof(b) - prof(a))
+        lap = p0 + (problem.K / b if problem.effects.azimuthal_curvature else 0.0)
+        out["laplace"] = float(abs(lap * hb / (2 * problem.K * problem.cos_theta) - 1.0))
+        vol = 2 * math.pi * (b - a) * float(np.sum(w * rr * h))
+        ref = problem.V if problem.V is not None else state.volume
+        out["volume"] = float(abs(vol / ref - 1.0))
+    return out
