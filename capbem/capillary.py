@@ -52,6 +52,19 @@ class Affine:
     v0: float
     v1: float
     response: object
+    h_mag: tuple = (0.0, 0.0)
+    v_mag: tuple = (0.0, 0.0)
+
+    def conditioning(self, p0):
+        """Sum of the magnitudes of the terms of h(b) and of V over their values.
+
+        Rounding in the residuals of (1.2) and (1.6) is eps times these.
+        """
+        h = abs(self.h0 + p0 * self.h1)
+        v = abs(self.v0 + p0 * self.v1)
+        kh = (self.h_mag[0] + p0 * self.h_mag[1]) / h if h > 0 else 1.0
+        kv = (self.v_mag[0] + p0 * self.v_mag[1]) / v if v > 0 else 1.0
+        return max(1.0, kh, kv)
 
 
 @dataclass(frozen=True)
@@ -163,7 +176,11 @@ class Evaluator:
         ring = 0.5 * (b * b - a * a)
         iu_dry = a ** 3 * float(recip @ resp.coef_dry) - ua_dry * ring
         iu_p = a ** 3 * (float(recip @ resp.coef_p) - S) - ua_p * ring
-        return Affine(df + du_dry, du_p, vf + 2.0 * math.pi * iu_dry, 2.0 * math.pi * iu_p, resp)
+        h_mag = (abs(df) + a * abs(float(row @ resp.coef_dry)) + abs(ua_dry), abs(du_p) + abs(ua_p))
+        t_dry = a ** 3 * abs(float(recip @ resp.coef_dry)) + abs(ua_dry * ring)
+        t_p = a ** 3 * (abs(float(recip @ resp.coef_p)) + abs(S)) + abs(ua_p * ring)
+        v_mag = (abs(vf) + 2.0 * math.pi * t_dry, 2.0 * math.pi * t_p)
+        return Affine(df + du_dry, du_p, vf + 2.0 * math.pi * iu_dry, 2.0 * math.pi * iu_p, resp, h_mag, v_mag)
 
     def residuals(self, a, delta, p0, aff=None):
         """Relative residuals of the equations the control uses, and the affine data."""
@@ -267,7 +284,7 @@ def solve_state(problem, evaluator, a0, delta0, p00, tol=1e-13, max_iter=60):
             lam *= 0.5
         if not ok:
             a, d, p0 = _unpack(problem, x, fixed)
-            if np.linalg.norm(r) < 1e3 * tol:
+            if np.linalg.norm(r) < 1e3 * tol * aff.conditioning(_unpack(problem, x, fixed)[2]):
                 break  # stalled at the rounding floor of the residuals
             raise ConvergenceError(
                 "Newton line search failed; the state may be beyond a turning point: "

@@ -122,11 +122,30 @@ def _levels(problem):
     return DEGREES, False
 
 
-def _estimate(x2, x1, x0):
+def _scales(state):
+    """Magnitudes against which the errors are relative.
+
+    q and c are sums of a dry part and a capillary part that can cancel
+    (q crosses zero along every curve), so their errors are measured against
+    the sum of the magnitudes of the two parts.
+    """
+    r = state.response
+    p0 = state.p0
+    return np.array([
+        abs(state.a),
+        abs(state.b),
+        abs(state.p0),
+        abs(r.c_dry) + abs(p0 * r.c_p),
+        abs(r.q_dry) + abs(p0 * r.q_p),
+        abs(state.fa),
+    ])
+
+
+def _estimate(x2, x1, x0, scale):
     """Geometric-tail error estimate of the newest value x0 from three levels."""
     d1 = abs(x0 - x1)
     d2 = abs(x1 - x2)
-    scale = max(abs(x0), 1e-300)
+    scale = max(scale, 1e-300)
     if d2 <= _FLOOR * scale:
         return max(d1, _FLOOR * scale) / scale
     ratio = min(d1 / d2, 1.0)
@@ -166,11 +185,13 @@ def solve_at(problem, start, check=True, stability=True):
         a0, d0, p00 = state.a, (state.b / state.a - 1.0) if state.b > state.a else 0.0, state.p0
         values.append(np.array([state.a, state.b, state.p0, state.c, state.q, state.fa]))
         if len(values) >= 2:
+            sc = _scales(state)
             if len(values) >= 3:
-                est = {q: _estimate(values[-3][i], values[-2][i], values[-1][i]) for i, q in enumerate(QUANTITIES)}
+                est = {q: _estimate(values[-3][i], values[-2][i], values[-1][i], sc[i])
+                       for i, q in enumerate(QUANTITIES)}
             else:
-                est = {q: max(abs(values[-1][i] - values[-2][i]), _FLOOR * abs(values[-1][i]))
-                       / max(abs(values[-1][i]), 1e-300) for i, q in enumerate(QUANTITIES)}
+                est = {q: max(abs(values[-1][i] - values[-2][i]), _FLOOR * sc[i]) / max(sc[i], 1e-300)
+                       for i, q in enumerate(QUANTITIES)}
             if problem.control == "alpha":
                 est["a"] = 0.0
             if not problem.effects.meniscus:

@@ -1,0 +1,197 @@
+"""The load curve q(a) at fixed liquid: tracing, pull-off and every equilibrium at a load.
+
+The curve is parametrised by the contact radius a, which increases
+monotonically along it, so the turning point of q (the pull-off force, where
+dq/da = 0) is passed without any special treatment. Each point is a
+tolerance-driven solve warm-started from its neighbour. A load control is
+answered from the traced curve: the curve is cut at its extrema into monotone
+pieces, and in each piece that straddles the load one root is found by Brent's
+method on a; the piece's slope gives the stability flag.
+"""
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+from scipy.optimize import brentq, minimize_scalar
+
+from .errors import CapbemError, ConvergenceError, NoEquilibrium
+from .solver import initial_state, solve_at
+
+__all__ = ["Curve", "trace", "find_pulloff", "equilibria_at_load", "default_range"]
+
+
+@dataclass(frozen=True)
+class Curve:
+    """A traced load curve, ascending in a.
+
+    complete is False when the trace stopped early; ``message`` says why and
+    ``solutions`` holds the part traced.
+    """
+
+    solutions: tuple
+    pulloff: object
+    complete: bool = True
+    message: str = ""
+    pulloff_at_vanishing_contact: bool = False
+
+
+def _at(problem, a, start=None, stability=False):
+    prob = problem.replace(control="alpha", value=a)
+    if start is None:
+        start = initial_state(prob, a)
+    else:
+        start = (a, start[1], start[2])
+    return solve_at(prob, start, check=False, stability=stability)
+
+
+def _start(sol):
+    return (sol.a, sol.b / sol.a - 1.0 if sol.b > sol.a else 0.0, sol.p0)
+
+
+def default_range(problem):
+    """A contact-radius range from a vanishing contact to well past pull-off.
+
+    The scale is the meniscus radius b0 of the simplified approach at a tiny
+    contact; the range spans 1e-3 b0 to 5 b0 and is extended by ``trace``
+    where a load control needs more.
+    """
+    tiny = 1e-9
+    prob = problem.replace(control="alpha", value=tiny)
+    b0 = initial_state(prob, tiny)
+    b0 = tiny * (1 + b0[1])
+    return 1e-3 * b0, 5.0 * b0
+
+
+def trace(problem, lo=None, hi=None, points=60, stability=True):
+    """Trace q(a) on a geometric grid of ``points`` contact radii in [lo, hi].
+
+    Returns a :class:`Curve`; a failed point ends the trace with
+    ``complete = False`` and the part traced.
+    """
+    if lo is None or hi is None:
+        dlo, dhi = default_range(problem)
+        lo = dlo if lo is None else lo
+        hi = dhi if hi is None else hi
+    if not (0 < lo < hi):
+        raise ValueError(f"contact-radius range must satisfy 0 < lo < hi, got [{lo}, {hi}]")
+    alphas = np.geomspace(lo, hi, points)
+    sols = []
+    prev = None
+    for a in alphas:
+        try:
+            sol = _at(problem, float(a), prev and _start(prev), stability=False)
+        except CapbemError as exc:
+            return Curve(tuple(sols), _pulloff_from(problem, sols)[0] if sols else None, False,
+                         f"trace stopped at a = {a:.6g}: {exc}")
+        sols.append(sol)
+        prev = sol
+    pull, vanishing = _pulloff_from(problem, sols)
+    if stability:
+        sols = _flag(sols)
+    return Curve(tuple(sols), pull, True, "", vanishing)
+
+
+def _flag(sols):
+    """Stability from the slope of the traced curve (one-sided at the ends)."""
+    import dataclasses
+
+    q = np.array([s.q for s in sols])
+    a = np.array([s.a for s in sols])
+    if len(sols) < 2:
+        return sols
+    slope = np.gradient(q, a)
+    return [dataclasses.replace(s, stable=bool(g > 0)) for s, g in zip(sols, slope)]
+
+
+def _pulloff_from(problem, sols):
+    """Refine the minimum of q over the traced points; (Solution, at_vanishing_contact)."""
+    if not sols:
+        return None, False
+    q = np.array([s.q for s in sols])
+    i = int(np.argmin(q))
+    if i == 0:
+        return sols[0], True
+    if i == len(sols) - 1:
+        return sols[-1], False
+    lo, hi = sols[i - 1].a, sols[i + 1].a
+    seed = _start(sols[i])
+
+    def load(log_a):
+        return _at(problem, math.exp(log_a), seed).q
+
+    res = minimize_scalar(load, bounds=(math.log(lo), math.log(hi)), method="bounded",
+                          options={"xatol": 1e-7})
+    sol = _at(problem, math.exp(res.x), seed)
+    import dataclasses
+
+    return dataclasses.replace(sol, stable=None), False
+
+
+def find_pulloff(problem, lo=None, hi=None, points=40):
+    """The pull-off force: the minimum load along the curve, with its state."""
+    curve = trace(problem, lo, hi, points, stability=False)
+    if curve.pulloff is None:
+        raise ConvergenceError(curve.message or "the load curve could not be traced")
+    return curve
+
+
+def equilibria_at_load(problem, curve=None, points=40):
+    """Every equilibrium at the load ``problem.value``, ascending in a.
+
+    Raises NoEquilibrium with the pull-off force when the load is more
+    tensile than pull-off.
+    """
+    Q = problem.value
+    if curve is None:
+        lo, hi = default_range(problem)
+        curve = trace(problem, lo, hi, points, stability=False)
+        # extend to the right until the curve passes the load
+        while curve.complete and curve.solutions and curve.solutions[-1].q < Q and hi < 1e8 * lo:
+            lo2, hi = hi, hi * 4.0
+            more = trace(problem, lo2, hi, max(8, points // 4), stability=False)
+            curve = Curve(curve.solutions + more.solutions[1:], curve.pulloff, more.complete, more.message,
+                          curve.pulloff_at_vanishing_contact)
+    sols = list(curve.solutions)
+    if not sols:
+        raise ConvergenceError(curve.message or "the load curve could not be traced")
+    pull = curve.pulloff
+    if pull is not None and Q < pull.q:
+        raise NoEquilibrium(
+            f"the load Q = {Q:.6g} is beyond pull-off: no equilibrium below Q = {pull.q:.6g}",
+            pulloff=pull.q,
+        )
+    # monotone pieces: split the grid at the refined pull-off point
+    nodes = sols
+    if pull is not None and not curve.pulloff_at_vanishing_contact and sols[0].a < pull.a < sols[-1].a:
+        nodes = sorted(sols + [pull], key=lambda s: s.a)
+    found = []
+    for s0, s1 in zip(nodes[:-1], nodes[1:]):
+        f0, f1 = s0.q - Q, s1.q - Q
+        if f0 == 0.0:
+            found.append((s0, s1.q > s0.q))
+            continue
+        if f0 * f1 > 0:
+            continue
+        seed = _start(s0)
+
+        def g(log_a):
+            return _at(problem, math.exp(log_a), seed).q - Q
+
+        la = brentq(g, math.log(s0.a), math.log(s1.a), xtol=1e-14, rtol=1e-14)
+        found.append((_at(problem, math.exp(la), seed), s1.q > s0.q))
+    if nodes[-1].q == Q:
+        found.append((nodes[-1], True))
+    if not found:
+        if not curve.complete:
+            raise ConvergenceError(f"no equilibrium found at Q = {Q:.6g} on the traced part: {curve.message}")
+        raise NoEquilibrium(f"no equilibrium at Q = {Q:.6g} within a in [{sols[0].a:.3g}, {sols[-1].a:.3g}]",
+                            pulloff=pull.q if pull is not None else None)
+    import dataclasses
+
+    out = []
+    for sol, stable in found:
+        prob = problem.replace(control="alpha", value=sol.a)
+        full = solve_at(prob, _start(sol), check=True, stability=False)
+        out.append(dataclasses.replace(full, stable=stable))
+    return sorted(out, key=lambda s: s.a)
