@@ -230,6 +230,10 @@ def solve_state(problem, evaluator, a0, delta0, p00, tol=1e-13, max_iter=60):
     history and the last iterate) or NoEquilibrium.
     """
     names = _free_names(problem)
+    if problem.control == "alpha":
+        a0 = problem.value
+    elif problem.control == "gamma":
+        delta0 = 1.0 / problem.value - 1.0
     start = {"a": a0, "delta": delta0, "p0": p00 if problem.P0 is None else problem.P0}
     fixed = {k: v for k, v in start.items() if k not in names}
     x = np.array([math.log(start[k]) for k in names])

@@ -187,11 +187,31 @@ def equilibria_at_load(problem, curve=None, points=40):
             raise ConvergenceError(f"no equilibrium found at Q = {Q:.6g} on the traced part: {curve.message}")
         raise NoEquilibrium(f"no equilibrium at Q = {Q:.6g} within a in [{sols[0].a:.3g}, {sols[-1].a:.3g}]",
                             pulloff=pull.q if pull is not None else None)
+    out = [_load_solution(problem, sol, stable) for sol, stable in found]
+    return sorted(out, key=lambda s: s.a)
+
+
+def _load_solution(problem, sol, stable):
+    """The final solve at a load root, with the error of a propagated from that of q.
+
+    At fixed load the contact radius is found from q(a) = Q, so an error dq in
+    the load shifts it by da = dq / (dq/da), and every other quantity X by
+    (dX/da) da; the slopes come from two neighbouring solves.
+    """
     import dataclasses
 
-    out = []
-    for sol, stable in found:
-        prob = problem.replace(control="alpha", value=sol.a)
-        full = solve_at(prob, _start(sol), check=True, stability=False)
-        out.append(dataclasses.replace(full, stable=stable))
-    return sorted(out, key=lambda s: s.a)
+    prob = problem.replace(control="alpha", value=sol.a)
+    full = solve_at(prob, _start(sol), check=True, stability=False)
+    h = 1e-5 * full.a
+    lo = solve_at(prob.replace(value=full.a - h), _start(full), check=False, stability=False)
+    hi = solve_at(prob.replace(value=full.a + h), _start(full), check=False, stability=False)
+    r = full.state.response
+    dq = full.error_estimate["q"] * (abs(r.q_dry) + abs(full.p0 * r.q_p))
+    slope = (hi.q - lo.q) / (2 * h)
+    da = dq / abs(slope) if slope != 0 else math.inf
+    est = dict(full.error_estimate)
+    est["a"] = da / full.a
+    for name in ("b", "p0", "c", "fa"):
+        dx = abs(getattr(hi, name) - getattr(lo, name)) / (2 * h) * da
+        est[name] = max(est[name], dx / max(abs(getattr(full, name)), 1e-300))
+    return dataclasses.replace(full, stable=stable, error_estimate=est)

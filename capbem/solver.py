@@ -21,7 +21,10 @@ from .quadrature import tanh_sinh
 __all__ = ["Solution", "QUANTITIES", "DEGREES", "solve_at", "initial_state", "mesh_delta"]
 
 QUANTITIES = ("a", "b", "p0", "c", "q", "fa")
-DEGREES = (4, 6, 8, 10, 12, 14, 16, 20, 24, 28, 32)
+DEGREES = (2, 4, 6, 8, 10, 12, 14, 16, 20, 24, 28, 32)
+# the geometric-tail estimate runs 1.1-1.5 times below the true error in the
+# cross-check against the series (benchmarks/accuracy_vs_time.py); reported x2
+_SAFETY = 2.0
 _FLOOR = 4e-15  # relative rounding floor of the computed quantities
 
 
@@ -149,7 +152,7 @@ def _estimate(x2, x1, x0, scale):
     if d2 <= _FLOOR * scale:
         return max(d1, _FLOOR * scale) / scale
     ratio = min(d1 / d2, 1.0)
-    return max(d1 * ratio, _FLOOR * scale) / scale
+    return max(_SAFETY * d1 * ratio, _FLOOR * scale) / scale
 
 
 def solve_at(problem, start, check=True, stability=True):
@@ -177,11 +180,14 @@ def solve_at(problem, start, check=True, stability=True):
         ev = Evaluator(problem, disc.basis(layers))
         state = solve_state(problem, ev, a0, d0, p00, max_iter=problem.numerics.max_iter)
         total_it += state.iterations
-        new_delta = mesh_delta(problem, state.a, state.b)
-        if k == 0 and delta is not None and new_delta is not None and not (0.6 < new_delta / delta < 1.6):
-            delta = new_delta
-            ev = Evaluator(problem, Discretisation(rings, deg, delta).basis(layers))
-            state = solve_state(problem, ev, state.a, state.b / state.a - 1.0, state.p0 or p00)
+        if k == 0:
+            # the mesh follows the converged state, not the start, so that a
+            # solve is a function of the problem alone
+            delta = mesh_delta(problem, state.a, state.b)
+            basis = Discretisation(rings, deg, delta).basis(layers)
+            if basis.mesh != ev.basis.mesh:
+                ev = Evaluator(problem, basis)
+                state = solve_state(problem, ev, state.a, state.b / state.a - 1.0, state.p0 or p00)
         a0, d0, p00 = state.a, (state.b / state.a - 1.0) if state.b > state.a else 0.0, state.p0
         values.append(np.array([state.a, state.b, state.p0, state.c, state.q, state.fa]))
         if len(values) >= 2:
@@ -197,7 +203,7 @@ def solve_at(problem, start, check=True, stability=True):
             if not problem.effects.meniscus:
                 est["b"] = est["a"]
                 est["p0"] = 0.0
-            if (explicit and k == len(degrees) - 1) or (not explicit and max(est.values()) < tol):
+            if (explicit and k == len(degrees) - 1) or (not explicit and len(values) >= 3 and max(est.values()) < tol):
                 break
     else:
         raise ConvergenceError(

@@ -1,0 +1,210 @@
+"""Scene-level entry points: solve, sweep, compare.
+
+These wire a validated :class:`~capbem.scene.Scene` to the BEM solver (or, with
+``method = "analytic"``, to the paper's series) and wrap the dimensionless
+answers in :class:`~capbem.result.Result` objects that convert back to SI.
+"""
+
+import dataclasses
+import math
+import time
+
+import numpy as np
+
+from .continuation import equilibria_at_load, trace
+from .errors import SceneError
+from .profiles import PowerProfile
+from .result import CurveResult, Result
+from .solver import Solution, initial_state, solve_at
+
+__all__ = ["solve", "sweep", "compare", "analytic_solutions"]
+
+
+def _as_scene(scene):
+    from .scene import Scene, load_scene
+
+    if isinstance(scene, Scene):
+        return scene
+    return load_scene(scene)
+
+
+def _bem(problem):
+    """All BEM equilibria of one dimensionless problem, ascending in a."""
+    if problem.control == "Q" and problem.effects.meniscus:
+        return equilibria_at_load(problem)
+    if problem.control == "gamma":
+        from .solver import _gamma_start
+
+        return [solve_at(problem, _gamma_start(problem))]
+    if problem.control == "Q":
+        # dry: the load grows monotonically with a; start from the power-law scaling
+        at = min(1.0, 0.5 * problem.profile.r_max)
+        trial = solve_at(problem.replace(control="alpha", value=at), (at, 0.0, 0.0), check=False, stability=False)
+        a0 = min(at * max(problem.value / trial.q, 1e-300) ** (1.0 / 3.0), 0.9 * problem.profile.r_max)
+        return [solve_at(problem, (a0, 0.0, 0.0))]
+    return [solve_at(problem, initial_state(problem, problem.value))]
+
+
+def _fields(problem, sol, points=101):
+    """p(r) on [0, b], u(r) on [0, 2b] and h(r) on [a, b], dimensionless."""
+    st = sol.state
+    op, resp = st.operator, st.response
+    a, b, p0 = sol.a, max(sol.b, sol.a), sol.p0
+    r_in = np.linspace(0.0, a, points)
+    out = {"r_contact": r_in.tolist(), "p_contact": op.pressure(resp, p0, r_in).tolist()}
+    r_all = np.linspace(0.0, 2.0 * b, 2 * points)
+    out["r"] = r_all.tolist()
+    out["u"] = op.displacement(resp, p0, r_all).tolist()
+    if problem.effects.meniscus:
+        r_m = np.linspace(a, b, points)
+        ua = float(op.displacement(resp, p0, np.array([a]))[0])
+        h = problem.profile(r_m) - problem.profile(a)
+        if problem.effects.outer_deformation:
+            h = h + op.displacement(resp, p0, r_m) - ua
+        out["r_meniscus"] = r_m.tolist()
+        out["h"] = np.asarray(h).tolist()
+    return out
+
+
+def analytic_solutions(problem, approach="exact"):
+    """The paper's series (corrected) for a power-law punch, as Solutions.
+
+    Only for the volume control, integer n and no azimuthal term; otherwise a
+    SceneError says why.
+    """
+    from . import analytic
+
+    prof = problem.profile
+    if not isinstance(prof, PowerProfile) or not float(prof.n).is_integer() or prof.A != 1.0:
+        raise SceneError("method = 'analytic' needs a power-law punch with integer n", key="numerics.method")
+    if problem.V is None or not problem.effects.meniscus or problem.effects.azimuthal_curvature \
+            or problem.cos_theta != 1.0:
+        raise SceneError(
+            "method = 'analytic' covers the paper's case only: a meniscus of given volume, "
+            "zero contact angle, no azimuthal curvature", key="numerics.method")
+    n, K, V = int(prof.n), problem.K, problem.V
+    approach = "simplified" if not problem.effects.outer_deformation else approach
+    if problem.control == "alpha":
+        states = [analytic.solve_alpha(problem.value, n, K, V, approach)]
+    elif problem.control == "gamma":
+        states = [analytic.solve_gamma(problem.value, n, K, V, approach)]
+    else:
+        states = list(analytic.solve_load(problem.value, n, K, V, approach))
+    out = []
+    for s in states:
+        vol = V
+        out.append(Solution(a=s.alpha, b=s.beta, p0=s.P0, c=s.C, q=s.Q, fa=s.Fa, volume=vol,
+                            stable=bool(s.stable), error_estimate={}, residuals={}, rings=0, degree=0,
+                            iterations=0, history=(), state=s))
+    return out
+
+
+def solve(scene, fields=False):
+    """Solve a [load] scene: every equilibrium, ascending in contact radius.
+
+    Parameters
+    ----------
+    scene : Scene or path
+        A validated scene (or a TOML path).
+    fields : bool
+        Also compute p(r), u(r) and h(r) (BEM only).
+
+    Returns
+    -------
+    Result
+    """
+    scene = _as_scene(scene)
+    t0 = time.perf_counter()
+    problem = scene.problem()
+    if scene.method == "analytic":
+        sols = analytic_solutions(problem)
+        flds = None
+    else:
+        sols = _bem(problem)
+        flds = tuple(_fields(problem, s) for s in sols) if fields else None
+    return Result(scene, tuple(sols), scene.method, time.perf_counter() - t0, flds)
+
+
+def sweep(scene):
+    """Trace a [sweep] scene: the curve and its pull-off point.
+
+    A contact-radius sweep traces q(a) on the given grid; a load sweep solves
+    every equilibrium at each load. The pull-off (minimum load) is refined on
+    the traced curve.
+    """
+    scene = _as_scene(scene)
+    if scene.sweep is None:
+        raise SceneError("this scene has no [sweep] table", key="sweep")
+    t0 = time.perf_counter()
+    sw = scene.sweep
+    base = scene.problem(control="alpha", value=max(sw.lo, 1e-300) if sw.control == "alpha" else 1.0)
+    if sw.control == "alpha":
+        if not (sw.lo > 0):
+            raise SceneError("a contact-radius sweep needs lo > 0", key=f"sweep.{sw.key}")
+        curve = _trace_grid(base, np.asarray(sw.values()))
+        pull = curve.pulloff if base.effects.meniscus else None
+        return CurveResult(scene, curve.solutions, pull, scene.method, time.perf_counter() - t0,
+                           curve.complete, curve.message)
+    sols = []
+    for Q in np.linspace(sw.lo, sw.hi, sw.points):
+        try:
+            sols.extend(_bem(base.replace(control="Q", value=float(Q))))
+        except Exception as exc:  # a load beyond pull-off ends the usable range; say so
+            from .errors import NoEquilibrium
+
+            if not isinstance(exc, NoEquilibrium):
+                raise
+    pull = None
+    if base.effects.meniscus:
+        pull = trace(base, stability=False).pulloff
+    sols.sort(key=lambda s: s.a)
+    return CurveResult(scene, tuple(sols), pull, scene.method, time.perf_counter() - t0)
+
+
+def _trace_grid(problem, grid):
+    """Trace on an explicit (linear) grid, warm-starting each point from the last."""
+    from .continuation import Curve, _flag, _pulloff_from, _start, _at
+    from .errors import CapbemError
+
+    sols, prev = [], None
+    for a in grid:
+        try:
+            s = _at(problem, float(a), prev and _start(prev))
+        except CapbemError as exc:
+            pull = _pulloff_from(problem, sols)[0] if sols else None
+            return Curve(tuple(_flag(sols)), pull, False, f"trace stopped at a = {a:.6g}: {exc}")
+        sols.append(s)
+        prev = s
+    pull, vanishing = _pulloff_from(problem, sols)
+    return Curve(tuple(_flag(sols)), pull, True, "", vanishing)
+
+
+def compare(scene):
+    """BEM, analytic exact and analytic simplified side by side for a [load] scene.
+
+    Returns a list of rows (quantity, bem, exact, simplified, rel_diff_exact,
+    rel_diff_simplified, estimate, flagged) for each equilibrium pair matched
+    by contact radius.
+    """
+    scene = _as_scene(scene)
+    problem = scene.problem()
+    bem = _bem(problem)
+    exact = analytic_solutions(problem, "exact")
+    simple = analytic_solutions(problem.replace(effects=dataclasses.replace(problem.effects, outer_deformation=False)),
+                                "simplified")
+    tables = []
+    for s in bem:
+        e = min(exact, key=lambda x: abs(x.a - s.a)) if exact else None
+        m = min(simple, key=lambda x: abs(x.a - s.a)) if simple else None
+        rows = []
+        for name in ("a", "b", "p0", "c", "q", "fa"):
+            vb = getattr(s, name)
+            ve = getattr(e, name) if e else math.nan
+            vm = getattr(m, name) if m else math.nan
+            scale = max(abs(vb), abs(s.fa) if name in ("q", "c") else 0.0, 1e-300)
+            de = abs(vb - ve) / scale
+            dm = abs(vb - vm) / scale
+            est = s.error_estimate.get(name, 0.0)
+            rows.append((name, vb, ve, vm, de, dm, est, bool(de > max(est, 1e-13) * 10)))
+        tables.append(rows)
+    return bem, tables

@@ -1,0 +1,236 @@
+"""The ``capbem`` command line: a thin layer over :mod:`capbem.api`.
+
+Exit codes: 0 success, 1 refused output (a file exists; pass --force) or
+other I/O failure, 2 scene error, 3 no equilibrium, 4 numerical failure.
+"""
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+
+__all__ = ["main"]
+
+
+def _write_atomic(path, text, force):
+    """Write text to path via a temporary file in the same folder: complete or absent."""
+    path = os.path.abspath(path)
+    if os.path.exists(path) and not force:
+        raise FileExistsError(f"{path} exists; pass --force to overwrite it")
+    folder = os.path.dirname(path)
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".capbem-", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _fmt(x):
+    return "-" if x is None else f"{x:.10g}"
+
+
+def _solution_table(d):
+    lines = []
+    for i, s in enumerate(d["solutions"]):
+        lines.append(f"equilibrium {i + 1} of {len(d['solutions'])}  "
+                     f"({'stable' if s['stable'] else 'unstable' if s['stable'] is not None else 'stability n/a'}, "
+                     f"{s['rings']} rings, degree {s['degree']}, {s['iterations']} Newton iterations)")
+        for block, unit in (("si", "SI"), ("paper", "paper units")):
+            if block in s:
+                lines.append(f"  {unit}:")
+                for k, v in s[block].items():
+                    lines.append(f"    {k:>7} = {_fmt(v)}")
+        if s["error_estimate"]:
+            lines.append("  relative error estimate: " + ", ".join(f"{k} {v:.1e}" for k, v in s["error_estimate"].items()))
+        if s["residuals"]:
+            lines.append("  residuals (finer points): " + ", ".join(f"{k} {v:.1e}" for k, v in s["residuals"].items()))
+    lines.append(f"method {d['method']}, {d['elapsed_s']:.3f} s")
+    return "\n".join(lines)
+
+
+def _cmd_solve(args):
+    from .api import solve
+
+    result = solve(args.scene, fields=args.fields)
+    d = result.to_dict()
+    text = json.dumps(d, indent=2) if args.json else _solution_table(d)
+    if args.output:
+        _write_atomic(args.output, text + "\n", args.force)
+    else:
+        print(text)
+    return 0
+
+
+def _curve_csv(result):
+    names, data, stable = result.table()
+    rows = [",".join(names + ["stable"])]
+    for row, st in zip(data, stable):
+        rows.append(",".join(f"{v:.17g}" for v in row) + f",{int(bool(st))}")
+    return "\n".join(rows) + "\n"
+
+
+def _plot_curve(result, path, force):
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print("matplotlib is not installed; no plot written (pip install 'capbem[plot]')", file=sys.stderr)
+        return
+    names, data, stable = result.table()
+    ia, iq = names.index("a" if "a" in names else "alpha"), names.index("q" if "q" in names else "Q")
+    fig, ax = plt.subplots(figsize=(6, 4))
+    st = [bool(s) for s in stable]
+    for flag, style, label in ((True, "-", "stable"), (False, "--", "unstable")):
+        pts = [(r[ia], r[iq]) for r, s in zip(data, st) if s == flag]
+        if pts:
+            x, y = zip(*pts)
+            ax.plot(x, y, style, label=label)
+    if result.pulloff is not None:
+        from .result import solution_dict
+
+        p = solution_dict(result.pulloff, result.scene)
+        blk = p["si"] if "si" in p else p["paper"]
+        ax.plot(blk.get("a", blk.get("alpha")), blk.get("q", blk.get("Q")), "ko", label="pull-off")
+    unit = " (SI)" if result.scene.units == "si" else " (paper units)"
+    ax.set_xlabel("contact radius" + unit)
+    ax.set_ylabel("load" + unit)
+    ax.legend()
+    fig.tight_layout()
+    folder = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".capbem-", suffix=".png")
+    os.close(fd)
+    try:
+        if os.path.exists(path) and not force:
+            raise FileExistsError(f"{path} exists; pass --force to overwrite it")
+        fig.savefig(tmp, dpi=120)
+        os.replace(tmp, path)
+    finally:
+        plt.close(fig)
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def _cmd_sweep(args):
+    from .api import sweep
+    from .result import solution_dict
+
+    result = sweep(args.scene)
+    for target in filter(None, (args.output, args.plot)):
+        if os.path.exists(target) and not args.force:
+            raise FileExistsError(f"{target} exists; pass --force to overwrite it")
+    _write_atomic(args.output, _curve_csv(result), args.force)
+    if args.plot:
+        _plot_curve(result, args.plot, args.force)
+    d = result.to_dict()
+    if args.json:
+        print(json.dumps(d, indent=2))
+    else:
+        if result.pulloff is not None:
+            p = solution_dict(result.pulloff, result.scene)
+            blk = p["si"] if "si" in p else p["paper"]
+            print("pull-off: " + ", ".join(f"{k} = {_fmt(v)}" for k, v in blk.items()))
+        print(f"{len(result.solutions)} points written to {args.output}"
+              + ("" if result.complete else f" (incomplete: {result.message})"))
+    return 0 if result.complete else 4
+
+
+def _compare_text(bem, tables):
+    lines = []
+    for i, (s, rows) in enumerate(zip(bem, tables)):
+        lines.append(f"equilibrium {i + 1} (dimensionless, paper variables)")
+        lines.append(f"  {'':>4} {'BEM':>18} {'exact series':>18} {'simplified':>18} "
+                     f"{'|BEM-exact|':>12} {'|BEM-simpl|':>12} {'estimate':>9}")
+        for name, vb, ve, vm, de, dm, est, flag in rows:
+            lines.append(f"  {name:>4} {vb:18.12g} {ve:18.12g} {vm:18.12g} {de:12.2e} {dm:12.2e} {est:9.1e}"
+                         + ("  <-- exceeds 10x estimate" if flag else ""))
+    return "\n".join(lines)
+
+
+def _cmd_compare(args):
+    from .api import compare
+
+    bem, tables = compare(args.scene)
+    print(_compare_text(bem, tables))
+    return 0
+
+
+def _cmd_demo(args):
+    from .api import compare, solve
+    from .scene import builtin_scene
+
+    scene = builtin_scene("demo")
+    print("capbem demo: the paper's Fig. 2 case (n = 1, K = 1e-4, V = 1e-4, Q = 0)")
+    print(_solution_table(solve(scene).to_dict()))
+    print()
+    print(_compare_text(*compare(scene)))
+    if args.plot:
+        from .figures import pressure_plot
+
+        written = pressure_plot(scene, args.plot, args.force)
+        if written:
+            print(f"plot written to {args.plot}")
+    return 0
+
+
+def _parser():
+    from ._version import __version__
+
+    p = argparse.ArgumentParser(prog="capbem", description=__doc__.splitlines()[0])
+    p.add_argument("--version", action="version", version=f"capbem {__version__}")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    s = sub.add_parser("solve", help="solve a [load] scene and print every equilibrium")
+    s.add_argument("scene")
+    s.add_argument("--json", action="store_true", help="print the result as JSON")
+    s.add_argument("-o", "--output", help="write to this file instead of stdout")
+    s.add_argument("--fields", action="store_true", help="include p(r), u(r), h(r)")
+    s.add_argument("--force", action="store_true", help="overwrite an existing output file")
+    s.set_defaults(func=_cmd_solve)
+
+    s = sub.add_parser("sweep", help="trace a [sweep] scene, write the curve, print the pull-off")
+    s.add_argument("scene")
+    s.add_argument("-o", "--output", required=True, help="CSV file for the curve")
+    s.add_argument("--plot", help="PNG file for the curve (needs matplotlib)")
+    s.add_argument("--json", action="store_true")
+    s.add_argument("--force", action="store_true")
+    s.set_defaults(func=_cmd_sweep)
+
+    s = sub.add_parser("compare", help="BEM against the analytic exact and simplified solutions")
+    s.add_argument("scene")
+    s.set_defaults(func=_cmd_compare)
+
+    s = sub.add_parser("demo", help="solve the built-in scene from the paper and compare")
+    s.add_argument("--plot", default="capbem-demo.png",
+                   help="pressure plot to write when matplotlib is installed (default capbem-demo.png)")
+    s.add_argument("--force", action="store_true")
+    s.set_defaults(func=_cmd_demo)
+    return p
+
+
+def main(argv=None):
+    """Run the command line; returns the exit code."""
+    from .errors import CapbemError
+
+    args = _parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except CapbemError as exc:
+        print(f"capbem: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return exc.exit_code
+    except FileExistsError as exc:
+        print(f"capbem: {exc}", file=sys.stderr)
+        return 1
+    except OSError as exc:
+        print(f"capbem: cannot write output: {exc}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
