@@ -75,6 +75,8 @@ _NAMES = {
     "paper": {"K": "K", "V": "V", "P0": "P0", "Q": "Q", "alpha": "alpha"},
 }
 _KELVIN = ("relative_humidity", "temperature", "molar_volume")
+# Cap on sweep points and map axis counts: far beyond any useful curve, far below a memory blow-up.
+_MAX_POINTS = 100_000
 
 
 def _key(units, dimensionless):
@@ -259,7 +261,7 @@ def _read_sweep(sec, units):
         raise sec.error(k, f"sweep.{k} = [{lo!r}, {hi!r}] is invalid: it needs lo < hi")
     if k == keys[0] and not lo > 0:
         raise sec.error(k, f"sweep.{k} = [{lo!r}, {hi!r}] is invalid: contact radii must be positive")
-    return k, lo, hi, sec.integer("points", lo=2)
+    return k, lo, hi, sec.integer("points", lo=2, hi=_MAX_POINTS)
 
 
 def _read_effects(sec):
@@ -272,7 +274,7 @@ def _read_numerics(sec):
     sec.only(("method", "tol", "rings", "degree"))
     method = sec.choice("method", ("bem", "analytic"), "bem")
     numerics = Numerics(tol=sec.number("tol", 1e-8, lo=0.0, hi=1.0, what="a relative tolerance in (0, 1)"),
-                        rings=sec.integer("rings", None, lo=1), degree=sec.integer("degree", None, lo=0, hi=40))
+                        rings=sec.integer("rings", None, lo=1, hi=_MAX_POINTS), degree=sec.integer("degree", None, lo=0, hi=40))
     return method, numerics
 
 
@@ -285,7 +287,7 @@ def _read_axis(sec, units):
                                     f"{misplaced[sec.data['quantity']]}")
     quantity = sec.choice("quantity", quantities)
     lo, hi = sec.pair("range")
-    count = sec.integer("count", lo=1)
+    count = sec.integer("count", lo=1, hi=_MAX_POINTS)
     spacing = sec.choice("spacing", ("linear", "log"), "linear")
     rng = f"{sec.key('range')} = [{lo!r}, {hi!r}]"
     if lo == hi and count > 1:

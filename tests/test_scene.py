@@ -396,7 +396,7 @@ def test_map_parses_and_builds_points():
     "x, y, record, key, words",
     [
         ({"quantity": "E", "range": [1, 2], "count": 2}, KAX, ["fa"], "map.x.quantity", '"alpha"'),
-        ({**QAX, "count": 0}, KAX, ["fa"], "map.x.count", ">= 1"),
+        ({**QAX, "count": 0}, KAX, ["fa"], "map.x.count", "in 1.."),
         (QAX, {**KAX, "range": [-1e-5, 1e-3]}, ["fa"], "map.y.range", "crosses 0"),
         (QAX, {**KAX, "range": [0.0, 1e-3]}, ["fa"], "map.y.range", "crosses 0"),
         ({**QAX, "spacing": "log"}, KAX, ["fa"], "map.x.range", "crosses 0"),
