@@ -14,8 +14,15 @@ kelvin. The scene is made dimensionless with
 variables of section 2 of the paper, p* = L = 1. There ``[solid]``, the
 Kelvin keys and the power-law ``A``/``radius`` are not allowed (A = 1 by
 definition of L); the other profiles read their lengths as dimensionless.
+
+A regime map (issue 9) is ``[map]`` with ``record = [...]`` (names from
+:data:`RECORD_QUANTITIES`) and two axis tables ``[map.x]`` and ``[map.y]``,
+each with ``quantity`` (K, V, Q, alpha, n; in SI surface_tension, volume,
+force, contact_radius, n), ``range = [lo, hi]``, ``count`` and ``spacing``
+("linear" or "log"). An axis overrides the scene's value of its quantity.
 """
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 import json
 import math
@@ -26,7 +33,7 @@ try:
 except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib
 
-from ._validate import MISSING, Section, read_punch, show, type_name
+from ._validate import Section, read_punch, show, type_name
 from .errors import SceneError
 from .problem import CONTROLS, Effects, Numerics, Problem
 from .profiles import PowerProfile
@@ -404,7 +411,7 @@ class Scene:
             On any invalid, missing, conflicting or unknown key.
         """
         source = None if source is None else str(source)
-        top = Section(d, "", source) if isinstance(d, dict) else None
+        top = Section(d, "", source) if isinstance(d, Mapping) else None
         if top is None:
             raise SceneError(f"a scene must be a table of sections, got {type_name(d)}", source=source)
         top.only(SECTIONS)
