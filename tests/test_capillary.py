@@ -1,0 +1,190 @@
+"""The capillary BEM solver against independent routes.
+
+* the paper's series, corrected and audited (capbem.analytic, docs/errata.md):
+  imported here only, never by the solve path;
+* for n = 1, the Maugis-Dugdale relations (Maugis 1992, eqs. for P, delta and
+  the gap condition) with sigma0 = p0 and w = 2 sigma, which every state on the
+  Laplace condition must satisfy whatever its volume;
+* the simplified approach in closed form, (2.21)-(2.22), re-derived in
+  docs/errata.md;
+* self-convergence for profiles with no closed form.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from capbem import analytic
+from capbem.continuation import equilibria_at_load, trace
+from capbem.errors import NoEquilibrium
+from capbem.problem import Effects, Numerics, Problem
+from capbem.profiles import PolynomialProfile, PowerProfile, SphereProfile
+from capbem.solver import initial_state, solve_at
+
+K, V = 1e-4, 1e-4
+
+
+def bem(n, control, value, profile=None, **kw):
+    num = kw.pop("numerics", Numerics())
+    prob = Problem(profile or PowerProfile(n), control, value, K=kw.pop("K", K), V=kw.pop("V", V), numerics=num, **kw)
+    return prob, solve_at(prob, initial_state(prob, value) if control == "alpha" else None)
+
+
+def scales(sol):
+    r = sol.state.response
+    return {
+        "b": sol.b,
+        "p0": sol.p0,
+        "c": abs(r.c_dry) + abs(sol.p0 * r.c_p),
+        "q": abs(r.q_dry) + abs(sol.p0 * r.q_p),
+        "fa": abs(sol.fa),
+    }
+
+
+def series_values(st):
+    return {"b": st.beta, "p0": st.P0, "c": st.C, "q": st.Q, "fa": st.Fa}
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 4])
+@pytest.mark.parametrize("alpha", [0.01, 0.08, 0.3])
+def test_agrees_with_series_within_its_own_estimate(n, alpha):
+    prob = Problem(PowerProfile(n), "alpha", alpha, K=K, V=V)
+    sol = solve_at(prob, initial_state(prob, alpha))
+    ref = series_values(analytic.solve_alpha(alpha, n, K, V))
+    sc = scales(sol)
+    for name, value in ref.items():
+        true = abs(getattr(sol, name) - value) / sc[name]
+        assert true <= max(sol.error_estimate[name], 1e-13), name
+    assert max(sol.error_estimate.values()) < 1e-6  # default tol is 1e-8
+    assert max(sol.residuals.values()) < 1e-6
+
+
+def maugis(sol):
+    """Residuals of the Maugis-Dugdale relations for a paraboloid R = 1/2, E* = 1/pi."""
+    Es, R, w, s0 = 1 / math.pi, 0.5, 2 * K, sol.p0
+    Kc = 4 * Es / 3
+    m = sol.b / sol.a
+    A = sol.a * (Kc / (math.pi * w * R * R)) ** (1 / 3)
+    lam = 2 * s0 * (R / (math.pi * w * Kc * Kc)) ** (1 / 3)
+    asec, sq = math.acos(1 / m), math.sqrt(m * m - 1)
+    gap = lam * A * A / 2 * (sq + (m * m - 2) * asec) + 4 * lam * lam * A / 3 * (sq * asec - m + 1)
+    P = (A ** 3 - lam * A * A * (sq + m * m * asec)) * math.pi * w * R
+    d = (A * A - 4 / 3 * A * lam * sq) / (16 * Es ** 2 / (9 * math.pi ** 2 * w * w * R)) ** (1 / 3)
+    return gap - 1.0, P, d
+
+
+@pytest.mark.parametrize("alpha", [0.02, 0.1, 0.2])
+def test_maugis_dugdale_relations_hold_for_n1(alpha):
+    _, sol = bem(1, "alpha", alpha)
+    gap, P, d = maugis(sol)
+    sc = scales(sol)
+    assert abs(gap) < 1e-8
+    assert abs(P - sol.q) / sc["q"] < 1e-8
+    assert abs(d - sol.c) / sc["c"] < 1e-8
+
+
+def test_laplace_pressure_control_is_maugis_dugdale():
+    # p0 fixed (Kelvin-like): b follows from (1.2); the state obeys Maugis 1992
+    prob = Problem(PowerProfile(1), "alpha", 0.1, K=K, P0=0.03)
+    sol = solve_at(prob, initial_state(prob, 0.1))
+    gap, P, d = maugis(sol)
+    assert sol.p0 == 0.03
+    assert abs(gap) < 1e-8
+    assert abs(P - sol.q) / scales(sol)["q"] < 1e-8
+
+
+@pytest.mark.parametrize("n", [1, 2, 3])
+def test_pulloff_matches_series(n):
+    prob = Problem(PowerProfile(n), "Q", 0.0, K=K, V=V)
+    curve = trace(prob, points=30, stability=False)
+    ref = analytic.pulloff(n, K, V)
+    assert curve.pulloff.q == pytest.approx(ref.Q, rel=1e-7)
+    # q is flat at its minimum, so a is fixed only to about sqrt(tol)
+    assert curve.pulloff.a == pytest.approx(ref.alpha, rel=1e-3)
+
+
+@pytest.mark.parametrize("n", [1, 2])
+def test_both_roots_in_the_non_unique_range(n):
+    ref_pull = analytic.pulloff(n, K, V)
+    Q = 0.8 * ref_pull.Q
+    prob = Problem(PowerProfile(n), "Q", Q, K=K, V=V)
+    sols = equilibria_at_load(prob)
+    refs = analytic.solve_load(Q, n, K, V)
+    assert len(sols) == len(refs) == 2
+    assert [s.stable for s in sols] == [False, True] == [r.stable for r in refs]
+    for s, r in zip(sols, refs):
+        assert s.a == pytest.approx(r.alpha, rel=1e-7)
+        assert s.q == pytest.approx(Q, rel=1e-8)
+
+
+def test_load_beyond_pulloff_raises_with_the_pulloff_force():
+    ref = analytic.pulloff(1, K, V)
+    prob = Problem(PowerProfile(1), "Q", 1.5 * ref.Q, K=K, V=V)
+    with pytest.raises(NoEquilibrium) as info:
+        equilibria_at_load(prob)
+    assert info.value.pulloff == pytest.approx(ref.Q, rel=1e-6)
+    assert "pull-off" in str(info.value)
+
+
+@pytest.mark.parametrize("n", [1, 2, 3])
+@pytest.mark.parametrize("alpha", [0.02, 0.1])
+def test_simplified_approach_reproduces_2_21_and_2_22(n, alpha):
+    simple = Effects(outer_deformation=False)
+    prob = Problem(PowerProfile(n), "alpha", alpha, K=K, V=V, effects=simple)
+    sol = solve_at(prob, initial_state(prob, alpha))
+    g = sol.a / sol.b
+    # (2.22): V = pi b^(2n+2) (1 - (n+1) g^(2n) + n g^(2n+2)) / (n+1); (2.21): P0 = 2K / (b^2n (1 - g^2n))
+    assert math.pi * sol.b ** (2 * n + 2) * (1 - (n + 1) * g ** (2 * n) + n * g ** (2 * n + 2)) / (n + 1) == pytest.approx(V, rel=1e-12)
+    assert sol.p0 == pytest.approx(2 * K / (sol.b ** (2 * n) * (1 - g ** (2 * n))), rel=1e-12)
+    ref = analytic.solve_alpha(alpha, n, K, V, approach="simplified")
+    assert sol.q == pytest.approx(ref.Q, abs=1e-9 * scales(sol)["q"])
+
+
+def test_gamma_control_matches_alpha_control():
+    ref = analytic.solve_alpha(0.1, 2, K, V)
+    prob = Problem(PowerProfile(2), "gamma", ref.gamma, K=K, V=V)
+    from capbem.solver import _gamma_start
+
+    sol = solve_at(prob, _gamma_start(prob))
+    assert sol.a == pytest.approx(0.1, rel=1e-8)
+
+
+def test_azimuthal_curvature_lowers_the_suction():
+    _, plain = bem(1, "alpha", 0.1)
+    prob = Problem(PowerProfile(1), "alpha", 0.1, K=K, V=V, effects=Effects(azimuthal_curvature=True))
+    sol = solve_at(prob, initial_state(prob, 0.1))
+    assert sol.p0 < plain.p0
+    assert sol.residuals["laplace"] < 1e-10
+
+
+@pytest.mark.parametrize(
+    "profile",
+    [SphereProfile(0.5), PolynomialProfile(((1.0, 3.0),)), PolynomialProfile(((1.0, 2.0), (2.0, 4.0)))],
+    ids=["sphere", "r^3", "r^2+2r^4"],
+)
+def test_arbitrary_profiles_converge(profile):
+    prob = Problem(profile, "alpha", 0.08, K=K, V=V)
+    sol = solve_at(prob, initial_state(prob, 0.08))
+    assert max(sol.residuals.values()) < 1e-6
+    # self-convergence in the degree against a much finer solve
+    fine = solve_at(prob.replace(numerics=Numerics(degree=24)), initial_state(prob, 0.08))
+    errs = []
+    degrees = [2, 4, 6, 8]
+    for d in degrees:
+        s = solve_at(prob.replace(numerics=Numerics(degree=d)), initial_state(prob, 0.08), check=False)
+        errs.append(abs(s.q - fine.q) / scales(fine)["q"])
+    rate = -np.polyfit(degrees, np.log10(errs), 1)[0]
+    assert rate > 0.6  # decades per degree; measured 0.86 (sphere), 1.09 (r^3), 0.86 (r^2 + 2 r^4)
+    assert errs[-1] < 1e-6
+
+
+def test_trace_passes_the_turning_point():
+    prob = Problem(PowerProfile(1), "Q", 0.0, K=K, V=V)
+    curve = trace(prob, points=25)
+    assert curve.complete
+    q = np.array([s.q for s in curve.solutions])
+    flags = [s.stable for s in curve.solutions]
+    i = int(np.argmin(q))
+    assert 0 < i < len(q) - 1
+    assert not any(flags[: i - 1]) and all(flags[i + 1:])
