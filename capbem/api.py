@@ -114,6 +114,9 @@ def solve(scene, fields=False):
     Result
     """
     scene = _as_scene(scene)
+    if scene.load is None:
+        raise SceneError("this scene has no [load] table; a [sweep] scene is run with `capbem sweep`",
+                         key="load", source=scene.source)
     t0 = time.perf_counter()
     problem = scene.problem()
     if scene.method == "analytic":

@@ -202,6 +202,18 @@ def _load_solution(problem, sol, stable):
 
     prob = problem.replace(control="alpha", value=sol.a)
     full = solve_at(prob, _start(sol), check=True, stability=False)
+    est = _propagate(prob, full)
+    tol = problem.numerics.tol
+    if est["a"] > tol and problem.numerics.degree is None:
+        # a flat load curve amplifies the load error into the radius: tighten once
+        tighter = max(tol * tol / est["a"], 1e-13)
+        prob = prob.replace(numerics=dataclasses.replace(prob.numerics, tol=tighter))
+        full = solve_at(prob, _start(full), check=True, stability=False)
+        est = _propagate(prob, full)
+    return dataclasses.replace(full, stable=stable, error_estimate=est)
+
+
+def _propagate(prob, full):
     h = 1e-5 * full.a
     lo = solve_at(prob.replace(value=full.a - h), _start(full), check=False, stability=False)
     hi = solve_at(prob.replace(value=full.a + h), _start(full), check=False, stability=False)
@@ -214,4 +226,4 @@ def _load_solution(problem, sol, stable):
     for name in ("b", "p0", "c", "fa"):
         dx = abs(getattr(hi, name) - getattr(lo, name)) / (2 * h) * da
         est[name] = max(est[name], dx / max(abs(getattr(full, name)), 1e-300))
-    return dataclasses.replace(full, stable=stable, error_estimate=est)
+    return est
