@@ -10,6 +10,7 @@ docs/errata.md), which Gauss quadrature evaluates to machine precision.
 """
 
 import math
+import numbers
 from functools import lru_cache
 
 import numpy as np
@@ -21,7 +22,7 @@ GAMMA_SWITCH = 0.5
 
 def check_n(n):
     """The exponent n of f = r**(2n) as an int; ValueError unless an integer >= 1."""
-    if isinstance(n, bool):
+    if isinstance(n, bool) or not isinstance(n, numbers.Real):
         raise ValueError(f"n must be an integer >= 1, got {n!r}")
     try:
         value = float(n)
@@ -45,6 +46,26 @@ def coefficients(n):
     c = np.array([math.prod(2.0 * j / (2.0 * j + 1.0) for j in range(1, k)) for k in range(1, n + 1)])
     e = np.array([math.prod((2.0 * j - 1.0) / (2.0 * j) for j in range(1, k)) for k in range(1, n + 1)])
     return kappa, lam, c, e
+
+
+def outer_moment(n, rho):
+    """I_n(rho) = int_0^1 x**2n / sqrt(rho**2 - x**2) dx for rho > 1.
+
+    The closed form after (2.17) subtracts two terms of size rho**2n / rho from
+    a result of size 1 / rho; for rho >= 2 the binomial series
+    I_n = sum_j (2j-1)!!/(2j)!! rho**(-2j-1) / (2n+2j+1) is used instead.
+    """
+    _, _, c, _ = coefficients(n)
+    rho = np.asarray(rho, dtype=float)
+    r = np.maximum(rho, 1.0)
+    closed = np.prod([(2.0 * j - 1.0) / (2.0 * j) for j in range(1, n + 1)]) * r ** (2 * n) * (
+        np.arcsin(1.0 / r) - np.sqrt((r - 1.0) * (r + 1.0)) * sum(ck * r ** (-2 * k) for k, ck in enumerate(c, 1)))
+    x2 = 1.0 / np.maximum(r, 2.0) ** 2
+    series, term = np.zeros_like(x2), np.ones_like(x2)
+    for j in range(60):
+        series = series + term / (2 * n + 2 * j + 1)
+        term = term * x2 * (2 * j + 1) / (2 * j + 2)
+    return np.where(r >= 2.0, series * np.sqrt(x2), closed)
 
 
 def even_poly(coef, x2):

@@ -90,7 +90,7 @@ def displacement(rho, n, alpha, gamma, P0):
     contact U = C - (alpha rho)**2n, (1.3).
     """
     n = _s.check_n(n)
-    _, _, c, _ = _s.coefficients(n)
+    kappa = _s.coefficients(n)[0]
     g = float(_gamma(gamma))
     if g == 0.0:
         raise ValueError("the displacement needs gamma > 0 (a contact)")
@@ -98,11 +98,9 @@ def displacement(rho, n, alpha, gamma, P0):
     C = float(penetration(n, alpha, g, P0))
     rho = np.asarray(rho, dtype=float)
     r = np.maximum(rho, 1.0)
-    x2 = r * r
-    sq = np.sqrt((r - 1.0) * (r + 1.0))
     asin = np.arcsin(1.0 / r)
-    shape = (2.0 / np.pi) * (C - (alpha * r) ** (2 * n)) * asin \
-        + (2.0 / np.pi) * alpha ** (2 * n) * sq * _s.even_poly(c, x2)
+    # (2/pi)(C arcsin(1/rho) - kappa alpha**2n I_n(rho)) is the first two terms of (2.13)
+    shape = (2.0 / np.pi) * (C * asin - kappa * alpha ** (2 * n) * _s.outer_moment(n, r))
     on = r <= 1.0 / g
     m_on = np.minimum((g * r) ** 2, 1.0)
     u_on = -4.0 * P0 * beta * (special.ellipe(m_on) - special.ellipeinc(np.where(on, asin, 0.0), m_on))

@@ -75,6 +75,10 @@ class Case:
         # size of the terms of U and H: the relative tolerance refers to it
         self.scale = (2 * n) * alpha ** (2 * n) + 2 * np.pi * P0 * self.b
 
+    def hscale(self, rho):
+        """Size of the terms of the gap (1.1) at rho: f(r) enters it."""
+        return self.scale + (rho * self.a) ** (2 * self.n)
+
     @functools.cached_property
     def u_a(self):
         return u_quad(self.a, self.p_in, self.a, self.b, self.P0, self.cuts)
@@ -239,14 +243,14 @@ def test_gap_2_18(n, g):
     # reference: (1.1) with U from quadrature of (1.5)
     c = case(n, g)
     for rho in rhos_outside(g):
-        assert rel(float(an.gap(rho, n, c.a, g, c.P0)), c.h(rho), c.scale) < TOL
+        assert rel(float(an.gap(rho, n, c.a, g, c.P0)), c.h(rho), c.hscale(rho)) < TOL
 
 
 @pytest.mark.parametrize("n,g", [(1, 0.5), (2, 0.3)])
 def test_printed_gap_2_18_fails(n, g):
     c = case(n, g)
     for rho in rhos_outside(g)[:2]:
-        assert rel(pf.H_2_18(rho, n, c.b, g, c.P0), c.h(rho), c.scale) > 1e-2
+        assert rel(pf.H_2_18(rho, n, c.b, g, c.P0), c.h(rho), c.hscale(rho)) > 1e-2
 
 
 @pytest.mark.parametrize("n,g", GRID)
@@ -255,10 +259,12 @@ def test_laplace_2_19(n, g):
     K = 1e-3
     b = ALPHA / g
     P0 = float(an.laplace_pressure(n, b, g, K))
-    assert rel(pf.P0_2_19(n, b, g, K), P0) < 1e-8  # printed form: same root, with cancellation as K -> 0
+    B1, B2 = an.laplace_coefficients(n, b, g)
+    # the printed form is the same root but cancels when 4 |B1| K << B2^2 (the corrected form does not)
+    assert rel(pf.P0_2_19(n, b, g, K), P0) < 1e-14 * (1 + B2**2 / abs(B1 * K))
     c = case(n, g, P0)
     H = c.h(1 / g)
-    assert rel(2 * K / H, P0) < TOL * c.scale / H
+    assert rel(2 * K / H, P0) < TOL * c.hscale(1 / g) / H
     B1, B2 = an.laplace_coefficients(n, b, g)
     assert B1 < 0 < B2  # so the other root (B2 + sqrt(.)) / (2 B1) is negative
 
@@ -268,7 +274,7 @@ def test_volume_2_20(n, g):
     # reference: (1.6) of the quadrature gap (Case.volume)
     c = case(n, g)
     ref = c.volume
-    scale = math.pi * (c.b**2 - c.a**2) * c.scale  # size of the cancelling terms of (1.6)
+    scale = math.pi * (c.b**2 - c.a**2) * c.hscale(1 / g)  # size of the cancelling terms of (1.6)
     assert rel(float(an.volume(n, c.b, g, c.P0)), ref, scale) < TOL
     assert rel(float(an.volume(n, c.b, g, c.P0)), ref) < 1e-9
 
@@ -480,13 +486,19 @@ def test_solvers_round_trip(approach, n, K, V):
         assert rel(float(an.laplace_pressure(n, s.beta, s.gamma, K)), s.P0) < 1e-14
     else:
         assert rel(s.beta, float(an.simplified_beta(n, 0.5, V))) < 1e-14
-    for alpha in (0.5 * po.alpha if po.alpha > 1e-6 else 1e-3, 2 * po.alpha + 1e-3):
+    eps = np.finfo(float).eps
+    for g in (0.3, 0.9, 1 - 1e-5):
+        alpha = an.solve_gamma(g, n, K, V, approach).alpha
         st = an.solve_alpha(alpha, n, K, V, approach)
-        assert rel(st.alpha, alpha) < 1e-12
+        # gamma is a float: 1 - gamma near 1 is resolved to eps / (1 - gamma) only
+        assert rel(st.alpha, alpha) < 1e-12 + 10 * eps / (1 - g)
         roots = an.solve_load(st.Q, n, K, V, approach)
         same = min(roots, key=lambda r: abs(r.alpha - alpha))
-        assert rel(same.alpha, alpha) < 1e-7 and same.stable == st.stable
-        assert all(rel(r.Q, st.Q, abs(st.Q) + st.Fa) < 1e-10 for r in roots)
+        # conditioning of alpha(Q): the rounding of Q = Q_dry - F_a over the slope dQ/dalpha
+        cond = (abs(st.Q) + 2 * st.Fa) / abs(st.dQ_dalpha * alpha)
+        assert rel(same.alpha, alpha) < 1e3 * eps * cond + 10 * eps / (1 - g) + 1e-12
+        assert same.stable == st.stable
+        assert all(rel(r.Q, st.Q, abs(st.Q) + st.Fa) < 1e-10 + 1e2 * eps / (1 - r.gamma) for r in roots)
         assert [r.alpha for r in roots] == sorted(r.alpha for r in roots)
     with pytest.raises(NoEquilibrium) as err:
         an.solve_load(po.Q - 0.01 * abs(po.Q), n, K, V, approach)
