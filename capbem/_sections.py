@@ -1,0 +1,296 @@
+"""Scene sections: the part dataclasses and the readers of each table.
+
+:mod:`capbem.scene` assembles these into a :class:`~capbem.scene.Scene` and
+re-exports the public names. Each ``_read_*`` takes a
+:class:`capbem._validate.Section` and returns frozen values in the scene's
+units; cross-section rules (a load needs a liquid, a map its axes' physics)
+stay in :mod:`capbem.scene`.
+"""
+
+from dataclasses import dataclass
+import math
+
+from ._validate import Section, show
+from .problem import Effects, Numerics
+from .units import kelvin_pressure, reduced_modulus
+
+__all__ = ["Solid", "Liquid", "Load", "Sweep", "MapAxis", "MapSpec", "RECORD_QUANTITIES"]
+
+#: The quantities a ``[map]`` may record, with their meaning.
+RECORD_QUANTITIES = {
+    "alpha": "contact radius of the exact solution (scene units)",
+    "beta": "outer meniscus radius of the exact solution (scene units)",
+    "gamma": "a/b of the exact solution",
+    "q": "load of the exact solution (scene units)",
+    "p0": "Laplace pressure of the exact solution (scene units)",
+    "fa": "capillary adhesion force F_a of the exact solution (scene units)",
+    "fa_rel_diff": "|F_a(simplified) - F_a(exact)| / |F_a(exact)|",
+    "p0_rel_diff": "|P0(simplified) - P0(exact)| / |P0(exact)|",
+    "alpha_rel_diff": "|alpha(simplified) - alpha(exact)| / alpha(exact)",
+    "beta_rel_diff": "|beta(simplified) - beta(exact)| / beta(exact)",
+    "fa_over_rigid": "F_a(exact) / (2 pi K (1 + gamma**2)), the rigid n = 1 value",
+    "pulloff": "pull-off force, the most tensile load with an equilibrium (scene units)",
+    "pulloff_over_2pik": "|pull-off force| / (2 pi K), dimensionless in either unit system",
+    "iterations": "Newton iterations of the exact solve",
+}
+_DRY_RECORDS = ("alpha", "q", "iterations")
+_LOADLESS_RECORDS = ("pulloff", "pulloff_over_2pik")
+
+# Scene-unit key -> dimensionless name, per unit system.
+_NAMES = {
+    "si": {"surface_tension": "K", "volume": "V", "laplace_pressure": "P0", "force": "Q", "contact_radius": "alpha"},
+    "paper": {"K": "K", "V": "V", "P0": "P0", "Q": "Q", "alpha": "alpha"},
+}
+_KELVIN = ("relative_humidity", "temperature", "molar_volume")
+# Cap on sweep points and map axis counts: far beyond any useful curve, far below a memory blow-up.
+_MAX_POINTS = 100_000
+
+
+def _key(units, dimensionless):
+    """The scene-unit key of a dimensionless quantity ("Q" -> "force" in SI)."""
+    return next((k for k, v in _NAMES[units].items() if v == dimensionless), dimensionless)
+
+
+def _misplaced(units, keys):
+    """Hints for keys that belong to the other unit system."""
+    other = "paper" if units == "si" else "si"
+    hints = {}
+    for k in keys:
+        if k in _KELVIN and units == "paper":
+            hints[k] = 'the Kelvin control is SI only; with units = "paper" give P0'
+        elif k in _NAMES[other]:
+            mine = _key(units, _NAMES[other][k])
+            hints[k] = f'{k} belongs to units = "{other}"; with units = "{units}" give {mine}'
+    return hints
+
+
+@dataclass(frozen=True)
+class Solid:
+    """The elastic half-space (SI only).
+
+    reduced_modulus : E* = E / (1 - nu**2), Pa.
+    E, nu : Young's modulus (Pa) and Poisson's ratio, when given.
+    """
+
+    reduced_modulus: float
+    E: float | None = None
+    nu: float | None = None
+
+
+@dataclass(frozen=True)
+class Liquid:
+    """The meniscus, in the scene's units.
+
+    surface_tension : sigma, N/m (paper: K).
+    contact_angle : theta, degrees, in [0, 90).
+    control : "volume", "relative_humidity" or "laplace_pressure", the key that fixes it.
+    volume : m**3 (paper: V), for the volume control.
+    laplace_pressure : p0, Pa (paper: P0); for the Kelvin control the value it fixes.
+    relative_humidity, temperature, molar_volume : the Kelvin inputs (-, K, m**3/mol).
+    """
+
+    surface_tension: float
+    contact_angle: float
+    control: str
+    volume: float | None = None
+    laplace_pressure: float | None = None
+    relative_humidity: float | None = None
+    temperature: float | None = None
+    molar_volume: float | None = None
+
+    @property
+    def cos_theta(self):
+        return math.cos(math.radians(self.contact_angle))
+
+
+@dataclass(frozen=True)
+class Load:
+    """The [load] control: ``control`` in CONTROLS with its dimensionless ``value``;
+    ``key`` and ``given`` are the input key and value, in the scene's units."""
+
+    control: str
+    value: float
+    key: str
+    given: float
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """A [sweep]: ``points`` dimensionless values of ``control`` ("alpha" or "Q") from lo to hi."""
+
+    control: str
+    lo: float
+    hi: float
+    points: int
+    key: str
+
+    def values(self):
+        import numpy as np
+
+        return tuple(float(v) for v in np.linspace(self.lo, self.hi, self.points))
+
+
+@dataclass(frozen=True)
+class MapAxis:
+    """One axis of a [map]: ``quantity`` (a scene-unit key) over [lo, hi], ``count`` points."""
+
+    quantity: str
+    lo: float
+    hi: float
+    count: int
+    spacing: str = "linear"
+
+    def values(self):
+        """The axis points, in the scene's units."""
+        import numpy as np
+
+        if self.count == 1:
+            return (self.lo,)
+        space = np.geomspace if self.spacing == "log" else np.linspace
+        return tuple(float(v) for v in space(self.lo, self.hi, self.count))
+
+
+@dataclass(frozen=True)
+class MapSpec:
+    """A regime map: axes ``x`` and ``y`` and the ``record`` names (see RECORD_QUANTITIES)."""
+
+    x: MapAxis
+    y: MapAxis
+    record: tuple
+
+
+def _read_solid(sec):
+    sec.only(("E", "nu", "reduced_modulus"))
+    if sec.one_of(("E", "reduced_modulus"), "elastic modulus") == "reduced_modulus":
+        if sec.has("nu"):
+            raise sec.error("nu", "solid.nu conflicts with solid.reduced_modulus: give E and nu, or reduced_modulus")
+        return Solid(sec.positive("reduced_modulus", what="a positive modulus E/(1-nu**2), Pa"))
+    E = sec.positive("E", what="a positive Young's modulus, Pa")
+    nu = sec.number("nu", lo=-1.0, hi=0.5, hi_open=False, what="a Poisson's ratio in (-1, 0.5]")
+    modulus = reduced_modulus(E, nu)
+    if not math.isfinite(modulus):
+        raise sec.error("E", f"solid.E = {show(E)} with nu = {show(nu)} gives a modulus out of floating-point range")
+    return Solid(modulus, E, nu)
+
+
+def _read_liquid(sec, units):
+    si = units == "si"
+    names = ("surface_tension", "volume", "laplace_pressure") + _KELVIN if si else ("K", "V", "P0")
+    sec.only(names + ("contact_angle",), _misplaced(units, ("K", "V", "P0", "surface_tension", "volume",
+                                                            "laplace_pressure") + _KELVIN))
+    sigma = sec.positive(names[0], what="a positive surface tension" + (", N/m" if si else " K = sigma/(p* L)"))
+    angle = sec.number("contact_angle", 0.0, lo=0.0, hi=90.0, lo_open=False, what="an angle in degrees in [0, 90)")
+    controls = (names[1], "relative_humidity", names[2]) if si else names[1:]
+    control = sec.one_of(controls, "meniscus control")
+    if control != "relative_humidity":
+        for k in _KELVIN[1:]:
+            if sec.has(k):
+                raise sec.error(k, f"liquid.{k} applies only with liquid.relative_humidity (the Kelvin control)")
+    if control == names[1]:
+        volume = sec.positive(control, what="a positive volume" + (", m**3" if si else " V = v/L**3"))
+        return Liquid(sigma, angle, "volume", volume=volume)
+    if control == names[2]:
+        p0 = sec.positive(control, what="a positive Laplace pressure" + (", Pa" if si else " P0 = p0/p*"))
+        return Liquid(sigma, angle, "laplace_pressure", laplace_pressure=p0)
+    rh = sec.number("relative_humidity", lo=0.0, hi=1.0, what="a relative humidity in (0, 1)")
+    temperature = sec.positive("temperature", what="a positive absolute temperature, K")
+    molar_volume = sec.positive("molar_volume", what="a positive molar volume, m**3/mol")
+    try:
+        p0 = kelvin_pressure(rh, temperature, molar_volume)
+    except (ArithmeticError, ValueError):
+        p0 = math.inf
+    if not (math.isfinite(p0) and p0 > 0):
+        raise sec.error("relative_humidity", f"Kelvin's equation gives p0 = {p0!r} Pa, out of range")
+    return Liquid(sigma, angle, "relative_humidity", laplace_pressure=p0, relative_humidity=rh,
+                  temperature=temperature, molar_volume=molar_volume)
+
+
+def _read_load(sec, units, meniscus):
+    keys = (_key(units, "Q"), _key(units, "alpha"), "gamma")
+    sec.only(keys, _misplaced(units, ("Q", "alpha", "force", "contact_radius")))
+    k = sec.one_of(keys, "load control")
+    if k == "gamma":
+        if not meniscus:
+            raise sec.error(k, "load.gamma = a/b needs the meniscus; with effects.meniscus = false give "
+                               f"{keys[0]} or {keys[1]}")
+        return k, sec.number(k, lo=0.0, hi=1.0, what="a/b in (0, 1)")
+    if k == keys[1]:
+        return k, sec.positive(k, what="a positive contact radius")
+    return k, sec.number(k, what="a finite load (negative is tensile)")
+
+
+def _read_sweep(sec, units):
+    keys = (_key(units, "alpha"), _key(units, "Q"))
+    sec.only(keys + ("points",), _misplaced(units, ("Q", "alpha", "force", "contact_radius")))
+    k = sec.one_of(keys, "swept control")
+    lo, hi = sec.pair(k)
+    if not lo < hi:
+        raise sec.error(k, f"sweep.{k} = [{lo!r}, {hi!r}] is invalid: it needs lo < hi")
+    if k == keys[0] and not lo > 0:
+        raise sec.error(k, f"sweep.{k} = [{lo!r}, {hi!r}] is invalid: contact radii must be positive")
+    return k, lo, hi, sec.integer("points", lo=2, hi=_MAX_POINTS)
+
+
+def _read_effects(sec):
+    sec.only(("meniscus", "outer_deformation", "azimuthal_curvature"))
+    return Effects(sec.boolean("meniscus", True), sec.boolean("outer_deformation", True),
+                   sec.boolean("azimuthal_curvature", False))
+
+
+def _read_numerics(sec):
+    sec.only(("method", "tol", "rings", "degree"))
+    method = sec.choice("method", ("bem", "analytic"), "bem")
+    numerics = Numerics(tol=sec.number("tol", 1e-8, lo=0.0, hi=1.0, what="a relative tolerance in (0, 1)"),
+                        rings=sec.integer("rings", None, lo=1, hi=_MAX_POINTS), degree=sec.integer("degree", None, lo=0, hi=40))
+    return method, numerics
+
+
+def _read_axis(sec, units):
+    quantities = tuple(_key(units, q) for q in ("K", "V", "Q", "alpha")) + ("n",)
+    sec.only(("quantity", "range", "count", "spacing"))
+    misplaced = _misplaced(units, ("K", "V", "Q", "alpha", "surface_tension", "volume", "force", "contact_radius"))
+    if sec.data.get("quantity") in misplaced:
+        raise sec.error("quantity", f"{sec.key('quantity')} = {show(sec.data['quantity'])}: "
+                                    f"{misplaced[sec.data['quantity']]}")
+    quantity = sec.choice("quantity", quantities)
+    lo, hi = sec.pair("range")
+    count = sec.integer("count", lo=1, hi=_MAX_POINTS)
+    spacing = sec.choice("spacing", ("linear", "log"), "linear")
+    rng = f"{sec.key('range')} = [{lo!r}, {hi!r}]"
+    if lo == hi and count > 1:
+        raise sec.error("range", f"{rng} is a single point: give lo < hi, or count = 1")
+    if spacing == "log" and not lo * hi > 0:
+        raise sec.error("range", f"{rng} includes or crosses 0, so spacing = \"log\" is impossible; "
+                                 "use spacing = \"linear\" or a range of one sign")
+    floor = 0.5 if quantity == "n" else (None if quantity == _key(units, "Q") else 0.0)
+    if floor is not None and not lo > floor:
+        raise sec.error("range", f"{rng} is invalid: {quantity} must stay > {floor:g}")
+    return MapAxis(quantity, lo, hi, count, spacing)
+
+
+def _read_map(sec, units):
+    sec.only(("x", "y", "record"))
+    axes = []
+    for name in ("x", "y"):
+        if not sec.has(name):
+            raise sec.error(name, f"map.{name} is required: a table with quantity, range, count and spacing")
+        axis_sec = Section(sec.data[name], f"map.{name}", sec.source)
+        axes.append(_read_axis(axis_sec, units))
+        sec.out[name] = axis_sec.out
+    x, y = axes
+    loads = (_key(units, "Q"), _key(units, "alpha"))
+    if x.quantity == y.quantity or (x.quantity in loads and y.quantity in loads):
+        raise sec.error("y", f"map.x.quantity = {show(x.quantity)} and map.y.quantity = {show(y.quantity)} "
+                             "conflict: the axes must be two different controls, at most one of them a load")
+    record = sec.data.get("record")
+    valid = ", ".join(RECORD_QUANTITIES)
+    if not isinstance(record, (list, tuple)) or not record:
+        raise sec.error("record", f"map.record must be a non-empty array of names, got {show(record)}; "
+                                  f"valid names are: {valid}")
+    for name in record:
+        if not isinstance(name, str) or name not in RECORD_QUANTITIES:
+            raise sec.error("record", f"map.record holds {show(name)}, not a known quantity; valid names are: {valid}")
+    if len(set(record)) != len(record):
+        raise sec.error("record", f"map.record = {show(record)} names a quantity twice")
+    sec.out["record"] = list(record)
+    return MapSpec(x, y, tuple(record))
