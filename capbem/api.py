@@ -12,7 +12,7 @@ import time
 import numpy as np
 
 from .continuation import equilibria_at_load, trace
-from .errors import SceneError
+from .errors import NoEquilibrium, SceneError
 from .profiles import PowerProfile
 from .result import CurveResult, Result
 from .solver import Solution, initial_state, solve_at
@@ -75,7 +75,7 @@ def analytic_solutions(problem, approach="exact"):
     from . import analytic
 
     prof = problem.profile
-    if not isinstance(prof, PowerProfile) or not float(prof.n).is_integer() or prof.A != 1.0:
+    if not isinstance(prof, PowerProfile) or not float(prof.n).is_integer() or abs(prof.A - 1.0) > 1e-12:
         raise SceneError("method = 'analytic' needs a power-law punch with integer n", key="numerics.method")
     if problem.V is None or not problem.effects.meniscus or problem.effects.azimuthal_curvature \
             or problem.cos_theta != 1.0:
@@ -97,6 +97,15 @@ def analytic_solutions(problem, approach="exact"):
                             stable=bool(s.stable), error_estimate={}, residuals={}, rings=0, degree=0,
                             iterations=0, history=(), state=s))
     return out
+
+
+def _in_scene_units(exc, scene):
+    """A NoEquilibrium re-stated in newtons for an SI scene (the solvers speak in Q)."""
+    if scene.units != "si" or exc.pulloff is None or scene.load.key != "force":
+        return exc
+    pull = scene.scaling.force_from_paper(exc.pulloff)
+    return NoEquilibrium(f"load.force = {scene.load.given:.6g} N is beyond pull-off: the pull-off force is "
+                         f"{pull:.6g} N (dimensionless: {exc})", pulloff=pull)
 
 
 def solve(scene, fields=False):
@@ -123,7 +132,10 @@ def solve(scene, fields=False):
         sols = analytic_solutions(problem)
         flds = None
     else:
-        sols = _bem(problem)
+        try:
+            sols = _bem(problem)
+        except NoEquilibrium as exc:
+            raise _in_scene_units(exc, scene) from None
         flds = tuple(_fields(problem, s) for s in sols) if fields else None
     return Result(scene, tuple(sols), scene.method, time.perf_counter() - t0, flds)
 
@@ -137,7 +149,8 @@ def sweep(scene):
     """
     scene = _as_scene(scene)
     if scene.sweep is None:
-        raise SceneError("this scene has no [sweep] table", key="sweep")
+        raise SceneError("this scene has no [sweep] table; a [load] scene is run with `capbem solve`",
+                         key="sweep", source=scene.source)
     t0 = time.perf_counter()
     sw = scene.sweep
     base = scene.problem(control="alpha", value=max(sw.lo, 1e-300) if sw.control == "alpha" else 1.0)
