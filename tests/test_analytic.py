@@ -498,7 +498,7 @@ def test_solvers_round_trip(approach, n, K, V):
         cond = (abs(st.Q) + 2 * st.Fa) / abs(st.dQ_dalpha * alpha)
         assert rel(same.alpha, alpha) < 1e3 * eps * cond + 10 * eps / (1 - g) + 1e-12
         assert same.stable == st.stable
-        assert all(rel(r.Q, st.Q, abs(st.Q) + st.Fa) < 1e-10 + 1e2 * eps / (1 - r.gamma) for r in roots)
+        assert all(rel(r.Q, st.Q, abs(st.Q) + r.Fa) < 1e-10 + 1e2 * eps / (1 - r.gamma) for r in roots)
         assert [r.alpha for r in roots] == sorted(r.alpha for r in roots)
     with pytest.raises(NoEquilibrium) as err:
         an.solve_load(po.Q - 0.01 * abs(po.Q), n, K, V, approach)
