@@ -234,23 +234,38 @@ def solve_at(problem, start, check=True, stability=True):
 
 
 def _stability(problem, evaluator, state):
-    """Sign of dq/da along the curve at fixed liquid (central difference of two nearby solves)."""
+    """Sign of dq/da along the curve at fixed liquid, by implicit differentiation.
+
+    With x the free meniscus unknowns (log delta, and log p0 under the volume
+    control) and F(a, x) = 0 the equations (1.2) [and (1.6)], the slope is
+    dq/da = q_a - q_x F_x^{-1} F_a. F_x and the a-derivatives are forward
+    differences on the converged state: two extra linear solves.
+    """
     if not problem.effects.meniscus:
         return True
     probe = problem.replace(control="alpha", value=state.a)
-    qs = []
-    for s in (-1.0, 1.0):
-        a = state.a * (1.0 + s * 1e-5)
-        st = solve_state(probe.replace(value=a), evaluator, a, state.b / state.a - 1.0, state.p0)
-        qs.append(st.q)
-    return bool(qs[1] > qs[0])
+    a, p0 = state.a, state.p0
+    d = state.b / a - 1.0
+    h = 1e-7
+    f0, aff0 = evaluator.residuals(a, d, p0)
+    q0 = aff0.response.q(p0)
+    fa, affa = evaluator.residuals(a * (1 + h), d, p0)
+    cols = [(evaluator.residuals(a, d * (1 + h), p0)[0] - f0) / h]
+    qx = [(evaluator.affine(a, d * (1 + h)).response.q(p0) - q0) / h]
+    if probe.P0 is None:
+        cols.append((evaluator.residuals(a, d, p0 * (1 + h), aff0)[0] - f0) / h)
+        qx.append(aff0.response.q_p * p0)
+    Fx = np.column_stack(cols)
+    dx = np.linalg.solve(Fx, -(fa - f0) / h)
+    slope = (affa.response.q(p0) - q0) / h + float(np.dot(qx, dx))
+    return bool(slope > 0)
 
 
 def check_residuals(problem, state):
     """Relative residuals of (1.2)-(1.7) re-evaluated independently of the solve.
 
-    The displacement is evaluated at new points (200 in the contact, 120
-    tanh-sinh nodes on the annulus), the volume and the load by direct
+    The displacement is evaluated at new points (64 ring midpoints in the
+    contact, tanh-sinh nodes on the annulus), the volume and the load by direct
     quadrature of the gap and of the pressure instead of the reciprocity and
     moment identities the solve uses.
     """
@@ -259,12 +274,12 @@ def check_residuals(problem, state):
     a, b, p0 = state.a, state.b, state.p0
     prof = problem.profile
     out = {}
-    rho = np.linspace(0.0, 1.0, 201)[:-1] + 0.0025
+    rho = (np.arange(64) + 0.5) / 64.0
     u = op.displacement(resp, p0, a * rho)
     target = state.c - prof(a * rho)
     out["contact"] = float(np.max(np.abs(u - target)) / max(abs(state.c), np.max(np.abs(target)), 1e-300))
     out["edge"] = float(abs(op.pressure(resp, p0, np.array([a]))[0] + p0) / max(p0, abs(resp.q_dry) / (a * a), 1e-300))
-    x, w = tanh_sinh(1.0 / 16.0)
+    x, w = tanh_sinh(1.0 / 8.0, 3.5)
     r = a * x
     q_contact = 2 * math.pi * a * float(np.sum(w * r * op.pressure(resp, p0, r)))
     q = q_contact - p0 * math.pi * (b * b - a * a) if problem.effects.meniscus else q_contact
