@@ -12,6 +12,7 @@ import math
 import numpy as np
 
 from ._version import __version__
+from .errors import ConvergenceError
 from .profiles import PowerProfile
 
 __all__ = ["Result", "CurveResult", "solution_dict"]
@@ -24,7 +25,8 @@ _PAPER_KEYS = {"a": "alpha", "b": "beta", "p0": "P0", "q": "Q", "c": "C", "fa": 
 def _finite(x):
     x = float(x)
     if not math.isfinite(x):
-        raise ValueError(f"refusing to report a non-finite value {x!r}")
+        # a NaN result is a numerical failure (exit 4), never a printed number
+        raise ConvergenceError(f"refusing to report a non-finite value {x!r}")
     return x
 
 
