@@ -136,6 +136,10 @@ def _cmd_sweep(args):
             p = solution_dict(result.pulloff, result.scene)
             blk = p["si"] if "si" in p else p["paper"]
             print("pull-off: " + ", ".join(f"{k} = {_fmt(v)}" for k, v in blk.items()))
+            if result.solutions and result.pulloff.a in (result.solutions[0].a, result.solutions[-1].a):
+                # the minimum over a grid that is still falling at its end is not the turning point
+                print("note: the minimum load is at an end of the swept range; the true pull-off "
+                      "may lie outside it, so widen [sweep]")
         print(f"{len(result.solutions)} points written to {args.output}"
               + ("" if result.complete else f" (incomplete: {result.message})"))
     return 0 if result.complete else 4
