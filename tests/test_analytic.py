@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 import pytest
-from scipy import integrate, optimize, special
+from scipy import integrate, special
 
 from capbem import analytic as an
 from capbem.errors import NoEquilibrium
