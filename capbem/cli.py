@@ -183,6 +183,37 @@ def _cmd_demo(args):
     return 0
 
 
+def _cmd_map(args):
+    from collections import Counter
+
+    from ._mapplot import plot_map
+    from .maps import read_map, run_map
+    from .scene import load_scene
+
+    scene = load_scene(args.scene)
+    if args.plot and os.path.exists(args.plot) and not args.force:
+        raise FileExistsError(f"{args.plot} exists; pass --force to overwrite it")
+    res = run_map(scene, args.output, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
+                  force=args.force)
+    failed = ", ".join(f"{n} {k}" for k, n in sorted(Counter(res.failed).items()))
+    print(f"{res.total} points in {args.output} ({res.computed} computed in {res.elapsed:.1f} s"
+          + (f"; failed: {failed}" if failed else "") + ")")
+    if args.plot:
+        if plot_map(scene, read_map(args.output)[1], args.plot):
+            print(f"plot written to {args.plot}")
+        else:
+            print("capbem: matplotlib is not installed; no plot written (pip install 'capbem[plot]')",
+                  file=sys.stderr)
+    return 0
+
+
+def _positive_int(text):
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text}")
+    return value
+
+
 def _parser():
     from ._version import __version__
 
@@ -209,6 +240,16 @@ def _parser():
     s = sub.add_parser("compare", help="BEM against the analytic exact and simplified solutions")
     s.add_argument("scene")
     s.set_defaults(func=_cmd_compare)
+
+    s = sub.add_parser("map", help="compute a [map] scene point by point (parallel, resumable), write a CSV")
+    s.add_argument("scene")
+    s.add_argument("-o", "--output", required=True, help="CSV file for the map")
+    s.add_argument("--plot", help="PNG heat map (needs matplotlib)")
+    s.add_argument("--workers", type=_positive_int, help="local processes (default: the number of cores)")
+    s.add_argument("--scheduler", help="Dask distributed scheduler, tcp://host:port (needs capbem[cluster])")
+    s.add_argument("--resume", action="store_true", help="keep the points already in the CSV, compute the rest")
+    s.add_argument("--force", action="store_true", help="overwrite existing output files")
+    s.set_defaults(func=_cmd_map)
 
     s = sub.add_parser("demo", help="solve the built-in scene from the paper and compare")
     s.add_argument("--plot", default="capbem-demo.png",

@@ -1,0 +1,401 @@
+"""Regime maps (``capbem map``): one independent BEM solve per point of a 2-D grid.
+
+A scene's ``[map]`` names two axes and the quantities to record
+(:data:`capbem.scene.RECORD_QUANTITIES`). Every point is solved twice from
+scratch, with the outer deformation (exact) and without it (the paper's
+simplified approach), at the scene's tolerance; nothing is carried from one
+point to another, so a point's row depends only on the scene and its grid
+position, and the CSV is the same bit for bit whatever the executor (serial,
+process pool, Dask) and the worker count.
+
+Conventions
+-----------
+* Under a load control with several equilibria the row holds the stable one
+  (dq/da > 0; with two stable roots, the larger contact radius). The exact and
+  simplified solutions are each the stable root of their own problem.
+* The exact solution always includes the outer deformation, whatever
+  ``effects.outer_deformation`` says; every point uses the BEM solver.
+* ``pulloff`` is the minimum of the traced load curve; when it lies at a
+  vanishing contact it is the load at the smallest traced radius (1e-3 of the
+  meniscus radius).
+* A point that fails records the class and message of its first failure in
+  ``status`` and ``message`` (``status = ok`` otherwise); the quantities that
+  could still be computed are recorded, the others are left empty.
+
+The CSV has columns ``ix, iy, <x quantity>, <y quantity>, <records...>,
+status, message, scene`` (``scene``: a digest of the normalised scene, checked
+by ``--resume``), one row per finished point in grid order (``iy`` outer).
+Finished points are flushed in chunks, each by writing the whole file to a
+temporary file and renaming it over the output, so the file is always a
+complete CSV of whole rows.
+"""
+
+from collections import Counter
+import concurrent.futures as cf
+import csv
+import dataclasses
+import hashlib
+import io
+import json
+import math
+import multiprocessing
+import os
+import sys
+import tempfile
+import time
+
+from .errors import CapbemError, NoEquilibrium, SceneError
+
+__all__ = ["MapResult", "run_map", "read_map", "columns", "evaluate_point", "MissingDependency"]
+
+_EXACT = ("alpha", "beta", "gamma", "q", "p0", "fa", "fa_over_rigid", "iterations")
+_DIFFS = {"fa_rel_diff": "fa", "p0_rel_diff": "p0", "alpha_rel_diff": "a", "beta_rel_diff": "b"}
+_PULLOFF = ("pulloff", "pulloff_over_2pik")
+
+
+class MissingDependency(CapbemError, ImportError):
+    """An optional extra needed by the request is not installed."""
+
+    exit_code = 1
+
+
+@dataclasses.dataclass(frozen=True)
+class MapResult:
+    """What a :func:`run_map` call did: ``total`` grid points, ``computed`` now, ``failed`` by status."""
+
+    path: str
+    total: int
+    computed: int
+    failed: Counter
+    elapsed: float
+
+
+def _digest(scene):
+    text = json.dumps(scene.to_dict(), sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+
+def _record_columns(scene):
+    axes = (scene.map.x.quantity, scene.map.y.quantity)
+    return [f"{r}_solved" if r in axes else r for r in scene.map.record]
+
+
+def columns(scene):
+    """The CSV header of a map scene."""
+    return ["ix", "iy", scene.map.x.quantity, scene.map.y.quantity] + _record_columns(scene) + [
+        "status", "message", "scene"]
+
+
+def _grid(scene):
+    """(ix, iy, x, y) of every point, in file order."""
+    xs, ys = scene.map.x.values(), scene.map.y.values()
+    return [(i, j, x, y) for j, y in enumerate(ys) for i, x in enumerate(xs)]
+
+
+def _scaling(scene, x, y):
+    """The scene-unit scaling at one point (an SI n axis changes the length scale)."""
+    from .profiles import PowerProfile
+    from .units import Scaling
+
+    axes = dict(zip((scene.map.x.quantity, scene.map.y.quantity), (x, y)))
+    if scene.units == "paper" or "n" not in axes:
+        return scene.scaling
+    return Scaling.si(PowerProfile(axes["n"], scene.input_profile.A), scene.solid.reduced_modulus)
+
+
+def _point_problem(scene, x, y):
+    u = scene.units
+    loads = ("Q", "alpha") if u == "paper" else ("force", "contact_radius")
+    if scene.load is None and not {scene.map.x.quantity, scene.map.y.quantity} & set(loads):
+        return scene.map_problem(x, y, control="Q", value=0.0)
+    return scene.map_problem(x, y)
+
+
+def _stable(problem):
+    """The stable BEM equilibrium of a problem (the larger radius of several)."""
+    from .api import _bem
+
+    sols = _bem(problem)
+    stable = [s for s in sols if s.stable is not False]
+    if not stable:
+        raise NoEquilibrium(f"no stable equilibrium at {problem.control} = {problem.value:.6g} "
+                            f"({len(sols)} unstable)")
+    return max(stable, key=lambda s: s.a)
+
+
+def _with_outer(problem, on):
+    return problem.replace(effects=dataclasses.replace(problem.effects, outer_deformation=on))
+
+
+def _message(exc):
+    return " ".join(str(exc).split())
+
+
+def evaluate_point(scene, x, y):
+    """The recorded values at one map point: (dict name -> float or int, status, message)."""
+    from .continuation import find_pulloff
+
+    record = scene.map.record
+    out, failures = {}, []
+
+    def attempt(label, fn):
+        try:
+            return fn()
+        except Exception as exc:  # the map goes on; the row says what failed
+            failures.append((type(exc).__name__, f"{label}: {_message(exc)}"))
+            return None
+
+    problem = attempt("scene", lambda: _point_problem(scene, x, y))
+    if problem is None:
+        return out, *failures[0]
+    sc = _scaling(scene, x, y)
+    meniscus = problem.effects.meniscus
+    exact = simple = None
+    if any(r in _EXACT or r in _DIFFS for r in record):
+        exact = attempt("exact", lambda: _stable(_with_outer(problem, True) if meniscus else problem))
+    if any(r in _DIFFS for r in record):
+        simple = attempt("simplified", lambda: _stable(_with_outer(problem, False)))
+    if exact is not None:
+        values = {"alpha": sc.length_from_paper(exact.a), "beta": sc.length_from_paper(exact.b),
+                  "gamma": exact.gamma, "q": sc.force_from_paper(exact.q),
+                  "p0": sc.pressure_from_paper(exact.p0), "fa": sc.force_from_paper(exact.fa),
+                  "iterations": exact.iterations}
+        if meniscus:
+            values["fa_over_rigid"] = exact.fa / (2 * math.pi * problem.K * (1 + exact.gamma ** 2))
+        out.update({k: v for k, v in values.items() if k in record})
+        if simple is not None:
+            for name, attr in _DIFFS.items():
+                if name in record:
+                    e, s = getattr(exact, attr), getattr(simple, attr)
+                    out[name] = abs(s - e) / abs(e) if e != 0 else math.inf
+    if any(r in _PULLOFF for r in record):
+        curve = attempt("pull-off", lambda: find_pulloff(_with_outer(problem, True)))
+        if curve is not None:
+            q = curve.pulloff.q
+            if "pulloff" in record:
+                out["pulloff"] = sc.force_from_paper(q)
+            if "pulloff_over_2pik" in record:
+                out["pulloff_over_2pik"] = abs(q) / (2 * math.pi * problem.K)
+    status, message = failures[0] if failures else ("ok", "")
+    return out, status, message
+
+
+def _cell(v):
+    if v is None:
+        return ""
+    if isinstance(v, int):
+        return str(v)
+    return repr(float(v))
+
+
+def _task(scene, ix, iy, x, y):
+    """One CSV row (a list of strings) for grid point (ix, iy); runs in a worker."""
+    values, status, message = evaluate_point(scene, x, y)
+    cells = [str(ix), str(iy), repr(x), repr(y)] + [_cell(values.get(r)) for r in scene.map.record]
+    return ix, iy, cells + [status, message, _digest(scene)]
+
+
+def _csv_text(header, rows):
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    w.writerows(rows)
+    return buf.getvalue()
+
+
+def _write(path, header, done):
+    """The whole file, rows in grid order, through a temporary file and a rename."""
+    text = _csv_text(header, [done[k] for k in sorted(done, key=lambda k: (k[1], k[0]))])
+    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path), prefix=".capbem-", suffix=".csv.tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def read_map(path):
+    """(header, rows) of a map CSV; each row a dict of strings."""
+    with open(path, encoding="utf-8", newline="") as fh:
+        reader = csv.reader(fh)
+        header = next(reader, None)
+        rows = [dict(zip(header, r)) for r in reader] if header else []
+    return header, rows
+
+
+def _resumed(scene, path, header):
+    """The finished rows of an earlier run of the same map, keyed by (ix, iy)."""
+    old_header, rows = read_map(path)
+    if old_header is None:
+        return {}
+    where = f"{path} cannot be resumed"
+    if old_header != header:
+        raise SceneError(f"{where}: its columns {old_header} differ from this map's {header}; "
+                         "pass --force to start over", key="map", source=scene.source)
+    grid = {(ix, iy): (x, y) for ix, iy, x, y in _grid(scene)}
+    digest, xq, yq = _digest(scene), header[2], header[3]
+    done = {}
+    for n, row in enumerate(rows, start=2):
+        try:
+            key = (int(row["ix"]), int(row["iy"]))
+            ok = len(row) == len(header) and grid.get(key) == (float(row[xq]), float(row[yq]))
+        except (TypeError, ValueError):
+            ok = False
+        if not ok or row["scene"] != digest or key in done:
+            why = "another scene" if ok and row["scene"] != digest else "a malformed, repeated or foreign point"
+            raise SceneError(f"{where}: line {n} holds {why}; pass --force to start over",
+                             key="map", source=scene.source)
+        done[key] = [row[h] for h in header]
+    return done
+
+
+def _serial(scene, points):
+    for p in points:
+        yield _task(scene, *p)
+
+
+def _pool(scene, points, workers):
+    ctx = multiprocessing.get_context("spawn")
+    with cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as ex:
+        futures = [ex.submit(_task, scene, *p) for p in points]
+        try:
+            for f in cf.as_completed(futures):
+                yield f.result()
+        finally:
+            for f in futures:
+                f.cancel()
+
+
+def _dask(scene, points, address):
+    try:
+        from distributed import Client, as_completed
+    except ImportError:
+        raise MissingDependency("--scheduler needs Dask distributed: pip install 'capbem[cluster]'") from None
+    try:
+        client = Client(address, timeout="20s")
+    except (OSError, TimeoutError) as exc:
+        raise CapbemError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
+    try:
+        remote = client.scatter(scene, broadcast=True)
+        futures = [client.submit(_task, remote, *p, pure=False) for p in points]
+        try:
+            for f in as_completed(futures):
+                yield f.result()
+        finally:
+            client.cancel(futures)
+    finally:
+        client.close()
+
+
+class _Progress:
+    """A one-line progress report on stderr, only when it is a terminal."""
+
+    def __init__(self, total, done):
+        self.total, self.done, self.failed, self.t0 = total, done, 0, time.monotonic()
+        self.start = done
+        self.on = sys.stderr.isatty()
+
+    def point(self, ok):
+        self.done += 1
+        self.failed += not ok
+        if self.on:
+            el = time.monotonic() - self.t0
+            rate = (self.done - self.start) / el if el > 0 else 0.0
+            left = (self.total - self.done) / rate if rate > 0 else math.inf
+            eta = f", ~{left:.0f} s left" if math.isfinite(left) else ""
+            sys.stderr.write(f"\rcapbem map: {self.done}/{self.total} points, {self.failed} failed, "
+                             f"{el:.0f} s{eta}   ")
+            sys.stderr.flush()
+
+    def close(self):
+        if self.on:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+def run_map(scene, output, workers=None, scheduler=None, resume=False, force=False, chunk=None, on_chunk=None):
+    """Compute the map of ``scene`` into the CSV ``output``.
+
+    Parameters
+    ----------
+    scene : Scene or path
+        A scene with a ``[map]`` table.
+    output : path
+        The CSV; it must not exist unless ``resume`` or ``force``.
+    workers : int, optional
+        Local processes (default ``os.cpu_count()``); 1 runs in this process.
+    scheduler : str, optional
+        A Dask distributed scheduler address (``tcp://host:port``); overrides ``workers``.
+    resume : bool
+        Keep the points already in ``output`` and compute the rest.
+    force : bool
+        Overwrite an existing ``output`` (ignored with ``resume``).
+    chunk : int, optional
+        Finished points per write (default: about 1/20 of the map, 1 to 64);
+        a write also happens after 30 s with points pending.
+    on_chunk : callable, optional
+        Called as ``on_chunk(written, total)`` after every write.
+
+    Returns
+    -------
+    MapResult
+    """
+    from .api import _as_scene
+
+    scene = _as_scene(scene)
+    if scene.map is None:
+        raise SceneError("this scene has no [map] table; see capbem.scene for its format", key="map",
+                         source=scene.source)
+    path = os.path.abspath(output)
+    header = columns(scene)
+    done = {}
+    if os.path.exists(path):
+        if resume:
+            done = _resumed(scene, path, header)
+        elif not force:
+            raise FileExistsError(f"{path} exists; pass --resume to continue it or --force to overwrite it")
+    grid = _grid(scene)
+    todo = [p for p in grid if (p[0], p[1]) not in done]
+    chunk = chunk or max(1, min(64, len(grid) // 20))
+    failed = Counter(r[-3] for r in done.values() if r[-3] != "ok")
+    t0 = time.perf_counter()
+    if not todo:
+        _write(path, header, done)
+        return MapResult(path, len(grid), 0, failed, 0.0)
+    if workers is None:
+        workers = os.cpu_count() or 1
+    if scheduler:
+        results = _dask(scene, todo, scheduler)
+    elif workers > 1 and len(todo) > 1:
+        results = _pool(scene, todo, min(workers, len(todo)))
+    else:
+        results = _serial(scene, todo)
+    progress = _Progress(len(grid), len(done))
+    pending, last = 0, time.monotonic()
+    _write(path, header, done)
+    try:
+        for ix, iy, row in results:
+            done[(ix, iy)] = row
+            status = row[-3]
+            if status != "ok":
+                failed[status] += 1
+            progress.point(status == "ok")
+            pending += 1
+            if pending >= chunk or time.monotonic() - last > 30.0:
+                _write(path, header, done)
+                pending, last = 0, time.monotonic()
+                if on_chunk is not None:
+                    on_chunk(len(done), len(grid))
+    finally:
+        progress.close()
+        if pending:
+            _write(path, header, done)
+        results.close()
+    if on_chunk is not None and pending:
+        on_chunk(len(done), len(grid))
+    return MapResult(path, len(grid), len(todo), failed, time.perf_counter() - t0)
