@@ -1,0 +1,513 @@
+"""The command line, run in-process through ``capbem.cli.main`` on temporary files.
+
+Reference numbers: the paper-units scene n = 1, K = 1e-4, V = 1e-4 (the
+paper's Fig. 2 case) has its pull-off at Q = -5.2139e-4, which the corrected
+series of :mod:`capbem.analytic` gives independently of the BEM; the SI
+examples convert with L = A**(-1/(2n-1)) = 2R and p* = pi E / (1 - nu**2)
+(section 2 of the paper, :mod:`capbem.units`).
+"""
+
+import dataclasses
+import json
+import math
+from pathlib import Path
+import re
+import string
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+import capbem
+from capbem import analytic
+from capbem.cli import main
+from capbem.errors import ConvergenceError, NoEquilibrium
+from capbem.scene import SECTIONS
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+
+# issue 5: the top level of `solve --json`, and the per-solution keys besides the si/paper blocks;
+# "degree" is reported next to "rings" (together they name the discretisation)
+TOP_KEYS = {"method", "effects", "elapsed_s", "capbem_version", "scene", "solutions"}
+SOLUTION_KEYS = {"stable", "error_estimate", "residuals", "rings", "degree", "iterations"}
+SI_KEYS = {"a", "b", "p0", "q", "c", "fa", "volume"}
+PAPER_KEYS = {"alpha", "beta", "gamma", "P0", "Q", "C", "Fa", "V"}
+QUANTITIES = ("a", "b", "p0", "c", "q", "fa")
+
+PAPER_N1 = """\
+units = "paper"
+[punch]
+profile = "power"
+n = 1
+[liquid]
+K = 1e-4
+V = 1e-4
+"""
+
+
+def pulloff_series():
+    """Pull-off of PAPER_N1 from the exact series: the load beyond it has no equilibrium."""
+    with pytest.raises(NoEquilibrium) as info:
+        analytic.solve_load(-1e-3, 1, 1e-4, 1e-4, "exact")
+    return info.value.pulloff
+
+
+def write(tmp_path, text, name="scene.toml"):
+    path = tmp_path / name
+    path.write_text(text, encoding="utf-8")
+    return str(path)
+
+
+def run(capsys, *argv):
+    """(exit code, stdout, stderr) of one in-process run."""
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    assert "Traceback" not in err
+    return code, out, err
+
+
+def leftovers(folder):
+    """Temporary files an atomic write would leave behind on failure."""
+    return [p.name for p in Path(folder).iterdir() if p.name.startswith(".capbem-")]
+
+
+# ---------------------------------------------------------------- version and help
+
+
+def test_version(capsys):
+    with pytest.raises(SystemExit) as info:
+        main(["--version"])
+    assert info.value.code == 0
+    assert capsys.readouterr().out.strip() == f"capbem {capbem.__version__}"
+
+
+def test_help_lists_the_subcommands(capsys):
+    with pytest.raises(SystemExit) as info:
+        main(["--help"])
+    assert info.value.code == 0
+    out = capsys.readouterr().out
+    for command in ("solve", "sweep", "compare", "demo"):
+        assert command in out
+
+
+def test_no_subcommand_is_a_usage_error(capsys):
+    with pytest.raises(SystemExit) as info:
+        main([])
+    assert info.value.code == 2
+    assert "required" in capsys.readouterr().err
+
+
+# ---------------------------------------------------------------- solve
+
+
+def test_solve_table(capsys):
+    code, out, err = run(capsys, "solve", EXAMPLES / "paper_fig2.toml")
+    assert code == 0 and err == ""
+    assert out.startswith("equilibrium 1 of 1")
+    assert "paper units:" in out and "SI:" not in out
+    assert re.search(r"^\s+alpha = \d", out, re.M)
+    assert "relative error estimate" in out and "method bem" in out
+    assert "nan" not in out.lower()
+
+
+def test_solve_json_keys_si_power(capsys):
+    """An SI power-law scene reports both blocks, related by the scales of section 2."""
+    code, out, _ = run(capsys, "solve", EXAMPLES / "power_n1_radius.toml", "--json")
+    assert code == 0
+    d = json.loads(out)
+    assert set(d) == TOP_KEYS
+    assert d["method"] == "bem" and d["capbem_version"] == capbem.__version__
+    assert d["effects"] == {"meniscus": True, "outer_deformation": True, "azimuthal_curvature": False}
+    assert d["elapsed_s"] > 0
+    assert d["scene"]["units"] == "si" and d["scene"]["punch"]["radius"] == 10e-6
+    assert len(d["solutions"]) == 1
+    s = d["solutions"][0]
+    assert set(s) == SOLUTION_KEYS | {"si", "paper"}
+    assert set(s["si"]) == SI_KEYS and set(s["paper"]) == PAPER_KEYS
+    assert set(s["error_estimate"]) == set(QUANTITIES)
+    assert isinstance(s["stable"], bool) and s["rings"] >= 1 and s["iterations"] >= 1
+    # the example's R = 10 um, E = 70 GPa, nu = 0.17
+    L = 2 * 10e-6
+    p_star = math.pi * 70e9 / (1 - 0.17**2)
+    si, paper = s["si"], s["paper"]
+    assert si["a"] == pytest.approx(paper["alpha"] * L, rel=1e-12)
+    assert si["b"] == pytest.approx(paper["beta"] * L, rel=1e-12)
+    assert si["p0"] == pytest.approx(paper["P0"] * p_star, rel=1e-12)
+    assert si["fa"] == pytest.approx(paper["Fa"] * p_star * L**2, rel=1e-12)
+    assert si["volume"] == pytest.approx(6e-22, rel=1e-12)
+    # force = 0 in the scene: the load vanishes on the scale of the adhesion force
+    assert abs(si["q"]) < 1e-9 * si["fa"]
+
+
+def test_solve_json_si_only_for_a_sphere(capsys):
+    """The exact sphere is not a power law, so it has no paper block."""
+    code, out, _ = run(capsys, "solve", EXAMPLES / "dry.toml", "--json")
+    assert code == 0
+    s = json.loads(out)["solutions"][0]
+    assert set(s) == SOLUTION_KEYS | {"si"}
+    assert json.loads(out)["effects"]["meniscus"] is False
+
+
+def test_solve_json_paper_only_for_paper_units(capsys, tmp_path):
+    code, out, _ = run(capsys, "solve", write(tmp_path, PAPER_N1 + "[load]\nalpha = 0.1\n"), "--json")
+    assert code == 0
+    s = json.loads(out)["solutions"][0]
+    assert set(s) == SOLUTION_KEYS | {"paper"}
+    assert s["paper"]["alpha"] == 0.1
+
+
+def test_solve_output_file_atomic_and_force(capsys, tmp_path):
+    scene = write(tmp_path, PAPER_N1 + "[load]\nalpha = 0.1\n")
+    target = tmp_path / "result.json"
+    code, out, _ = run(capsys, "solve", scene, "--json", "-o", target)
+    assert code == 0 and out == ""
+    first = json.loads(target.read_text())
+    assert first["solutions"][0]["paper"]["alpha"] == 0.1
+    assert leftovers(tmp_path) == []
+
+    target.write_text("keep me")
+    code, out, err = run(capsys, "solve", scene, "--json", "-o", target)
+    assert code == 1
+    assert "--force" in err and str(target) in err
+    assert target.read_text() == "keep me"
+    assert leftovers(tmp_path) == []
+
+    code, _, _ = run(capsys, "solve", scene, "-o", target, "--force")
+    assert code == 0
+    assert target.read_text().startswith("equilibrium 1 of 1")
+
+
+def test_solve_output_into_missing_folder_is_an_io_error(capsys, tmp_path):
+    scene = write(tmp_path, PAPER_N1 + "[load]\nalpha = 0.1\n")
+    code, _, err = run(capsys, "solve", scene, "-o", tmp_path / "no" / "such" / "dir.json")
+    assert code == 1 and "cannot write output" in err
+
+
+def test_solve_fields(capsys, tmp_path):
+    scene = write(tmp_path, PAPER_N1 + "[load]\nalpha = 0.1\n")
+    code, out, _ = run(capsys, "solve", scene, "--json")
+    assert code == 0 and "fields" not in json.loads(out)["solutions"][0]
+    code, out, _ = run(capsys, "solve", scene, "--json", "--fields")
+    assert code == 0
+    s = json.loads(out)["solutions"][0]
+    f = s["fields"]
+    assert {"r_contact", "p_contact", "r", "u", "r_meniscus", "h"} <= set(f)
+    assert len(f["r"]) == len(f["u"]) and len(f["r_meniscus"]) == len(f["h"])
+    # the meniscus spans [a, b], and its gap vanishes at the contact edge
+    assert f["r_meniscus"][0] == pytest.approx(s["paper"]["alpha"], rel=1e-14)
+    assert f["r_meniscus"][-1] == pytest.approx(s["paper"]["beta"], rel=1e-14)
+    assert abs(f["h"][0]) < 1e-14
+    assert all(math.isfinite(x) for x in f["u"] + f["h"] + f["p_contact"])
+
+
+def test_solve_on_a_sweep_scene_is_a_scene_error(capsys):
+    code, _, err = run(capsys, "solve", EXAMPLES / "sweep.toml")
+    assert code == 2 and "[load]" in err and "capbem sweep" in err
+
+
+# ---------------------------------------------------------------- sweep
+
+
+SWEEP = PAPER_N1 + "[sweep]\nalpha = [0.01, 0.15]\npoints = 8\n"
+
+
+def test_sweep_csv_pulloff_and_plot(capsys, tmp_path):
+    scene = write(tmp_path, SWEEP)
+    csv, png = tmp_path / "curve.csv", tmp_path / "curve.png"
+    code, out, _ = run(capsys, "sweep", scene, "-o", csv, "--plot", png)
+    assert code == 0
+    data = np.genfromtxt(csv, delimiter=",", names=True)
+    assert data.dtype.names == ("alpha", "beta", "gamma", "P0", "Q", "C", "Fa", "V", "stable")
+    assert len(data) == 8
+    np.testing.assert_allclose(data["alpha"], np.linspace(0.01, 0.15, 8), rtol=1e-15)
+    np.testing.assert_allclose(data["V"], 1e-4, rtol=1e-12)
+    # the printed pull-off agrees with the series'
+    m = re.search(r"^pull-off: .*\bQ = (\S+),", out, re.M)
+    assert m, out
+    assert float(m.group(1)) == pytest.approx(pulloff_series(), rel=1e-8)
+    assert "widen [sweep]" not in out
+    # stable under load control exactly where the load rises with the contact radius
+    alpha_pull = float(re.search(r"alpha = (\S+),", m.group(0)).group(1))
+    assert list(data["stable"]) == [float(a > alpha_pull) for a in data["alpha"]]
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 1000
+    assert leftovers(tmp_path) == []
+
+
+def test_sweep_json(capsys, tmp_path):
+    code, out, _ = run(capsys, "sweep", write(tmp_path, SWEEP), "-o", tmp_path / "c.csv", "--json")
+    assert code == 0
+    d = json.loads(out)
+    assert {"pulloff", "curve"} <= set(d)
+    assert len(d["curve"]) == 8 and d["complete"] is True
+    assert set(d["pulloff"]) >= SOLUTION_KEYS | {"paper"}
+    assert d["pulloff"]["paper"]["Q"] == pytest.approx(pulloff_series(), rel=1e-8)
+    assert min(p["paper"]["Q"] for p in d["curve"]) > d["pulloff"]["paper"]["Q"]
+
+
+def test_sweep_refuses_to_overwrite(capsys, tmp_path):
+    scene = write(tmp_path, SWEEP)
+    csv = tmp_path / "c.csv"
+    csv.write_text("keep me")
+    code, _, err = run(capsys, "sweep", scene, "-o", csv)
+    assert code == 1 and "--force" in err
+    assert csv.read_text() == "keep me"
+    code, _, _ = run(capsys, "sweep", scene, "-o", csv, "--force")
+    assert code == 0 and csv.read_text().startswith("alpha,")
+
+
+def test_sweep_says_when_the_minimum_is_at_the_range_end(capsys, tmp_path):
+    """alpha in [0.07, 0.15] lies past the pull-off (alpha = 0.056), where q only rises."""
+    scene = write(tmp_path, PAPER_N1 + "[sweep]\nalpha = [0.07, 0.15]\npoints = 3\n")
+    code, out, _ = run(capsys, "sweep", scene, "-o", tmp_path / "c.csv")
+    assert code == 0
+    assert "alpha = 0.07," in out and "widen [sweep]" in out
+
+
+def test_sweep_on_a_load_scene_is_a_scene_error(capsys, tmp_path):
+    code, _, err = run(capsys, "sweep", EXAMPLES / "paper_fig2.toml", "-o", tmp_path / "c.csv")
+    assert code == 2 and "paper_fig2.toml" in err and "capbem solve" in err
+    assert not (tmp_path / "c.csv").exists()
+
+
+# ---------------------------------------------------------------- compare and demo
+
+
+def test_compare(capsys):
+    code, out, _ = run(capsys, "compare", EXAMPLES / "paper_fig2.toml")
+    assert code == 0
+    assert "BEM" in out and "exact series" in out and "simplified" in out
+    for name in QUANTITIES:
+        assert re.search(rf"^\s+{name} ", out, re.M), name
+    # the BEM and the series agree within the BEM's own estimate
+    assert "exceeds" not in out
+
+
+def test_compare_si_power_scene(capsys):
+    """An SI paraboloid scales to A = 1 only up to rounding; compare must still accept it."""
+    code, out, err = run(capsys, "compare", EXAMPLES / "power_n1_radius.toml")
+    assert code == 0, err
+    assert "exceeds" not in out
+
+
+def test_compare_outside_the_series_is_a_scene_error(capsys):
+    """The series covers the volume control only; a Laplace-pressure scene names numerics.method."""
+    code, _, err = run(capsys, "compare", EXAMPLES / "power_n2_A.toml")
+    assert code == 2 and "numerics.method" in err
+
+
+def test_demo_writes_its_plot(capsys, tmp_path):
+    png = tmp_path / "x.png"
+    code, out, _ = run(capsys, "demo", "--plot", png)
+    assert code == 0
+    assert "exact series" in out and f"plot written to {png}" in out
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+# ---------------------------------------------------------------- every example
+
+
+def _examples():
+    return sorted(EXAMPLES.glob("*.toml"))
+
+
+@pytest.mark.parametrize("path", _examples(), ids=lambda p: p.name)
+def test_examples_run(capsys, tmp_path, path):
+    """Each example (1-3 s apiece) runs with the command its table calls for."""
+    is_sweep = "\n[sweep]" in "\n" + path.read_text()
+    if is_sweep:
+        code, out, err = run(capsys, "sweep", path, "-o", tmp_path / "curve.csv")
+        assert (tmp_path / "curve.csv").exists()
+        assert "pull-off:" in out
+    else:
+        code, out, err = run(capsys, "solve", path, "--json")
+        assert json.loads(out)["solutions"]
+    assert code == 0, err
+    assert "nan" not in out.lower()
+
+
+def test_examples_cover_every_profile_and_control():
+    texts = [p.read_text() for p in _examples()]
+    for kind in ("power", "sphere", "polynomial", "table"):
+        assert any(f'profile = "{kind}"' in t for t in texts), kind
+    for control in ("volume", "V", "relative_humidity", "laplace_pressure"):
+        assert any(re.search(rf"^{control} = ", t, re.M) for t in texts), control
+
+
+# ---------------------------------------------------------------- exit codes
+
+
+@pytest.mark.parametrize("text, keys", [
+    (PAPER_N1 + "[load]\nQ = 0.0\ncolour = 1\n", ["load.colour"]),
+    (PAPER_N1 + "[load]\nQ = 0.0\nalpha = 0.1\n", ["load.Q", "load.alpha"]),
+    (PAPER_N1.replace("n = 1", "n = 0.5") + "[load]\nQ = 0.0\n", ["punch.n"]),
+    (PAPER_N1.replace("K = 1e-4", 'K = "wet"') + "[load]\nQ = 0.0\n", ["liquid.K"]),
+    (PAPER_N1.replace("V = 1e-4", "V = 1e-4\nP0 = 0.02") + "[load]\nQ = 0.0\n", ["liquid.V", "liquid.P0"]),
+    (PAPER_N1 + "[load]\nforce = 0.0\n", ["load.force"]),
+    ((EXAMPLES / "dry.toml").read_text().replace("E = 70e9", "E = -70e9"), ["solid.E"]),
+    ((EXAMPLES / "dry.toml").read_text().replace("nu = 0.17", "nu = 0.7"), ["solid.nu"]),
+], ids=["unknown", "conflict", "n", "type", "two-controls", "misplaced", "modulus", "nu"])
+def test_scene_errors_exit_2_and_name_the_key(capsys, tmp_path, text, keys):
+    path = write(tmp_path, text)
+    code, out, err = run(capsys, "solve", path)
+    assert code == 2 and out == ""
+    assert err.startswith("capbem: SceneError: ") and path in err
+    for key in keys:
+        assert key in err
+
+
+def test_missing_file_exits_2(capsys, tmp_path):
+    path = tmp_path / "absent.toml"
+    code, _, err = run(capsys, "solve", path)
+    assert code == 2 and str(path) in err and "cannot read" in err
+
+
+def test_bad_toml_exits_2(capsys, tmp_path):
+    code, _, err = run(capsys, "solve", write(tmp_path, 'units = "si"\n[punch\n'))
+    assert code == 2 and "not a valid TOML file" in err and "line 2" in err
+
+
+def test_beyond_pulloff_exits_3(capsys, tmp_path):
+    code, out, err = run(capsys, "solve", write(tmp_path, PAPER_N1 + "[load]\nQ = -1e-3\n"))
+    assert code == 3 and out == ""
+    assert "NoEquilibrium" in err and "pull-off" in err
+    printed = float(re.search(r"below Q = (\S+)", err).group(1))
+    assert printed == pytest.approx(pulloff_series(), rel=1e-5)  # printed to 6 digits
+
+
+def test_beyond_pulloff_in_si_gives_newtons(capsys, tmp_path):
+    """The pull-off of the 10 um water bridge, about 4 pi R sigma = 9.05e-6 N, reported in N."""
+    text = (EXAMPLES / "power_n1_radius.toml").read_text().replace("force = 0.0", "force = -2e-5")
+    code, _, err = run(capsys, "solve", write(tmp_path, text))
+    assert code == 3
+    pull = float(re.search(r"pull-off force is (\S+) N", err).group(1))
+    assert -4 * math.pi * 10e-6 * 0.072 < pull < -0.95 * 4 * math.pi * 10e-6 * 0.072
+
+
+def test_unreachable_tolerance_exits_4(capsys, tmp_path):
+    """tol = 1e-15 is below the 4e-15 rounding floor of the solver: an honest failure."""
+    code, out, err = run(capsys, "solve", write(tmp_path, PAPER_N1 + "[load]\nalpha = 0.1\n[numerics]\ntol = 1e-15\n"))
+    assert code == 4 and out == ""
+    assert "ConvergenceError" in err and "residuals" in err
+    assert "nan" not in err.lower()
+
+
+def test_convergence_error_exits_4(capsys, monkeypatch, tmp_path):
+    def fail(*args, **kwargs):
+        raise ConvergenceError("Newton stalled", history=[(3e-3, 1e-4)])
+
+    monkeypatch.setattr("capbem.solver.solve_state", fail)
+    code, out, err = run(capsys, "solve", write(tmp_path, PAPER_N1 + "[load]\nalpha = 0.1\n"), "--json")
+    assert code == 4 and out == ""
+    assert "Newton stalled" in err and "0.003" in err
+    assert "nan" not in (out + err).lower()
+
+
+def test_non_finite_result_exits_4_without_printing_it(capsys, monkeypatch, tmp_path):
+    import capbem.api
+
+    real = capbem.api._bem
+    monkeypatch.setattr(capbem.api, "_bem", lambda p: [dataclasses.replace(s, fa=math.nan) for s in real(p)])
+    code, out, err = run(capsys, "solve", write(tmp_path, PAPER_N1 + "[load]\nalpha = 0.1\n"), "--json")
+    assert code == 4 and out == ""
+    assert "non-finite" in err
+
+
+# ---------------------------------------------------------------- fuzz: invalid scenes always exit 2
+
+
+def _toml_value(v):
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        # TOML's \U escapes take any code point (JSON's surrogate pairs are not valid TOML)
+        return '"' + "".join(c if c.isascii() and c.isprintable() and c not in '"\\' else f"\\U{ord(c):08X}"
+                             for c in v) + '"'
+    if isinstance(v, float):
+        return "nan" if math.isnan(v) else ("inf" if v > 0 else "-inf") if math.isinf(v) else repr(v)
+    if isinstance(v, list):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    return repr(v)
+
+
+def _toml(d):
+    top = [f"{k} = {_toml_value(v)}" for k, v in d.items() if not isinstance(v, dict)]
+    tables = [f"[{k}]\n" + "\n".join(f"{kk} = {_toml_value(vv)}" for kk, vv in v.items())
+              for k, v in d.items() if isinstance(v, dict)]
+    return "\n".join(top + tables) + "\n"
+
+
+def _base(units):
+    if units == "paper":
+        return {"units": "paper", "punch": {"profile": "power", "n": 1.0},
+                "liquid": {"K": 1e-4, "V": 1e-4}, "load": {"Q": 0.0}}
+    return {"units": "si", "punch": {"profile": "power", "n": 1.0, "radius": 10e-6},
+            "solid": {"E": 70e9, "nu": 0.17}, "liquid": {"surface_tension": 0.072, "volume": 6e-22},
+            "load": {"force": 0.0}}
+
+
+# values that no numeric key accepts, and per-key values out of range
+_WRONG_TYPE = st.one_of(st.text(max_size=5), st.booleans(), st.lists(st.integers(), max_size=2),
+                        st.just(math.nan), st.just(math.inf))
+_OUT_OF_RANGE = {
+    ("punch", "n"): st.floats(-10, 0.5),
+    ("punch", "radius"): st.floats(-1, 0),
+    ("solid", "E"): st.floats(-1e12, 0),
+    ("solid", "nu"): st.one_of(st.floats(-5, -1), st.floats(0.5, 5, exclude_min=True)),
+    ("liquid", "K"): st.floats(-1, 0),
+    ("liquid", "V"): st.floats(-1, 0),
+    ("liquid", "surface_tension"): st.floats(-1, 0),
+    ("liquid", "volume"): st.floats(-1, 0),
+    ("liquid", "contact_angle"): st.one_of(st.floats(-90, 0, exclude_max=True), st.floats(90, 400)),
+    ("numerics", "tol"): st.one_of(st.floats(-1, 0), st.floats(1, 10)),
+    ("numerics", "rings"): st.integers(-5, 0),
+    ("numerics", "method"): st.text(string.ascii_lowercase, max_size=6).filter(lambda s: s not in ("bem", "analytic")),
+}
+_KEY = st.text(string.ascii_letters + "_", min_size=1, max_size=8)
+
+
+@st.composite
+def invalid_scene(draw):
+    """A valid base scene with one to three mutations, each of which alone makes it invalid."""
+    d = _base(draw(st.sampled_from(["si", "paper"])))
+    kinds = draw(st.lists(st.sampled_from(["unknown", "type", "range", "conflict", "drop", "units"]),
+                          min_size=1, max_size=3))
+    # dropping a section last, so that no later mutation can put a valid one back
+    for kind in sorted(kinds, key=lambda k: k == "drop"):
+        if kind == "unknown":
+            sec = draw(st.sampled_from([s for s in d if isinstance(d[s], dict)] + [""]))
+            target = d if sec == "" else d[sec]
+            name = draw(_KEY.filter(lambda k: k not in target and k not in SECTIONS
+                                    and k not in ("n", "A", "radius", "E", "nu", "reduced_modulus", "K", "V",
+                                                  "P0", "Q", "alpha", "gamma", "contact_angle")))
+            target[name] = draw(st.one_of(st.integers(), st.text(max_size=4), st.booleans()))
+        elif kind == "type":
+            sec, key = draw(st.sampled_from([(s, k) for s in ("punch", "solid", "liquid", "load")
+                                             if s in d for k in d[s] if k != "profile"]))
+            d[sec][key] = draw(_WRONG_TYPE)
+        elif kind == "range":
+            options = [(s, k) for (s, k) in _OUT_OF_RANGE if s == "numerics" or (s in d and k in d[s])]
+            sec, key = draw(st.sampled_from(options))
+            d.setdefault(sec, {})[key] = draw(_OUT_OF_RANGE[(sec, key)])
+        elif kind == "conflict":
+            paper = d["units"] == "paper"
+            sec, key, value = draw(st.sampled_from([
+                ("load", "alpha" if paper else "contact_radius", 0.1 if paper else 1e-7),
+                ("load", "gamma", 0.5),
+                ("liquid", "P0" if paper else "laplace_pressure", 0.02 if paper else 3e7),
+            ]))
+            d[sec][key] = value
+        elif kind == "drop":
+            d.pop(draw(st.sampled_from(["punch", "liquid", "load"])), None)
+        else:
+            d["units"] = draw(st.text(max_size=6).filter(lambda u: u not in ("si", "paper")))
+    return d
+
+
+@settings(max_examples=50, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(scene=invalid_scene())
+def test_fuzzed_invalid_scenes_exit_2(capsys, tmp_path, scene):
+    path = write(tmp_path, _toml(scene), "fuzz.toml")
+    code = main(["solve", path])
+    out, err = capsys.readouterr()
+    assert code == 2, (scene, out, err)
+    assert out == "" and err.startswith("capbem: SceneError: ")
