@@ -128,15 +128,11 @@ def solve(scene, fields=False):
                          key="load", source=scene.source)
     t0 = time.perf_counter()
     problem = scene.problem()
-    if scene.method == "analytic":
-        sols = analytic_solutions(problem)
-        flds = None
-    else:
-        try:
-            sols = _bem(problem)
-        except NoEquilibrium as exc:
-            raise _in_scene_units(exc, scene) from None
-        flds = tuple(_fields(problem, s) for s in sols) if fields else None
+    try:
+        sols = analytic_solutions(problem) if scene.method == "analytic" else _bem(problem)
+    except NoEquilibrium as exc:
+        raise _in_scene_units(exc, scene) from None
+    flds = tuple(_fields(problem, s) for s in sols) if fields and scene.method != "analytic" else None
     return Result(scene, tuple(sols), scene.method, time.perf_counter() - t0, flds)
 
 
