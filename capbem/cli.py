@@ -214,6 +214,27 @@ def _positive_int(text):
     return value
 
 
+def _cmd_figures(args):
+    import time
+
+    from .figures import render
+
+    talk = not args.quiet and sys.stderr.isatty()
+    t0 = time.time()
+
+    def progress(msg):
+        print(f"capbem figures [{time.time() - t0:5.1f} s] {msg}", file=sys.stderr)
+
+    try:
+        paths = render(args.out, points=args.points, force=args.force, progress=progress if talk else None)
+    except ImportError as exc:
+        print(f"capbem: {exc}", file=sys.stderr)
+        return 1
+    for path in paths:
+        print(path)
+    return 0
+
+
 def _parser():
     from ._version import __version__
 
@@ -256,6 +277,13 @@ def _parser():
                    help="pressure plot to write when matplotlib is installed (default capbem-demo.png)")
     s.add_argument("--force", action="store_true")
     s.set_defaults(func=_cmd_demo)
+
+    s = sub.add_parser("figures", help="redraw the paper's Figs 2-6 (BEM, with the series overlaid)")
+    s.add_argument("--out", default="capbem-figures", help="folder for fig2.png ... fig6.png (default capbem-figures)")
+    s.add_argument("--points", type=int, default=None, help="contact radii per traced curve (default 60)")
+    s.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    s.add_argument("--force", action="store_true", help="overwrite existing figures")
+    s.set_defaults(func=_cmd_figures)
     return p
 
 
