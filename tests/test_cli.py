@@ -325,6 +325,33 @@ def test_examples_run(capsys, tmp_path, path):
     assert "nan" not in out.lower()
 
 
+def test_docs_complete_example_runs(capsys, tmp_path):
+    """The commented scene of docs/scene.md solves, with the values the text quotes."""
+    doc = (EXAMPLES.parent / "docs" / "scene.md").read_text()
+    text = doc.split("## A complete example", 1)[1].split("```toml\n", 1)[1].split("```", 1)[0]
+    code, out, err = run(capsys, "solve", write(tmp_path, text), "--json")
+    assert code == 0, err
+    si = json.loads(out)["solutions"][0]["si"]
+    assert si["q"] == pytest.approx(-2e-6, rel=1e-9)
+    # the text quotes three digits: half a unit in the last is below 2e-3 of each value
+    assert si["a"] == pytest.approx(92.5e-9, rel=2e-3)
+    assert si["b"] == pytest.approx(317e-9, rel=2e-3)
+    assert si["p0"] == pytest.approx(30.8e6, rel=2e-3)
+
+
+def test_analytic_method_on_an_si_paraboloid(capsys, tmp_path):
+    """An SI n = 1 punch scales to A = 1 up to rounding; the series must accept it and agree with the BEM."""
+    text = (EXAMPLES / "power_n1_radius.toml").read_text()
+    code, out, err = run(capsys, "solve", write(tmp_path, text + '\n[numerics]\nmethod = "analytic"\n'), "--json")
+    assert code == 0, err
+    series = json.loads(out)["solutions"][0]["si"]
+    code, out, _ = run(capsys, "solve", EXAMPLES / "power_n1_radius.toml", "--json")
+    bem = json.loads(out)["solutions"][0]
+    # the BEM estimate is ~1e-11 here; 1e-9 leaves room for the series' own truncation
+    assert series["a"] == pytest.approx(bem["si"]["a"], rel=1e-9)
+    assert series["fa"] == pytest.approx(bem["si"]["fa"], rel=1e-9)
+
+
 def test_examples_cover_every_profile_and_control():
     texts = [p.read_text() for p in _examples()]
     for kind in ("power", "sphere", "polynomial", "table"):
