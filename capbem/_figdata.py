@@ -59,7 +59,7 @@ def _describe(n, K, V, approach):
 class LoadCurve:
     """One load curve at fixed K, V, ascending in alpha, with the pull-off point inserted.
 
-    stable[i] is the BEM flag (dQ/dalpha > 0); ipull the index of the pull-off,
+    stable[i] is dQ/dalpha > 0 along the BEM curve; ipull the index of the pull-off,
     vanishing True when it is the limit of a vanishing contact. series holds
     the corrected series over its own gamma grid (same keys, with stable).
     """
@@ -106,19 +106,22 @@ def load_curve(n, K, V, approach, points=POINTS):
     q = np.array([s.q for s in sols])
     vanishing = int(np.argmin(q)) == 0
     pull = sols[0] if vanishing else min((p.pulloff for p in parts), key=lambda s: s.q)
-    stable = [bool(s.stable) for s in sols]
     if not vanishing and all(abs(s.a - pull.a) > 1e-12 * pull.a for s in sols):
-        i = int(np.searchsorted([s.a for s in sols], pull.a))
-        sols.insert(i, pull)
-        stable.insert(i, True)
+        sols.insert(int(np.searchsorted([s.a for s in sols], pull.a)), pull)
     ipull = next(i for i, s in enumerate(sols) if s.a == pull.a)
     arr = {k: np.array([getattr(s, name) for s in sols]) for k, name in
            (("alpha", "a"), ("beta", "b"), ("P0", "p0"), ("Q", "q"), ("C", "c"), ("Fa", "fa"))}
+    # dQ/dalpha > 0 by one-sided differences away from the pull-off (a central
+    # difference straddling the minimum on a coarse grid takes the wrong sign)
+    dq = np.diff(arr["Q"])
+    stable = np.concatenate([dq[:ipull] > 0, [True], dq[ipull:] > 0])
+    if ipull == 0:
+        stable[0] = dq[0] > 0
     ser = analytic.trace(n, K, V, approach)
     keep = ser["alpha"] <= arr["alpha"][-1]
     ser = {k: v[keep] for k, v in ser.items()}
     ser["stable"] = np.gradient(ser["Q"], ser["alpha"]) > 0
-    return LoadCurve(n, K, V, approach, stable=np.array(stable), ipull=ipull, vanishing=vanishing,
+    return LoadCurve(n, K, V, approach, stable=stable, ipull=ipull, vanishing=vanishing,
                      series=ser, series_pull=analytic.pulloff(n, K, V, approach), **arr)
 
 
