@@ -10,9 +10,12 @@ process pool, Dask) and the worker count.
 
 Conventions
 -----------
-* Under a load control with several equilibria the row holds the stable one
-  (dq/da > 0; with two stable roots, the larger contact radius). The exact and
-  simplified solutions are each the stable root of their own problem.
+* Under a load control (Q) with several equilibria the row holds the stable
+  one (dq/da > 0; with two stable roots, the larger contact radius); a load
+  with only unstable equilibria is a NoEquilibrium failure. The exact and
+  simplified solutions are each the stable root of their own problem. A
+  contact-radius or gamma control has one equilibrium, recorded whatever its
+  stability under load control.
 * The exact solution always includes the outer deformation, whatever
   ``effects.outer_deformation`` says; every point uses the BEM solver.
 * ``pulloff`` is the minimum of the traced load curve; when it lies at a
@@ -112,10 +115,12 @@ def _point_problem(scene, x, y):
 
 
 def _stable(problem):
-    """The stable BEM equilibrium of a problem (the larger radius of several)."""
+    """The BEM equilibrium of a problem; under a load control the stable one (the larger radius of several)."""
     from .api import _bem
 
     sols = _bem(problem)
+    if problem.control != "Q":
+        return sols[0]
     stable = [s for s in sols if s.stable is not False]
     if not stable:
         raise NoEquilibrium(f"no stable equilibrium at {problem.control} = {problem.value:.6g} "
@@ -280,16 +285,20 @@ def _dask(scene, points, address):
         client = Client(address, timeout="20s")
     except (OSError, TimeoutError) as exc:
         raise CapbemError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
-    try:
-        remote = client.scatter(scene, broadcast=True)
-        futures = [client.submit(_task, remote, *p, pure=False) for p in points]
+
+    def results():
         try:
-            for f in as_completed(futures):
-                yield f.result()
+            remote = client.scatter(scene, broadcast=True)
+            futures = [client.submit(_task, remote, *p, pure=False) for p in points]
+            try:
+                for f in as_completed(futures):
+                    yield f.result()
+            finally:
+                client.cancel(futures)
         finally:
-            client.cancel(futures)
-    finally:
-        client.close()
+            client.close()
+
+    return results()
 
 
 class _Progress:

@@ -1,0 +1,185 @@
+"""Regime maps: identical CSVs whatever the executor, resume after an interruption, failures, CLI."""
+
+import csv
+import os
+import shutil
+import sys
+
+import pytest
+
+from capbem.api import _bem
+from capbem.cli import main
+from capbem.errors import SceneError
+from capbem.maps import MissingDependency, columns, read_map, run_map
+from capbem.scene import Scene
+
+
+def toml_text(x, y, record, load=True, tol=1e-6):
+    def axis(a):
+        return "\n".join(f"{k} = {v!r}".replace("'", '"') for k, v in a.items())
+
+    return (f'units = "paper"\n[punch]\nprofile = "power"\nn = 1\n[liquid]\nK = 1e-4\nV = 1e-4\n'
+            + ("[load]\nQ = 0.0\n" if load else "")
+            + f"[numerics]\ntol = {tol!r}\n[map]\nrecord = {list(record)!r}\n".replace("'", '"')
+            + f"[map.x]\n{axis(x)}\n[map.y]\n{axis(y)}\n")
+
+
+ALPHA = {"quantity": "alpha", "range": [0.05, 0.2], "count": 6, "spacing": "log"}
+KAX = {"quantity": "K", "range": [5e-5, 2e-4], "count": 5, "spacing": "log"}
+RECORD = ["fa_rel_diff", "p0_rel_diff", "fa_over_rigid", "iterations"]
+
+
+@pytest.fixture(scope="module")
+def small(tmp_path_factory):
+    """A 30-point (alpha, K) map and its CSV computed serially."""
+    folder = tmp_path_factory.mktemp("map")
+    path = folder / "small.toml"
+    path.write_text(toml_text(ALPHA, KAX, RECORD, load=False))
+    from capbem.scene import load_scene
+
+    scene = load_scene(path)
+    ref = folder / "serial.csv"
+    res = run_map(scene, ref, workers=1)
+    assert res.total == res.computed == 30
+    return scene, path, ref
+
+
+def test_serial_csv_is_complete(small):
+    scene, _, ref = small
+    header, rows = read_map(ref)
+    assert header == columns(scene)
+    assert [(int(r["iy"]), int(r["ix"])) for r in rows] == [(j, i) for j in range(5) for i in range(6)]
+    ok = [r for r in rows if r["status"] == "ok"]
+    assert len(ok) >= 25
+    for r in ok:
+        assert 0 <= float(r["fa_rel_diff"]) < 1 and int(r["iterations"]) > 0
+        assert float(r["fa_over_rigid"]) > 0.5
+
+
+def test_process_pool_gives_identical_csv(small, tmp_path):
+    scene, _, ref = small
+    out = tmp_path / "pool.csv"
+    run_map(scene, out, workers=2, chunk=7)
+    assert out.read_bytes() == ref.read_bytes()
+
+
+def test_dask_cluster_gives_identical_csv(small, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    scene, _, ref = small
+    out = tmp_path / "dask.csv"
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                                  silence_logs=50) as cluster:
+        run_map(scene, out, scheduler=cluster.scheduler_address)
+    assert out.read_bytes() == ref.read_bytes()
+
+
+class Killed(Exception):
+    pass
+
+
+def test_interrupted_then_resumed_equals_whole(small, tmp_path):
+    scene, _, ref = small
+    out = tmp_path / "part.csv"
+
+    def stop_after_two(written, total):
+        if written >= 8:
+            raise Killed
+
+    with pytest.raises(Killed):
+        run_map(scene, out, workers=1, chunk=4, on_chunk=stop_after_two)
+    header, rows = read_map(out)
+    assert header == columns(scene) and len(rows) == 8
+    assert all(len(r) == len(header) for r in rows)
+    with pytest.raises(FileExistsError):
+        run_map(scene, out, workers=1)
+    res = run_map(scene, out, workers=2, resume=True)
+    assert (res.total, res.computed) == (30, 22)
+    assert out.read_bytes() == ref.read_bytes()
+
+
+def test_resume_of_a_file_cut_to_whole_rows(small, tmp_path):
+    scene, _, ref = small
+    lines = ref.read_text().splitlines(keepends=True)
+    out = tmp_path / "cut.csv"
+    out.write_text("".join(lines[:1] + lines[1:4] + lines[7:]))  # three points missing in the middle
+    res = run_map(scene, out, workers=1, resume=True)
+    assert res.computed == 3
+    assert out.read_bytes() == ref.read_bytes()
+    assert run_map(scene, out, resume=True).computed == 0
+    assert out.read_bytes() == ref.read_bytes()
+
+
+def test_resume_refuses_a_foreign_file(small, tmp_path):
+    scene, path, ref = small
+    other = Scene.from_dict({**scene.to_dict(), "numerics": {"method": "bem", "tol": 1e-7}})
+    out = tmp_path / "foreign.csv"
+    shutil.copy(ref, out)
+    with pytest.raises(SceneError, match="another scene"):
+        run_map(other, out, resume=True)
+    rows = list(csv.reader(ref.open()))
+    rows[3][2] = "0.123"
+    with out.open("w", newline="") as fh:
+        csv.writer(fh, lineterminator="\n").writerows(rows)
+    with pytest.raises(SceneError, match="line 4"):
+        run_map(scene, out, resume=True)
+
+
+def test_load_map_records_the_stable_root_and_failures(tmp_path):
+    q = {"quantity": "Q", "range": [-8e-4, -5e-4], "count": 2, "spacing": "linear"}
+    k = {"quantity": "K", "range": [1e-4, 1e-4], "count": 1, "spacing": "log"}
+    path = tmp_path / "load.toml"
+    path.write_text(toml_text(q, k, ["alpha", "fa_rel_diff"]))
+    from capbem.scene import load_scene
+
+    scene = load_scene(path)
+    run_map(scene, tmp_path / "load.csv", workers=1)
+    rows = read_map(tmp_path / "load.csv")[1]
+    assert rows[0]["status"] == "NoEquilibrium" and "beyond pull-off" in rows[0]["message"]
+    assert rows[0]["alpha"] == rows[0]["fa_rel_diff"] == ""
+    assert rows[1]["status"] == "ok"
+    both = _bem(scene.map_problem(-5e-4, 1e-4))
+    assert len(both) == 2 and [s.stable for s in both] == [False, True]
+    assert float(rows[1]["alpha"]) == both[1].a
+
+
+def _cli(tmp_path, text, *extra):
+    path = tmp_path / "scene.toml"
+    path.write_text(text)
+    return main(["map", str(path), "-o", str(tmp_path / "m.csv"), *extra])
+
+
+@pytest.mark.parametrize("x, words", [
+    ({**ALPHA, "quantity": "E"}, "map.x.quantity"),
+    ({**ALPHA, "count": 0}, "map.x.count"),
+    ({**ALPHA, "quantity": "Q", "range": [-1e-4, 1e-4]}, "crosses 0"),
+    ({**ALPHA, "range": [0.2, 0.2]}, "single point"),
+])
+def test_cli_invalid_map_is_a_scene_error(tmp_path, capsys, x, words):
+    assert _cli(tmp_path, toml_text(x, KAX, RECORD)) == 2
+    err = capsys.readouterr().err
+    assert "SceneError" in err and words in err
+    assert not (tmp_path / "m.csv").exists()
+
+
+def test_cli_scene_without_map_and_bad_workers(tmp_path, capsys):
+    assert _cli(tmp_path, toml_text(ALPHA, KAX, RECORD).split("[map]")[0]) == 2
+    assert "no [map]" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        _cli(tmp_path, toml_text(ALPHA, KAX, RECORD), "--workers", "0")
+
+
+def test_cli_map_plot_refusal_and_missing_dask(tmp_path, capsys, monkeypatch):
+    one = {**ALPHA, "range": [0.1, 0.15], "count": 2}
+    k = {**KAX, "count": 1, "range": [1e-4, 1e-4]}
+    text = toml_text(one, k, ["fa_rel_diff", "p0_rel_diff"], load=False)
+    assert _cli(tmp_path, text, "--plot", str(tmp_path / "m.png"), "--workers", "1") == 0
+    out = capsys.readouterr().out
+    assert "2 points" in out and (tmp_path / "m.png").stat().st_size > 1000
+    assert _cli(tmp_path, text) == 1
+    assert "--resume" in capsys.readouterr().err
+    assert _cli(tmp_path, text, "--resume", "--plot", str(tmp_path / "m.png")) == 1
+    assert _cli(tmp_path, text, "--resume", "--plot", str(tmp_path / "m.png"), "--force") == 0
+    monkeypatch.setitem(sys.modules, "distributed", None)
+    assert _cli(tmp_path, text, "--force", "--scheduler", "tcp://127.0.0.1:1") == MissingDependency.exit_code
+    assert "capbem[cluster]" in capsys.readouterr().err
+    assert os.path.exists(tmp_path / "m.csv")
