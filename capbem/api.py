@@ -153,7 +153,7 @@ def sweep(scene):
     if sw.control == "alpha":
         if not (sw.lo > 0):
             raise SceneError("a contact-radius sweep needs lo > 0", key=f"sweep.{sw.key}")
-        curve = _trace_grid(base, np.asarray(sw.values()))
+        curve = trace(base, grid=np.asarray(sw.values()))
         pull = curve.pulloff if base.effects.meniscus else None
         return CurveResult(scene, curve.solutions, pull, scene.method, time.perf_counter() - t0,
                            curve.complete, curve.message)
@@ -171,24 +171,6 @@ def sweep(scene):
         pull = trace(base, stability=False).pulloff
     sols.sort(key=lambda s: s.a)
     return CurveResult(scene, tuple(sols), pull, scene.method, time.perf_counter() - t0)
-
-
-def _trace_grid(problem, grid):
-    """Trace on an explicit (linear) grid, warm-starting each point from the last."""
-    from .continuation import Curve, _flag, _pulloff_from, _start, _at
-    from .errors import CapbemError
-
-    sols, prev = [], None
-    for a in grid:
-        try:
-            s = _at(problem, float(a), prev and _start(prev))
-        except CapbemError as exc:
-            pull = _pulloff_from(problem, sols)[0] if sols else None
-            return Curve(tuple(_flag(sols)), pull, False, f"trace stopped at a = {a:.6g}: {exc}")
-        sols.append(s)
-        prev = s
-    pull, vanishing = _pulloff_from(problem, sols)
-    return Curve(tuple(_flag(sols)), pull, True, "", vanishing)
 
 
 def compare(scene):
@@ -209,14 +191,19 @@ def compare(scene):
         e = min(exact, key=lambda x: abs(x.a - s.a)) if exact else None
         m = min(simple, key=lambda x: abs(x.a - s.a)) if simple else None
         rows = []
+        r = s.state.response
+        # the same scales as the error estimate: q and c are sums that can cancel
+        scales = {"a": abs(s.a), "b": abs(s.b), "p0": abs(s.p0), "fa": abs(s.fa),
+                  "c": abs(r.c_dry) + abs(s.p0 * r.c_p), "q": abs(r.q_dry) + abs(s.p0 * r.q_p)}
         for name in ("a", "b", "p0", "c", "q", "fa"):
             vb = getattr(s, name)
             ve = getattr(e, name) if e else math.nan
             vm = getattr(m, name) if m else math.nan
-            scale = max(abs(vb), abs(s.fa) if name in ("q", "c") else 0.0, 1e-300)
+            scale = max(scales[name], 1e-300)
             de = abs(vb - ve) / scale
             dm = abs(vb - vm) / scale
             est = s.error_estimate.get(name, 0.0)
-            rows.append((name, vb, ve, vm, de, dm, est, bool(de > max(est, 1e-13) * 10)))
+            # 1e-12: the rounding level of the series evaluation itself
+            rows.append((name, vb, ve, vm, de, dm, est, bool(de > max(est, 1e-12))))
         tables.append(rows)
     return bem, tables

@@ -128,11 +128,14 @@ def simplified_geometry(problem, a):
             return 2.0 * math.pi * _profile_integral(prof, a, b, rule) - problem.V
 
     lo = a * (1.0 + 1e-14)
-    hi = a * 2.0
+    hi = min(a * 2.0, rmax * (1.0 - 1e-12))
     while g(hi) * g(lo) > 0:
-        hi = a + 2.0 * (hi - a)
-        if hi >= rmax or hi > 1e12 * max(a, 1e-300):
-            raise NoEquilibrium(f"no meniscus radius fits the liquid at a = {a:.6g} with the rigid gap")
+        if hi >= rmax * (1.0 - 1e-12) or hi > 1e12 * max(a, 1e-300):
+            raise NoEquilibrium(
+                f"no meniscus radius fits the liquid at a = {a:.6g} with the rigid gap"
+                + (f" within the profile (r_max = {rmax:.6g})" if math.isfinite(rmax) else "")
+            )
+        hi = min(a + 2.0 * (hi - a), rmax * (1.0 - 1e-12))
     from scipy.optimize import brentq
 
     b = brentq(g, lo, hi, xtol=1e-15 * a, rtol=1e-15, maxiter=300)

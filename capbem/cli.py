@@ -56,6 +56,8 @@ def _solution_table(d):
 def _cmd_solve(args):
     from .api import solve
 
+    if args.output and os.path.exists(args.output) and not args.force:
+        raise FileExistsError(f"{args.output} exists; pass --force to overwrite it")
     result = solve(args.scene, fields=args.fields)
     d = result.to_dict()
     text = json.dumps(d, indent=2) if args.json else _solution_table(d)
@@ -121,10 +123,10 @@ def _cmd_sweep(args):
     from .api import sweep
     from .result import solution_dict
 
-    result = sweep(args.scene)
     for target in filter(None, (args.output, args.plot)):
         if os.path.exists(target) and not args.force:
             raise FileExistsError(f"{target} exists; pass --force to overwrite it")
+    result = sweep(args.scene)
     _write_atomic(args.output, _curve_csv(result), args.force)
     if args.plot:
         _plot_curve(result, args.plot, args.force)
@@ -153,7 +155,7 @@ def _compare_text(bem, tables):
                      f"{'|BEM-exact|':>12} {'|BEM-simpl|':>12} {'estimate':>9}")
         for name, vb, ve, vm, de, dm, est, flag in rows:
             lines.append(f"  {name:>4} {vb:18.12g} {ve:18.12g} {vm:18.12g} {de:12.2e} {dm:12.2e} {est:9.1e}"
-                         + ("  <-- exceeds 10x estimate" if flag else ""))
+                         + ("  <-- exceeds the estimate" if flag else ""))
     return "\n".join(lines)
 
 

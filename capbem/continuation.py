@@ -63,45 +63,34 @@ def default_range(problem):
     return 1e-3 * b0, 5.0 * b0
 
 
-def trace(problem, lo=None, hi=None, points=60, stability=True):
+def trace(problem, lo=None, hi=None, points=60, stability=True, grid=None):
     """Trace q(a) on a geometric grid of ``points`` contact radii in [lo, hi].
 
-    Returns a :class:`Curve`; a failed point ends the trace with
-    ``complete = False`` and the part traced.
+    ``grid`` gives the contact radii explicitly instead. Returns a
+    :class:`Curve`; a failed point ends the trace with ``complete = False``
+    and the part traced.
     """
-    if lo is None or hi is None:
+    if grid is not None:
+        lo, hi = float(np.min(grid)), float(np.max(grid))
+    elif lo is None or hi is None:
         dlo, dhi = default_range(problem)
         lo = dlo if lo is None else lo
         hi = dhi if hi is None else hi
     if not (0 < lo < hi):
         raise ValueError(f"contact-radius range must satisfy 0 < lo < hi, got [{lo}, {hi}]")
-    alphas = np.geomspace(lo, hi, points)
+    alphas = np.geomspace(lo, hi, points) if grid is None else np.sort(np.asarray(grid, dtype=float))
     sols = []
     prev = None
     for a in alphas:
         try:
-            sol = _at(problem, float(a), prev and _start(prev), stability=False)
+            sol = _at(problem, float(a), prev and _start(prev), stability=stability)
         except CapbemError as exc:
             return Curve(tuple(sols), _pulloff_from(problem, sols)[0] if sols else None, False,
                          f"trace stopped at a = {a:.6g}: {exc}")
         sols.append(sol)
         prev = sol
     pull, vanishing = _pulloff_from(problem, sols)
-    if stability:
-        sols = _flag(sols)
     return Curve(tuple(sols), pull, True, "", vanishing)
-
-
-def _flag(sols):
-    """Stability from the slope of the traced curve (one-sided at the ends)."""
-    import dataclasses
-
-    q = np.array([s.q for s in sols])
-    a = np.array([s.a for s in sols])
-    if len(sols) < 2:
-        return sols
-    slope = np.gradient(q, a)
-    return [dataclasses.replace(s, stable=bool(g > 0)) for s, g in zip(sols, slope)]
 
 
 def _pulloff_from(problem, sols):
