@@ -249,7 +249,11 @@ def solve_state(problem, evaluator, a0, delta0, p00, tol=1e-13, max_iter=60):
     r, aff = evaluate(x)
     history.append(tuple(float(v) for v in r))
     it = 0
-    while names and np.max(np.abs(r)) > tol:
+    def floor(aff_, xv):
+        # rounding in the residuals scales with the cancellation in h(b) and V
+        return tol * aff_.conditioning(_unpack(problem, xv, fixed)[2])
+
+    while names and np.max(np.abs(r)) > floor(aff, x):
         if it >= max_iter:
             a, d, p0 = _unpack(problem, x, fixed)
             raise ConvergenceError(
@@ -291,7 +295,7 @@ def solve_state(problem, evaluator, a0, delta0, p00, tol=1e-13, max_iter=60):
             lam *= 0.5
         if not ok:
             a, d, p0 = _unpack(problem, x, fixed)
-            if np.linalg.norm(r) < 1e3 * tol * aff.conditioning(_unpack(problem, x, fixed)[2]):
+            if np.linalg.norm(r) < 1e3 * floor(aff, x):
                 break  # stalled at the rounding floor of the residuals
             raise ConvergenceError(
                 "Newton line search failed; the state may be beyond a turning point: "
