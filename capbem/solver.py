@@ -25,7 +25,7 @@ DEGREES = (2, 4, 6, 8, 10, 12, 14, 16, 20, 24, 28, 32)
 # the geometric-tail estimate runs 1.1-1.5 times below the true error in the
 # cross-check against the series (benchmarks/accuracy_vs_time.py); reported x2
 _SAFETY = 2.0
-_FLOOR = 4e-15  # relative rounding floor of the computed quantities
+_FLOOR = 2e-13  # Newton stops at relative residuals ~1e-13 (times the conditioning): the accuracy floor
 
 
 @dataclass(frozen=True)

@@ -55,7 +55,8 @@ def test_agrees_with_series_within_its_own_estimate(n, alpha):
     sc = scales(sol)
     for name, value in ref.items():
         true = abs(getattr(sol, name) - value) / sc[name]
-        assert true <= max(sol.error_estimate[name], 1e-13), name
+        # 1e-12: the Newton residual tolerance (1e-13) times the conditioning of h(b) and V
+        assert true <= max(sol.error_estimate[name], 1e-12), name
     assert max(sol.error_estimate.values()) < 1e-6  # default tol is 1e-8
     assert max(sol.residuals.values()) < 1e-6
 

@@ -1,0 +1,178 @@
+"""What accuracy costs in time: BEM solves against the corrected series.
+
+Plain script (not part of CI):
+
+    python benchmarks/accuracy_vs_time.py [--plot accuracy_vs_time.png] [--repeat 5]
+
+For n = 1, 2, 3 and a few contact radii at K = V = 1e-4 it warms the JIT,
+solves at tol = 1e-4 ... 1e-10 (median wall time of --repeat runs), and
+compares a, b, p0, c, q and F_a with capbem.analytic. It prints
+
+1. a Markdown table: case, tol, degree, rings, time, true error, estimate,
+   and whether the estimate is honest (true <= tol and estimate within 10x);
+2. the observed geometric rate (decades per degree) from explicit degrees;
+3. the time of a 100-point load curve with its pull-off at tol = 1e-6;
+4. the CLI wall time from a cold process with a warm numba cache, and the
+   first-ever call (empty cache, compilation included);
+5. the FFT peer table (benchmarks/peers.py), when a peer is installed.
+"""
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+from capbem import analytic
+from capbem.continuation import trace
+from capbem.problem import Numerics, Problem
+from capbem.profiles import PowerProfile
+from capbem.solver import initial_state, solve_at
+
+K, V = 1e-4, 1e-4
+CASES = [(n, alpha) for n in (1, 2, 3) for alpha in (0.03, 0.1, 0.3)]
+TOLS = (1e-4, 1e-6, 1e-8, 1e-10)
+NAMES = ("b", "p0", "c", "q", "fa")
+
+
+def true_error(sol, ref):
+    r = sol.state.response
+    scale = {
+        "b": sol.b, "p0": sol.p0, "fa": abs(sol.fa),
+        "c": abs(r.c_dry) + abs(sol.p0 * r.c_p), "q": abs(r.q_dry) + abs(sol.p0 * r.q_p),
+    }
+    vals = {"b": ref.beta, "p0": ref.P0, "c": ref.C, "q": ref.Q, "fa": ref.Fa}
+    return {k: abs(getattr(sol, k) - vals[k]) / scale[k] for k in NAMES}
+
+
+def timed(fn, repeat):
+    out, times = None, []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t)
+    return out, float(np.median(times))
+
+
+def accuracy_table(repeat):
+    rows, lines = [], []
+    lines.append("| n | alpha | gamma | tol | degree | rings | time [ms] | true error | estimate | honest |")
+    lines.append("|---|---|---|---|---|---|---|---|---|---|")
+    for n, alpha in CASES:
+        ref, t_ref = timed(lambda: analytic.solve_alpha(alpha, n, K, V), repeat)
+        for tol in TOLS:
+            prob = Problem(PowerProfile(n), "alpha", alpha, K=K, V=V, numerics=Numerics(tol=tol))
+            sol, t = timed(lambda: solve_at(prob, initial_state(prob, alpha)), repeat)
+            err = true_error(sol, ref)
+            true = max(err.values())
+            est = max(sol.error_estimate[k] for k in NAMES)
+            floor = 1e-13
+            honest = true <= tol and (true <= floor or est <= 10 * true) and true <= 10 * est + floor
+            rows.append((n, alpha, tol, t, true, est, honest, t_ref))
+            lines.append(f"| {n} | {alpha} | {ref.gamma:.3f} | {tol:.0e} | {sol.degree} | {sol.rings} | "
+                         f"{1e3 * t:.1f} | {true:.1e} | {est:.1e} | {'yes' if honest else 'NO'} |")
+    return rows, "\n".join(lines)
+
+
+def rate_table():
+    lines = ["| n | alpha | errors at degree 2, 4, 6, 8, 10 | decades per degree |", "|---|---|---|---|"]
+    for n, alpha in CASES:
+        ref = analytic.solve_alpha(alpha, n, K, V)
+        errs = []
+        for d in (2, 4, 6, 8, 10):
+            prob = Problem(PowerProfile(n), "alpha", alpha, K=K, V=V, numerics=Numerics(degree=d))
+            errs.append(max(true_error(solve_at(prob, initial_state(prob, alpha), check=False, stability=False),
+                                       ref).values()))
+        use = [i for i, e in enumerate(errs) if e > 1e-13]
+        rate = -np.polyfit(np.array((2, 4, 6, 8, 10))[use], np.log10(np.array(errs)[use]), 1)[0] if len(use) > 1 else float("nan")
+        lines.append(f"| {n} | {alpha} | " + ", ".join(f"{e:.1e}" for e in errs) + f" | {rate:.2f} |")
+    return "\n".join(lines)
+
+
+def curve_time(repeat):
+    lines = ["| n | points | pull-off Q | series pull-off Q | rel. diff | time [s] |", "|---|---|---|---|---|---|"]
+    for n in (1, 2, 3):
+        prob = Problem(PowerProfile(n), "Q", 0.0, K=K, V=V, numerics=Numerics(tol=1e-6))
+        curve, t = timed(lambda: trace(prob, points=100), max(1, repeat // 2))
+        ref = analytic.pulloff(n, K, V)
+        lines.append(f"| {n} | 100 | {curve.pulloff.q:.8e} | {ref.Q:.8e} | {abs(curve.pulloff.q / ref.Q - 1):.1e} | {t:.2f} |")
+    return "\n".join(lines)
+
+
+def cli_time(repeat):
+    scene = os.path.join(os.path.dirname(__file__), "..", "examples", "paper_fig2.toml")
+    cache = tempfile.mkdtemp(prefix="capbem-numba-")
+    env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+    cmd = [sys.executable, "-m", "capbem.cli", "solve", scene]
+    t = time.perf_counter()
+    subprocess.run(cmd, env=env, check=True, capture_output=True)
+    first = time.perf_counter() - t
+    warm = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        subprocess.run(cmd, env=env, check=True, capture_output=True)
+        warm.append(time.perf_counter() - t)
+    shutil.rmtree(cache, ignore_errors=True)
+    return first, float(np.median(warm))
+
+
+def plot(rows, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 5))
+    for n, alpha in CASES:
+        pts = [(r[3], max(r[4], 1e-16)) for r in rows if r[0] == n and r[1] == alpha]
+        t, e = zip(*pts)
+        ax.loglog(np.array(t) * 1e3, e, "o-", label=f"n={n}, alpha={alpha}")
+    t_ref = np.median([r[7] for r in rows]) * 1e3
+    ax.axvline(t_ref, color="k", ls=":", label=f"series evaluation ({t_ref:.1f} ms)")
+    ax.set_xlabel("wall time per solve [ms] (warm JIT, median)")
+    ax.set_ylabel("max relative error vs series")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--plot", default=None)
+    ap.add_argument("--repeat", type=int, default=5)
+    args = ap.parse_args()
+    # warm the JIT and check accuracy once before timing
+    prob = Problem(PowerProfile(1), "alpha", 0.1, K=K, V=V)
+    sol = solve_at(prob, initial_state(prob, 0.1))
+    assert max(true_error(sol, analytic.solve_alpha(0.1, 1, K, V)).values()) < 1e-8
+    rows, table = accuracy_table(args.repeat)
+    print("### Accuracy against time (one solve at a given alpha, K = V = 1e-4)\n")
+    print(table)
+    print(f"\nhonest estimate (true <= tol, within 10x) in {sum(r[6] for r in rows)} of {len(rows)} rows\n")
+    print("### Observed rate (explicit degree, error against the series)\n")
+    print(rate_table())
+    print("\n### Load curve with pull-off, tol = 1e-6\n")
+    print(curve_time(args.repeat))
+    first, warm = cli_time(args.repeat)
+    print(f"\n### CLI `capbem solve examples/paper_fig2.toml`\n\nfirst call (empty numba cache, "
+          f"compilation included): {first:.1f} s; warm cache, cold process: {warm:.2f} s (median)")
+    try:
+        from peers import peer_table
+
+        print("\n### FFT peer (dry Hertz)\n")
+        print(peer_table(args.repeat))
+    except ImportError as exc:
+        print(f"\n(FFT peer table skipped: {exc}; pip install '.[peers]')")
+    if args.plot:
+        plot(rows, args.plot)
+        print(f"\nplot: {args.plot}")
+    print(f"\nmachine: {os.cpu_count()} cores, {sys.platform}, python {sys.version.split()[0]}")
+
+
+if __name__ == "__main__":
+    sys.path.insert(0, os.path.dirname(__file__))
+    main()
