@@ -104,7 +104,8 @@ def displacement(rho, n, alpha, gamma, P0):
     on = r <= 1.0 / g
     m_on = np.minimum((g * r) ** 2, 1.0)
     u_on = -4.0 * P0 * beta * (special.ellipe(m_on) - special.ellipeinc(np.where(on, asin, 0.0), m_on))
-    m_off = np.minimum(1.0 / (g * r) ** 2, 1.0)
+    # on the meniscus the outer branch is unused: give it a harmless modulus
+    m_off = np.where(on, 0.0, np.minimum(1.0 / (g * r) ** 2, 1.0))
     phi = math.asin(g)
     u_off = -4.0 * P0 * alpha * r * (special.ellipe(m_off) - special.ellipeinc(phi, m_off)
                                      - (1.0 - m_off) * (special.ellipk(m_off) - special.ellipkinc(phi, m_off)))
