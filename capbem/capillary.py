@@ -156,11 +156,18 @@ class Evaluator:
         """Gap at b and meniscus volume at (a, b = a (1 + delta)), affine in p0."""
         prob = self.problem
         prof = prob.profile
+        if a >= prof.r_max:
+            raise NoEquilibrium(f"the contact radius {a:.6g} reaches the edge of the punch profile "
+                                f"(r_max = {prof.r_max:.6g})")
         if not prob.effects.meniscus:
             return Affine(0.0, 0.0, 0.0, 0.0, self.op.solve(prof, a))
         gamma = 1.0 / (1.0 + delta)
         beta = 1.0 + delta
         b = a * beta
+        if b >= prof.r_max:
+            raise NoEquilibrium(
+                f"the meniscus (b = {b:.6g}) reaches the edge of the punch profile (r_max = {prof.r_max:.6g})"
+            )
         resp = self.op.solve(prof, a, gamma)
         df = float(prof(b) - prof(a))
         vf = 2.0 * math.pi * _profile_integral(prof, a, b, self._rule)

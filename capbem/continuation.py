@@ -34,6 +34,7 @@ class Curve:
     complete: bool = True
     message: str = ""
     pulloff_at_vanishing_contact: bool = False
+    error: object = None
 
 
 def _at(problem, a, start=None, stability=False):
@@ -60,7 +61,8 @@ def default_range(problem):
     prob = problem.replace(control="alpha", value=tiny)
     b0 = initial_state(prob, tiny)
     b0 = tiny * (1 + b0[1])
-    return 1e-3 * b0, 5.0 * b0
+    # the curve cannot leave the profile: stop where the meniscus would reach its edge
+    return 1e-3 * b0, min(5.0 * b0, 0.5 * problem.profile.r_max)
 
 
 def trace(problem, lo=None, hi=None, points=60, stability=True, grid=None):
@@ -86,7 +88,7 @@ def trace(problem, lo=None, hi=None, points=60, stability=True, grid=None):
             sol = _at(problem, float(a), prev and _start(prev), stability=stability)
         except CapbemError as exc:
             return Curve(tuple(sols), _pulloff_from(problem, sols)[0] if sols else None, False,
-                         f"trace stopped at a = {a:.6g}: {exc}")
+                         f"trace stopped at a = {a:.6g}: {exc}", error=exc)
         sols.append(sol)
         prev = sol
     pull, vanishing = _pulloff_from(problem, sols)
@@ -136,13 +138,16 @@ def equilibria_at_load(problem, curve=None, points=40):
         lo, hi = default_range(problem)
         curve = trace(problem, lo, hi, points, stability=False)
         # extend to the right until the curve passes the load
-        while curve.complete and curve.solutions and curve.solutions[-1].q < Q and hi < 1e8 * lo:
+        while (curve.complete and curve.solutions and curve.solutions[-1].q < Q and hi < 1e8 * lo
+               and hi * 4.0 < problem.profile.r_max):
             lo2, hi = hi, hi * 4.0
             more = trace(problem, lo2, hi, max(8, points // 4), stability=False)
             curve = Curve(curve.solutions + more.solutions[1:], curve.pulloff, more.complete, more.message,
                           curve.pulloff_at_vanishing_contact)
     sols = list(curve.solutions)
     if not sols:
+        if curve.error is not None:
+            raise curve.error
         raise ConvergenceError(curve.message or "the load curve could not be traced")
     pull = curve.pulloff
     if pull is not None and Q < pull.q:
@@ -172,10 +177,11 @@ def equilibria_at_load(problem, curve=None, points=40):
     if nodes[-1].q == Q:
         found.append((nodes[-1], True))
     if not found:
+        if not curve.complete and isinstance(curve.error, NoEquilibrium):
+            raise NoEquilibrium(f"no equilibrium at Q = {Q:.6g}: the load curve ends early ({curve.message})")
         if not curve.complete:
             raise ConvergenceError(f"no equilibrium found at Q = {Q:.6g} on the traced part: {curve.message}")
-        raise NoEquilibrium(f"no equilibrium at Q = {Q:.6g} within a in [{sols[0].a:.3g}, {sols[-1].a:.3g}]",
-                            pulloff=pull.q if pull is not None else None)
+        raise NoEquilibrium(f"no equilibrium at Q = {Q:.6g} within a in [{sols[0].a:.3g}, {sols[-1].a:.3g}]")
     out = [_load_solution(problem, sol, stable) for sol, stable in found]
     return sorted(out, key=lambda s: s.a)
 
@@ -193,9 +199,11 @@ def _load_solution(problem, sol, stable):
     full = solve_at(prob, _start(sol), check=True, stability=False)
     est = _propagate(prob, full)
     tol = problem.numerics.tol
-    if est["a"] > tol and problem.numerics.degree is None:
-        # a flat load curve amplifies the load error into the radius: tighten once
-        tighter = max(tol * tol / est["a"], 1e-13)
+    for _ in range(3):
+        if max(est.values()) <= tol or problem.numerics.degree is not None:
+            break
+        # a flat load curve amplifies the load error into the radius: tighten
+        tighter = max(prob.numerics.tol * 0.5 * tol / max(est.values()), 1e-13)
         prob = prob.replace(numerics=dataclasses.replace(prob.numerics, tol=tighter))
         full = solve_at(prob, _start(full), check=True, stability=False)
         est = _propagate(prob, full)

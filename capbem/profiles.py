@@ -67,6 +67,8 @@ class SphereProfile:
     def __call__(self, r):
         r = np.asarray(r, dtype=float)
         R = self.radius
+        if np.any(r > R):
+            raise ValueError(f"radius {float(np.max(r)):.6g} lies beyond the sphere (R = {R:.6g})")
         # r**2 / (R + sqrt(R**2 - r**2)) avoids the cancellation of R - sqrt(...)
         return r * r / (R + np.sqrt((R - r) * (R + r)))
 

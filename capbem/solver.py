@@ -280,8 +280,12 @@ def check_residuals(problem, state):
     out["contact"] = float(np.max(np.abs(u - target)) / max(abs(state.c), np.max(np.abs(target)), 1e-300))
     out["edge"] = float(abs(op.pressure(resp, p0, np.array([a]))[0] + p0) / max(p0, abs(resp.q_dry) / (a * a), 1e-300))
     x, w = tanh_sinh(1.0 / 8.0, 3.5)
-    r = a * x
-    q_contact = 2 * math.pi * a * float(np.sum(w * r * op.pressure(resp, p0, r)))
+    # ring by ring: the expansion is discontinuous across ring edges
+    edges = a * op.basis.mesh.array()
+    q_contact = 0.0
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        r = lo + (hi - lo) * x
+        q_contact += 2 * math.pi * (hi - lo) * float(np.sum(w * r * op.pressure(resp, p0, r)))
     q = q_contact - p0 * math.pi * (b * b - a * a) if problem.effects.meniscus else q_contact
     out["load"] = float(abs(q - state.q) / max(abs(state.q), abs(state.q_dry), 1e-300))
     if problem.effects.meniscus:
