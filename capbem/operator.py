@@ -85,7 +85,8 @@ class RingBasis:
         if np.any(pts < 0):
             raise ValueError("evaluation radii must be non-negative")
         gx, gw, dx, dw = _rules()
-        kernel = _kernels.influence_matrix_parallel if pts.size >= 64 else _kernels.influence_matrix
+        # threads pay off only for large assemblies; small ones are faster serial
+        kernel = _kernels.influence_matrix_parallel if pts.size * self.size >= 200_000 else _kernels.influence_matrix
         return 4.0 * kernel(pts, self.mode, self.mesh.array(), self.degree, gx, gw, dx, dw, _ETA)
 
     def moments(self, beta=0.0):
