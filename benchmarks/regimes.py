@@ -12,6 +12,7 @@ exact and simplified P0 and F_a in Q for n = 1, 2, 3 (the qualitative check).
 """
 
 import argparse
+from collections import Counter
 import concurrent.futures as cf
 import filecmp
 import math
@@ -78,20 +79,21 @@ def _intervals(qs, ok):
 def summary_map(name):
     scene, xq, yq, rows = _table(name)
     failed = [r for r in rows if r["status"] != "ok"]
-    kinds = sorted({r["status"] for r in failed})
-    print(f"\n{name}: {len(rows)} points, {len(failed)} with a failure ({', '.join(kinds) or 'none'})")
-    print(f"| {yq} | pull-off side: first Q with a solution | Q where F_a within 1 % | Q where P0 within 1 % "
-          f"| max F_a diff | max P0 diff |")
-    print("|---|---|---|---|---|---|")
+    kinds = Counter(r["status"] for r in failed)
+    print(f"\n{name}: {len(rows)} points, {len(failed)} with a failure ({dict(kinds) or 'none'})")
+    print(f"| {yq} | first Q solved | F_a < 1 % | F_a < 10 % | P0 < 1 % | P0 < 10 % | max F_a diff | max P0 diff |")
+    print("|---" * 8 + "|")
+    fmt = lambda iv: ", ".join(f"[{a:.3g}, {b:.3g}]" for a, b in iv) or "none"  # noqa: E731
     for y in scene.map.y.values():
         line = sorted((r for r in rows if float(r[yq]) == y), key=lambda r: float(r[xq]))
         qs = [float(r[xq]) for r in line]
         fa = [float(r["fa_rel_diff"]) if r["fa_rel_diff"] else math.nan for r in line]
         p0 = [float(r["p0_rel_diff"]) if r["p0_rel_diff"] else math.nan for r in line]
-        first = next((q for q, v in zip(qs, fa) if math.isfinite(v)), None)
-        fmt = lambda iv: ", ".join(f"[{a:.3g}, {b:.3g}]" for a, b in iv) or "none"  # noqa: E731
-        print(f"| {y:.3g} | {first if first is None else f'{first:.3g}'} | {fmt(_intervals(qs, [v < 0.01 for v in fa]))} "
-              f"| {fmt(_intervals(qs, [v < 0.01 for v in p0]))} | {np.nanmax(fa):.3g} | {np.nanmax(p0):.3g} |")
+        first = next((f"{q:.3g}" for q, v in zip(qs, fa) if math.isfinite(v)), "-")
+        cells = [fmt(_intervals(qs, [v < lev for v in vals])) for vals in (fa, p0) for lev in (0.01, 0.1)]
+        cells = [cells[0], cells[1], cells[2], cells[3]]
+        top = [f"{np.nanmax(v):.3g}" if np.isfinite(v).any() else "-" for v in (fa, p0)]
+        print(f"| {y:.3g} | {first} | " + " | ".join(cells + top) + " |")
 
 
 def _crossings(qs, vals, level=0.01):
@@ -110,11 +112,15 @@ def summary_cut(name):
     qs = [float(r[xq]) for r in rows]
     print(f"\n{name}: {len(rows)} points; first solved Q = "
           f"{next(float(r[xq]) for r in rows if r['fa_rel_diff']):.4g}")
+    two_pi_k = 2 * math.pi * scene.liquid.surface_tension
     for rec in scene.map.record:
         vals = [float(r[rec]) if r[rec] else math.nan for r in rows]
-        cross = ", ".join(f"{q:.4g}" for q in _crossings(qs, vals))
-        print(f"  {rec}: 1 % crossings at Q = {cross or 'none'}; min {np.nanmin(vals):.3g} at Q = "
-              f"{qs[int(np.nanargmin(vals))]:.4g}; max {np.nanmax(vals):.3g}")
+        for level in (0.01, 0.1):
+            cross = ", ".join(f"{q:.4g} ({q / two_pi_k:.2f} x 2 pi K)" for q in _crossings(qs, vals, level))
+            print(f"  {rec}: {level:.0%} crossings at Q = {cross or 'none'}")
+        print(f"  {rec}: min {np.nanmin(vals):.3g} at Q = {qs[int(np.nanargmin(vals))]:.4g}; "
+              f"max {np.nanmax(vals):.3g}")
+        print("  " + " ".join(f"{q:.3g}:{v:.3g}" for q, v in zip(qs, vals)))
 
 
 def summary_pulloff(name):

@@ -20,7 +20,8 @@ Conventions
   ``effects.outer_deformation`` says; every point uses the BEM solver.
 * ``pulloff`` is the minimum of the traced load curve; when it lies at a
   vanishing contact it is the load at the smallest traced radius (1e-3 of the
-  meniscus radius).
+  meniscus radius). A trace that stops early, or whose load still falls at
+  its last radius, is a ConvergenceError, not a pull-off.
 * A point that fails records the class and message of its first failure in
   ``status`` and ``message`` (``status = ok`` otherwise); the quantities that
   could still be computed are recorded, the others are left empty.
@@ -47,7 +48,7 @@ import sys
 import tempfile
 import time
 
-from .errors import CapbemError, NoEquilibrium, SceneError
+from .errors import CapbemError, ConvergenceError, NoEquilibrium, SceneError
 
 __all__ = ["MapResult", "run_map", "read_map", "columns", "evaluate_point", "MissingDependency"]
 
@@ -128,6 +129,19 @@ def _stable(problem):
     return max(stable, key=lambda s: s.a)
 
 
+def _pulloff(problem):
+    """The pull-off load; a minimum at the end of a stopped or too short trace is no pull-off, so it fails."""
+    from .continuation import find_pulloff
+
+    curve = find_pulloff(problem)
+    if not curve.complete:
+        raise ConvergenceError(f"the load curve is incomplete, so its minimum is no pull-off: {curve.message}")
+    if curve.pulloff.a >= curve.solutions[-1].a:
+        raise ConvergenceError(f"the load still falls at the end of the traced range (a = {curve.pulloff.a:.6g}), "
+                               "so its minimum is no pull-off")
+    return curve.pulloff.q
+
+
 def _with_outer(problem, on):
     return problem.replace(effects=dataclasses.replace(problem.effects, outer_deformation=on))
 
@@ -138,8 +152,6 @@ def _message(exc):
 
 def evaluate_point(scene, x, y):
     """The recorded values at one map point: (dict name -> float or int, status, message)."""
-    from .continuation import find_pulloff
-
     record = scene.map.record
     out, failures = {}, []
 
@@ -174,9 +186,8 @@ def evaluate_point(scene, x, y):
                     e, s = getattr(exact, attr), getattr(simple, attr)
                     out[name] = abs(s - e) / abs(e) if e != 0 else math.inf
     if any(r in _PULLOFF for r in record):
-        curve = attempt("pull-off", lambda: find_pulloff(_with_outer(problem, True)))
-        if curve is not None:
-            q = curve.pulloff.q
+        q = attempt("pull-off", lambda: _pulloff(_with_outer(problem, True)))
+        if q is not None:
             if "pulloff" in record:
                 out["pulloff"] = sc.force_from_paper(q)
             if "pulloff_over_2pik" in record:
