@@ -9,6 +9,7 @@ pieces, and in each piece that straddles the load one root is found by Brent's
 method on a; the piece's slope gives the stability flag.
 """
 
+import dataclasses
 from dataclasses import dataclass
 import math
 
@@ -114,7 +115,6 @@ def _pulloff_from(problem, sols):
     res = minimize_scalar(load, bounds=(math.log(lo), math.log(hi)), method="bounded",
                           options={"xatol": 1e-7})
     sol = _at(problem, math.exp(res.x), seed)
-    import dataclasses
 
     return dataclasses.replace(sol, stable=None), False
 
@@ -127,7 +127,7 @@ def find_pulloff(problem, lo=None, hi=None, points=40):
     return curve
 
 
-def equilibria_at_load(problem, curve=None, points=40):
+def equilibria_at_load(problem, curve=None, points=24):
     """Every equilibrium at the load ``problem.value``, ascending in a.
 
     Raises NoEquilibrium with the pull-off force when the load is more
@@ -135,15 +135,25 @@ def equilibria_at_load(problem, curve=None, points=40):
     """
     Q = problem.value
     if curve is None:
+        # the trace only brackets the roots: a looser tolerance is enough there,
+        # the roots and (near it) the pull-off are refined at the full one
+        num = problem.numerics
+        coarse = problem.replace(numerics=dataclasses.replace(num, tol=max(num.tol, 1e-6)))
         lo, hi = default_range(problem)
-        curve = trace(problem, lo, hi, points, stability=False)
+        curve = trace(coarse, lo, hi, points, stability=False)
         # extend to the right until the curve passes the load
         while (curve.complete and curve.solutions and curve.solutions[-1].q < Q and hi < 1e8 * lo
                and hi * 4.0 < problem.profile.r_max):
             lo2, hi = hi, hi * 4.0
-            more = trace(problem, lo2, hi, max(8, points // 4), stability=False)
+            more = trace(coarse, lo2, hi, max(8, points // 4), stability=False)
             curve = Curve(curve.solutions + more.solutions[1:], curve.pulloff, more.complete, more.message,
-                          curve.pulloff_at_vanishing_contact)
+                          curve.pulloff_at_vanishing_contact, more.error)
+        pull = curve.pulloff
+        if pull is not None and not curve.pulloff_at_vanishing_contact and Q < pull.q + 1e-3 * abs(pull.q):
+            sols = list(curve.solutions)
+            i = min(range(len(sols)), key=lambda k: abs(sols[k].a - pull.a))
+            pull = _pulloff_from(problem, sols[max(i - 1, 0):i + 2])[0]
+            curve = dataclasses.replace(curve, pulloff=pull)
     sols = list(curve.solutions)
     if not sols:
         if curve.error is not None:
@@ -193,7 +203,6 @@ def _load_solution(problem, sol, stable):
     the load shifts it by da = dq / (dq/da), and every other quantity X by
     (dX/da) da; the slopes come from two neighbouring solves.
     """
-    import dataclasses
 
     prob = problem.replace(control="alpha", value=sol.a)
     full = solve_at(prob, _start(sol), check=True, stability=False)
