@@ -3,7 +3,8 @@
 Relative differences use a logarithmic colour scale with contour lines at 1 %
 (solid) and 10 % (dashed); other quantities a linear scale with labelled
 contours. An axis with log spacing is drawn in log scale. Failed points are
-grey.
+grey. A map with a single point on one axis is drawn as curves against the
+other axis, with the 1 % and 10 % levels.
 """
 
 import math
@@ -42,6 +43,20 @@ def _grid(rows, name, nx, ny):
     return np.ma.masked_invalid(z)
 
 
+def _line(ax, axis, values, z, rec):
+    """A map with one point on an axis: the quantity against the other axis."""
+    ax.plot(values, z.filled(np.nan), "o-", ms=3)
+    if rec.endswith("_rel_diff"):
+        ax.set_yscale("log")
+        for level, style in ((0.01, "-"), (0.1, "--")):
+            ax.axhline(level, color="r", ls=style, lw=1, label=f"{level:.0%}")
+        ax.legend(fontsize=8)
+    ax.set_xscale("log" if axis.spacing == "log" else "linear")
+    ax.set_xlabel(axis.quantity)
+    ax.set_title(_LABELS.get(rec, rec), fontsize=10)
+    ax.grid(alpha=0.3)
+
+
 def plot_map(scene, rows, path, title=None):
     """Draw the map ``rows`` (dicts from :func:`capbem.maps.read_map`) of ``scene`` to the PNG ``path``.
 
@@ -69,6 +84,9 @@ def plot_map(scene, rows, path, title=None):
     X, Y = np.meshgrid(xs, ys)
     for ax, name, rec in zip(axes.flat, names, scene.map.record):
         z = _grid(rows, name, xs.size, ys.size)
+        if min(xs.size, ys.size) == 1:
+            _line(ax, mx if ys.size == 1 else my, xs if ys.size == 1 else ys, z.ravel(), rec)
+            continue
         ax.set_facecolor("0.8")
         diff = rec.endswith("_rel_diff")
         positive = z.compressed()[z.compressed() > 0] if z.count() else np.array([])
