@@ -30,17 +30,18 @@ def peer_rows(repeat, grids=(32, 64, 128, 256)):
     from ContactMechanics.Systems import NonSmoothContactSystem
 
     f_hertz = 4.0 / 3.0 * ES * np.sqrt(R) * D ** 1.5
-    size = 4.0 * np.sqrt(R * D)  # the contact diameter is half the box
+    size = 10.0 * np.sqrt(R * D)  # the contact diameter is a fifth of the box
     rows = []
     for n in grids:
         def run():
             surf = SurfaceTopography.make_sphere(R, (n, n), (size, size), kind="paraboloid")
             system = NonSmoothContactSystem(FreeFFTElasticHalfSpace((n, n), ES, (size, size)), surf)
-            system.minimize_proxy(offset=D, pentol=1e-10)
-            return system.compute_normal_force()
+            res = system.minimize_proxy(offset=D, pentol=1e-10)
+            return system.compute_normal_force() if res.success else None
 
         force, t = _median_time(run, max(1, repeat if n <= 128 else 1))
-        rows.append((f"ContactMechanics FFT {n}x{n}", t, abs(force / f_hertz - 1)))
+        err = abs(force / f_hertz - 1) if force is not None else float("nan")
+        rows.append((f"ContactMechanics FFT {n}x{n}" + ("" if force is not None else " (did not converge)"), t, err))
     return rows
 
 
