@@ -69,10 +69,13 @@ def default_range(problem):
 def trace(problem, lo=None, hi=None, points=60, stability=True, grid=None):
     """Trace q(a) on a geometric grid of ``points`` contact radii in [lo, hi].
 
-    ``grid`` gives the contact radii explicitly instead. Returns a
-    :class:`Curve`; a failed point ends the trace with ``complete = False``
-    and the part traced.
+    ``grid`` gives the contact radii explicitly instead. Without an upper
+    bound (hi and grid both None) the range is extended until the load rises
+    past its minimum, so that the pull-off found is a true turning point.
+    Returns a :class:`Curve`; a failed point ends the trace with
+    ``complete = False`` and the part traced.
     """
+    auto = grid is None and hi is None
     if grid is not None:
         lo, hi = float(np.min(grid)), float(np.max(grid))
     elif lo is None or hi is None:
@@ -81,19 +84,39 @@ def trace(problem, lo=None, hi=None, points=60, stability=True, grid=None):
         hi = dhi if hi is None else hi
     if not (0 < lo < hi):
         raise ValueError(f"contact-radius range must satisfy 0 < lo < hi, got [{lo}, {hi}]")
-    alphas = np.geomspace(lo, hi, points) if grid is None else np.sort(np.asarray(grid, dtype=float))
+    alphas = list(np.geomspace(lo, hi, points) if grid is None else np.sort(np.asarray(grid, dtype=float)))
     sols = []
     prev = None
-    for a in alphas:
+    extensions = 0
+    i = 0
+    while i < len(alphas):
+        a = alphas[i]
+        i += 1
         try:
             sol = _at(problem, float(a), prev and _start(prev), stability=stability)
         except CapbemError as exc:
-            return Curve(tuple(sols), _pulloff_from(problem, sols)[0] if sols else None, False,
-                         f"trace stopped at a = {a:.6g}: {exc}", error=exc)
+            return _broken(problem, sols, a, exc)
         sols.append(sol)
         prev = sol
+        if i == len(alphas) and auto and len(sols) > 1 and sols[-1].q <= min(s.q for s in sols[:-1]) \
+                and extensions < 8 and 4.0 * a < problem.profile.r_max:
+            # the load still falls at the end of the range: go on to the turning point
+            alphas += list(np.geomspace(a, 4.0 * a, max(6, points // 4) + 1)[1:])
+            extensions += 1
     pull, vanishing = _pulloff_from(problem, sols)
     return Curve(tuple(sols), pull, True, "", vanishing)
+
+
+def _broken(problem, sols, a, exc):
+    """The part of a trace done before a point failed, with its best pull-off estimate."""
+    message = f"trace stopped at a = {a:.6g}: {exc}"
+    pull = None
+    if sols:
+        try:
+            pull = _pulloff_from(problem, sols)[0]
+        except CapbemError as inner:
+            message += f"; refining its pull-off failed too: {inner}"
+    return Curve(tuple(sols), pull, False, message, error=exc)
 
 
 def _pulloff_from(problem, sols):
@@ -139,8 +162,9 @@ def equilibria_at_load(problem, curve=None, points=24):
         # the roots and (near it) the pull-off are refined at the full one
         num = problem.numerics
         coarse = problem.replace(numerics=dataclasses.replace(num, tol=max(num.tol, 1e-6)))
-        lo, hi = default_range(problem)
-        curve = trace(coarse, lo, hi, points, stability=False)
+        lo = default_range(problem)[0]
+        curve = trace(coarse, lo, None, points, stability=False)
+        hi = curve.solutions[-1].a if curve.solutions else lo
         # extend to the right until the curve passes the load
         while (curve.complete and curve.solutions and curve.solutions[-1].q < Q and hi < 1e8 * lo
                and hi * 4.0 < problem.profile.r_max):
@@ -159,6 +183,9 @@ def equilibria_at_load(problem, curve=None, points=24):
         if curve.error is not None:
             raise curve.error
         raise ConvergenceError(curve.message or "the load curve could not be traced")
+    if not curve.complete and sols[-1].q < Q and not isinstance(curve.error, NoEquilibrium):
+        raise ConvergenceError(f"the load curve broke off before it reached Q = {Q:.6g}, so equilibria "
+                               f"may be missing: {curve.message}")
     pull = curve.pulloff
     if pull is not None and Q < pull.q:
         raise NoEquilibrium(
