@@ -65,7 +65,7 @@ def _table(name):
 
 def _intervals(qs, ok):
     """Maximal runs of consecutive True as (lo, hi) pairs."""
-    out, start = [], None
+    out, start, last = [], None, None
     for q, flag in zip(qs + [None], ok + [False]):
         if flag and start is None:
             start = q

@@ -8,10 +8,9 @@ other axis, with the 1 % and 10 % levels.
 """
 
 import math
-import os
-import tempfile
-
 import numpy as np
+
+from ._io import save_figure
 
 __all__ = ["plot_map"]
 
@@ -117,14 +116,8 @@ def plot_map(scene, rows, path, title=None):
     sup = title or (scene.source or "capbem map")
     fig.suptitle(sup + (f"  (grey: {failed} failed points)" if failed else ""), fontsize=10)
     fig.tight_layout()
-    path = os.path.abspath(path)
-    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path), prefix=".capbem-", suffix=".png")
-    os.close(fd)
     try:
-        fig.savefig(tmp, dpi=110, format="png")
-        os.replace(tmp, path)
+        save_figure(fig, path, force=True, dpi=110)
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
     return True

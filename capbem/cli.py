@@ -8,26 +8,10 @@ import argparse
 import json
 import os
 import sys
-import tempfile
+
+from ._io import save_figure, write_text
 
 __all__ = ["main"]
-
-
-def _write_atomic(path, text, force):
-    """Write text to path via a temporary file in the same folder: complete or absent."""
-    path = os.path.abspath(path)
-    if os.path.exists(path) and not force:
-        raise FileExistsError(f"{path} exists; pass --force to overwrite it")
-    folder = os.path.dirname(path)
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".capbem-", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def _fmt(x):
@@ -62,7 +46,7 @@ def _cmd_solve(args):
     d = result.to_dict()
     text = json.dumps(d, indent=2) if args.json else _solution_table(d)
     if args.output:
-        _write_atomic(args.output, text + "\n", args.force)
+        write_text(args.output, text + "\n", args.force)
     else:
         print(text)
     return 0
@@ -105,18 +89,10 @@ def _plot_curve(result, path, force):
     ax.set_ylabel("load" + unit)
     ax.legend()
     fig.tight_layout()
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".capbem-", suffix=".png")
-    os.close(fd)
     try:
-        if os.path.exists(path) and not force:
-            raise FileExistsError(f"{path} exists; pass --force to overwrite it")
-        fig.savefig(tmp, dpi=120)
-        os.replace(tmp, path)
+        save_figure(fig, path, force)
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
 
 
 def _cmd_sweep(args):
@@ -127,7 +103,7 @@ def _cmd_sweep(args):
         if os.path.exists(target) and not args.force:
             raise FileExistsError(f"{target} exists; pass --force to overwrite it")
     result = sweep(args.scene)
-    _write_atomic(args.output, _curve_csv(result), args.force)
+    write_text(args.output, _curve_csv(result), args.force)
     if args.plot:
         _plot_curve(result, args.plot, args.force)
     d = result.to_dict()

@@ -21,7 +21,7 @@ from scipy.linalg import lu_factor
 
 from . import _kernels
 
-from .operator import RingBasis, disk_displacement
+from .operator import disk_displacement
 
 __all__ = ["ContactOperator", "LinearResponse"]
 

@@ -11,9 +11,10 @@ BEM pull-off (exact), open dot = BEM pull-off (simplified), plus = series.
 
 import os
 import sys
-import tempfile
 
 import numpy as np
+
+from ._io import save_figure
 
 __all__ = ["pressure_plot", "FIGURES", "render"]
 
@@ -30,21 +31,11 @@ def _pyplot():
 
 
 def _save(fig, path, force):
-    path = os.path.abspath(path)
     if os.path.exists(path) and not force:
-        print(f"capbem: {path} exists; plot not written (pass --force to overwrite)", file=sys.stderr)
+        print(f"capbem: {os.path.abspath(path)} exists; plot not written (pass --force to overwrite)",
+              file=sys.stderr)
         return False
-    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path), prefix=".capbem-", suffix=".png")
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=120)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp creates 0600
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    save_figure(fig, path, force=True)
     return True
 
 

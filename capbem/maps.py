@@ -45,9 +45,9 @@ import math
 import multiprocessing
 import os
 import sys
-import tempfile
 import time
 
+from ._io import write_text
 from .errors import CapbemError, ConvergenceError, NoEquilibrium, SceneError
 
 __all__ = ["MapResult", "run_map", "read_map", "columns", "evaluate_point", "MissingDependency"]
@@ -222,17 +222,7 @@ def _csv_text(header, rows):
 def _write(path, header, done):
     """The whole file, rows in grid order, through a temporary file and a rename."""
     text = _csv_text(header, [done[k] for k in sorted(done, key=lambda k: (k[1], k[0]))])
-    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path), prefix=".capbem-", suffix=".csv.tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    write_text(path, text, force=True)
 
 
 def read_map(path):

@@ -8,7 +8,6 @@ so that it shares no code or algorithm with capbem._kernels.
 import math
 import warnings
 
-import numpy as np
 from scipy import integrate, special
 
 

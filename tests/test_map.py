@@ -18,7 +18,7 @@ def toml_text(x, y, record, load=True, tol=1e-6):
     def axis(a):
         return "\n".join(f"{k} = {v!r}".replace("'", '"') for k, v in a.items())
 
-    return (f'units = "paper"\n[punch]\nprofile = "power"\nn = 1\n[liquid]\nK = 1e-4\nV = 1e-4\n'
+    return ('units = "paper"\n[punch]\nprofile = "power"\nn = 1\n[liquid]\nK = 1e-4\nV = 1e-4\n'
             + ("[load]\nQ = 0.0\n" if load else "")
             + f"[numerics]\ntol = {tol!r}\n[map]\nrecord = {list(record)!r}\n".replace("'", '"')
             + f"[map.x]\n{axis(x)}\n[map.y]\n{axis(y)}\n")

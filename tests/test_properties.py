@@ -6,7 +6,6 @@ to 2 times the meniscus scale b0. The tolerances: the Newton residual floor
 solve enforces, and the discretisation level for the collocation residual.
 """
 
-import dataclasses
 import math
 
 from hypothesis import given, settings, strategies as st
