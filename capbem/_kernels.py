@@ -403,40 +403,48 @@ def lu_solve(lu, piv, b):
 
 
 @njit(**_JIT)
-def weighted_moments(mode, edges, deg, beta, de_x, de_w):
-    """Integrals of each basis function against r, r D(r, beta) and r D(r, 1).
+def _moment_panel(mode, x0, x1, deg, beta, nodes, weights, col, out, pk):
+    """Add int w P_k r g(r) dr over one element to out[:, col]; g = 1 (col 0) or D(r, beta)."""
+    if mode == 0:
+        t0, t1 = x0, x1
+    else:
+        t0, t1 = math.sqrt(1.0 - x1), math.sqrt(1.0 - x0)
+    L = t1 - t0
+    nb = deg + 1
+    for q in range(nodes.size):
+        t = t0 + L * nodes[q]
+        rp = _map_r(mode, t)
+        xi = min(1.0, max(-1.0, (2.0 * rp - x0 - x1) / (x1 - x0)))
+        _legendre(xi, deg, pk)
+        c = weights[q] * L * _jac_weight(mode, t) * rp
+        if col > 0:
+            c *= disk_integral(rp, beta)
+        for k in range(nb):
+            out[k, col] += c * pk[k]
 
-    Returns (n_el*(deg+1), 3): columns int w P_k r dr, int w P_k r D(r, beta) dr,
-    int w P_k r D(r, 1) dr over each element. With reciprocity these give the
-    load and the volume of the meniscus without a double integral. The rule is
-    tanh-sinh on every element, which absorbs the endpoint behaviour of D(r, 1)
-    at r = 1 and of the weight.
+
+@njit(**_JIT)
+def weighted_moments(mode, edges, deg, beta, gl_x, gl_w, de_x, de_w):
+    """Integrals of each basis function against r and r D(r, beta), beta >= 1.
+
+    Returns (n_el*(deg+1), 2). With reciprocity these give the load and the
+    volume of the meniscus without a double integral. D(r, beta) is singular
+    only at r = beta >= 1: the element ending at the contact edge takes
+    tanh-sinh, which absorbs that and the weight's end behaviour; the others,
+    graded to sit a fixed fraction of their length away, take Gauss-Legendre.
     """
     n_el = edges.size - 1
     nb = deg + 1
-    out = np.zeros((n_el * nb, 3))
+    out = np.zeros((n_el * nb, 2))
     pk = np.empty(nb)
     for e in range(n_el):
-        x0 = edges[e]
-        x1 = edges[e + 1]
-        if mode == 0:
-            t0, t1 = x0, x1
+        block = out[e * nb:(e + 1) * nb]
+        last = e == n_el - 1
+        _moment_panel(mode, edges[e], edges[e + 1], deg, beta, gl_x, gl_w, 0, block, pk)
+        if last:
+            _moment_panel(mode, edges[e], edges[e + 1], deg, beta, de_x, de_w, 1, block, pk)
         else:
-            t0, t1 = math.sqrt(1.0 - x1), math.sqrt(1.0 - x0)
-        L = t1 - t0
-        for q in range(de_x.size):
-            t = t0 + L * de_x[q]
-            rp = _map_r(mode, t)
-            jw = de_w[q] * L * _jac_weight(mode, t)
-            xi = min(1.0, max(-1.0, (2.0 * rp - x0 - x1) / (x1 - x0)))
-            _legendre(xi, deg, pk)
-            c0 = jw * rp
-            c1 = c0 * disk_integral(rp, beta) if beta > 0 else 0.0
-            c2 = c0 * disk_integral(rp, 1.0)
-            for k in range(nb):
-                out[e * nb + k, 0] += c0 * pk[k]
-                out[e * nb + k, 1] += c1 * pk[k]
-                out[e * nb + k, 2] += c2 * pk[k]
+            _moment_panel(mode, edges[e], edges[e + 1], deg, beta, gl_x, gl_w, 1, block, pk)
     return out
 
 

@@ -83,6 +83,7 @@ class State:
     history: tuple
     response: object = field(repr=False)
     operator: object = field(repr=False, compare=False)
+    jacobian: object = field(default=None, repr=False, compare=False)
 
     @property
     def gamma(self):
@@ -178,8 +179,7 @@ class Evaluator:
         du_dry = a * float(row @ resp.coef_dry)
         du_p = a * (float(row @ resp.coef_p) - w_b)
         # int_a^b r (u - u(a)) dr by reciprocity; u(a) = c - f(a) from the edge collocation
-        mom = self.basis.moments(beta)
-        recip = mom[:, 1] - mom[:, 2]
+        recip = self.basis.moments(beta)[:, 1] - self.op.edge_moment
         S = 4.0 * _kernels.annulus_self_integral(beta, *self._rule)
         ua_dry = resp.c_dry - float(prof(a))
         ua_p = resp.c_p
@@ -233,7 +233,7 @@ def _free_names(problem):
     return names
 
 
-def solve_state(problem, evaluator, a0, delta0, p00, tol=1e-13, max_iter=60):
+def solve_state(problem, evaluator, a0, delta0, p00, tol=1e-13, max_iter=60, jacobian=None):
     """Damped Newton from (a0, delta0, p00) on the free unknowns of ``problem``.
 
     Returns a :class:`State`; raises ConvergenceError (with the residual
@@ -256,6 +256,9 @@ def solve_state(problem, evaluator, a0, delta0, p00, tol=1e-13, max_iter=60):
     r, aff = evaluate(x)
     history.append(tuple(float(v) for v in r))
     it = 0
+    # a Jacobian from a nearby solve (the previous degree) starts the chord iteration
+    J = jacobian if jacobian is not None and np.shape(jacobian) == (len(r), len(names)) else None
+    last_J = J
     def floor(aff_, xv):
         # rounding in the residuals scales with the cancellation in h(b) and V
         return tol * aff_.conditioning(_unpack(problem, xv, fixed)[2])
@@ -270,13 +273,15 @@ def solve_state(problem, evaluator, a0, delta0, p00, tol=1e-13, max_iter=60):
                 {"a": a, "b": a * (1 + d), "p0": p0},
             )
         it += 1
-        # forward differences; the p0 column reuses the solve (everything is affine in p0)
-        J = np.empty((len(r), len(names)))
-        for j, name in enumerate(names):
-            h = 1e-7
-            xp = x.copy()
-            xp[j] += h
-            J[:, j] = (evaluate(xp, aff if name == "p0" else None)[0] - r) / h
+        fresh = J is None
+        if fresh:
+            # forward differences; the p0 column reuses the solve (everything is affine in p0)
+            J = np.empty((len(r), len(names)))
+            for j, name in enumerate(names):
+                h = 1e-7
+                xp = x.copy()
+                xp[j] += h
+                J[:, j] = (evaluate(xp, aff if name == "p0" else None)[0] - r) / h
         try:
             step = np.linalg.solve(J, -r)
         except np.linalg.LinAlgError:
@@ -300,6 +305,9 @@ def solve_state(problem, evaluator, a0, delta0, p00, tol=1e-13, max_iter=60):
             if ok or lam < 1e-4:
                 break
             lam *= 0.5
+        if not ok and not fresh:
+            J = None  # a stale Jacobian misled the step: retry with a fresh one
+            continue
         if not ok:
             a, d, p0 = _unpack(problem, x, fixed)
             if np.linalg.norm(r) < 1e3 * floor(aff, x):
@@ -310,6 +318,9 @@ def solve_state(problem, evaluator, a0, delta0, p00, tol=1e-13, max_iter=60):
                 history,
                 {"a": a, "b": a * (1 + d), "p0": p0},
             )
+        last_J = J
+        if np.linalg.norm(rn) > 0.1 * norm0:
+            J = None  # slow contraction: refresh the Jacobian (chord steps otherwise)
         x, r, aff = xn, rn, affn
         history.append(tuple(float(v) for v in r))
     a, d, p0 = _unpack(problem, x, fixed)
@@ -328,4 +339,5 @@ def solve_state(problem, evaluator, a0, delta0, p00, tol=1e-13, max_iter=60):
         history=tuple(history),
         response=resp,
         operator=evaluator.op,
+        jacobian=last_J,
     )

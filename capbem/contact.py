@@ -72,7 +72,10 @@ class ContactOperator:
         A[:, :-1] = M
         A[:, -1] = -1.0
         self._lu = lu_factor(A)
-        self.load_moment = basis.moments(0.0)[:, 0]
+        edge = basis.moments(1.0)
+        self.load_moment = edge[:, 0]
+        # int p_j r u_1 dr: the beta-independent half of the reciprocity volume
+        self.edge_moment = edge[:, 1]
         self._edge_row = M[-1]
 
     def _solve(self, rhs):

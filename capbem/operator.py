@@ -89,16 +89,16 @@ class RingBasis:
         kernel = _kernels.influence_matrix_parallel if pts.size * self.size >= 200_000 else _kernels.influence_matrix
         return 4.0 * kernel(pts, self.mode, self.mesh.array(), self.degree, gx, gw, dx, dw, _ETA)
 
-    def moments(self, beta=0.0):
-        """Columns: int p_j r dr, int p_j r u_beta dr, int p_j r u_1 dr per basis function.
+    def moments(self, beta):
+        """Columns int p_j r dr and int p_j r u_beta dr per basis function (beta >= 1).
 
         u_beta = 4 D(r, beta) is the displacement of a unit pressure on the
         disk of radius beta. By reciprocity int_1^beta r u_j dr equals
         int_0^1 r p_j (u_beta - u_1) dr.
         """
-        _, _, dx, dw = _rules()
-        m = _kernels.weighted_moments(self.mode, self.mesh.array(), self.degree, float(beta), dx, dw)
-        m[:, 1:] *= 4.0
+        gx, gw, dx, dw = _rules()
+        m = _kernels.weighted_moments(self.mode, self.mesh.array(), self.degree, float(beta), gx, gw, dx, dw)
+        m[:, 1] *= 4.0
         return m
 
     def pressure(self, coeffs, r):

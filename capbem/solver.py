@@ -178,7 +178,8 @@ def solve_at(problem, start, check=True, stability=True):
     for k, deg in enumerate(degrees):
         disc = Discretisation(rings, deg, delta)
         ev = Evaluator(problem, disc.basis(layers))
-        state = solve_state(problem, ev, a0, d0, p00, max_iter=problem.numerics.max_iter)
+        state = solve_state(problem, ev, a0, d0, p00, max_iter=problem.numerics.max_iter,
+                            jacobian=state.jacobian if state is not None else None)
         total_it += state.iterations
         if k == 0:
             # the mesh follows the converged state, not the start, so that a
@@ -264,8 +265,8 @@ def _stability(problem, evaluator, state):
 def check_residuals(problem, state):
     """Relative residuals of (1.2)-(1.7) re-evaluated independently of the solve.
 
-    The displacement is evaluated at new points (64 ring midpoints in the
-    contact, tanh-sinh nodes on the annulus), the volume and the load by direct
+    The displacement is evaluated at new points (midway between the
+    collocation points, and tanh-sinh nodes on the annulus), the volume and the load by direct
     quadrature of the gap and of the pressure instead of the reciprocity and
     moment identities the solve uses.
     """
@@ -274,12 +275,14 @@ def check_residuals(problem, state):
     a, b, p0 = state.a, state.b, state.p0
     prof = problem.profile
     out = {}
-    rho = (np.arange(64) + 0.5) / 64.0
+    # midway between consecutive collocation points, where the residual is largest
+    pts = op.points
+    rho = 0.5 * (pts[:-1] + pts[1:])
     u = op.displacement(resp, p0, a * rho)
     target = state.c - prof(a * rho)
     out["contact"] = float(np.max(np.abs(u - target)) / max(abs(state.c), np.max(np.abs(target)), 1e-300))
     out["edge"] = float(abs(op.pressure(resp, p0, np.array([a]))[0] + p0) / max(p0, abs(resp.q_dry) / (a * a), 1e-300))
-    x, w = tanh_sinh(1.0 / 8.0, 3.5)
+    x, w = tanh_sinh(1.0 / 6.0, 3.2)
     # ring by ring: the expansion is discontinuous across ring edges
     edges = a * op.basis.mesh.array()
     q_contact = 0.0
