@@ -11,7 +11,7 @@ import time
 
 import numpy as np
 
-from .continuation import equilibria_at_load, trace
+from .continuation import equilibria_at_load, load_curve, refine_pulloff, trace
 from .errors import NoEquilibrium, SceneError
 from .profiles import PowerProfile
 from .result import CurveResult, Result
@@ -157,18 +157,21 @@ def sweep(scene):
         pull = curve.pulloff if base.effects.meniscus else None
         return CurveResult(scene, curve.solutions, pull, scene.method, time.perf_counter() - t0,
                            curve.complete, curve.message)
-    sols = []
-    for Q in np.linspace(sw.lo, sw.hi, sw.points):
-        try:
-            sols.extend(_bem(base.replace(control="Q", value=float(Q))))
-        except Exception as exc:  # a load beyond pull-off ends the usable range; say so
-            from .errors import NoEquilibrium
-
-            if not isinstance(exc, NoEquilibrium):
-                raise
-    pull = None
+    loads = np.linspace(sw.lo, sw.hi, sw.points)
+    sols, pull = [], None
     if base.effects.meniscus:
-        pull = trace(base, stability=False).pulloff
+        # one bracketing curve serves every load of the sweep
+        curve = refine_pulloff(base, load_curve(base.replace(control="Q", value=float(np.max(loads)))))
+        pull = curve.pulloff
+        for Q in loads:
+            try:
+                sols.extend(equilibria_at_load(base.replace(control="Q", value=float(Q)), curve=curve))
+            except NoEquilibrium:
+                continue  # a load beyond pull-off: the sweep reports the pull-off instead
+    else:
+        for Q in loads:
+            if Q > 0:
+                sols.extend(_bem(base.replace(control="Q", value=float(Q))))
     sols.sort(key=lambda s: s.a)
     return CurveResult(scene, tuple(sols), pull, scene.method, time.perf_counter() - t0)
 

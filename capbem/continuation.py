@@ -19,7 +19,7 @@ from scipy.optimize import brentq, minimize_scalar
 from .errors import CapbemError, ConvergenceError, NoEquilibrium
 from .solver import initial_state, solve_at
 
-__all__ = ["Curve", "trace", "find_pulloff", "equilibria_at_load", "default_range"]
+__all__ = ["Curve", "trace", "find_pulloff", "load_curve", "equilibria_at_load", "default_range"]
 
 
 @dataclass(frozen=True)
@@ -150,34 +150,54 @@ def find_pulloff(problem, lo=None, hi=None, points=40):
     return curve
 
 
+def load_curve(problem, points=24):
+    """The curve that brackets the equilibria at loads up to ``problem.value``.
+
+    Traced at a looser tolerance (max(tol, 1e-6)): it only brackets the roots;
+    they, and the pull-off when a load comes near it, are refined at the full
+    tolerance by :func:`equilibria_at_load`. Extended to the right until the
+    load exceeds ``problem.value``.
+    """
+    Q = problem.value
+    num = problem.numerics
+    coarse = problem.replace(numerics=dataclasses.replace(num, tol=max(num.tol, 1e-6)))
+    lo = default_range(problem)[0]
+    curve = trace(coarse, lo, None, points, stability=False)
+    hi = curve.solutions[-1].a if curve.solutions else lo
+    while (curve.complete and curve.solutions and curve.solutions[-1].q < Q and hi < 1e8 * lo
+           and hi * 4.0 < problem.profile.r_max):
+        lo2, hi = hi, hi * 4.0
+        more = trace(coarse, lo2, hi, max(8, points // 4), stability=False)
+        curve = Curve(curve.solutions + more.solutions[1:], curve.pulloff, more.complete, more.message,
+                      curve.pulloff_at_vanishing_contact, more.error)
+    return curve
+
+
+def refine_pulloff(problem, curve):
+    """The curve with its pull-off re-located at the tolerance of ``problem`` (if it was coarser)."""
+    pull = curve.pulloff
+    if pull is None or curve.pulloff_at_vanishing_contact or not pull.error_estimate \
+            or max(pull.error_estimate.values()) <= problem.numerics.tol:
+        return curve
+    sols = list(curve.solutions)
+    i = min(range(len(sols)), key=lambda k: abs(sols[k].a - pull.a))
+    return dataclasses.replace(curve, pulloff=_pulloff_from(problem, sols[max(i - 1, 0):i + 2])[0])
+
+
 def equilibria_at_load(problem, curve=None, points=24):
     """Every equilibrium at the load ``problem.value``, ascending in a.
 
+    ``curve`` (from :func:`load_curve`) can be shared by several loads.
     Raises NoEquilibrium with the pull-off force when the load is more
     tensile than pull-off.
     """
     Q = problem.value
     if curve is None:
-        # the trace only brackets the roots: a looser tolerance is enough there,
-        # the roots and (near it) the pull-off are refined at the full one
-        num = problem.numerics
-        coarse = problem.replace(numerics=dataclasses.replace(num, tol=max(num.tol, 1e-6)))
-        lo = default_range(problem)[0]
-        curve = trace(coarse, lo, None, points, stability=False)
-        hi = curve.solutions[-1].a if curve.solutions else lo
-        # extend to the right until the curve passes the load
-        while (curve.complete and curve.solutions and curve.solutions[-1].q < Q and hi < 1e8 * lo
-               and hi * 4.0 < problem.profile.r_max):
-            lo2, hi = hi, hi * 4.0
-            more = trace(coarse, lo2, hi, max(8, points // 4), stability=False)
-            curve = Curve(curve.solutions + more.solutions[1:], curve.pulloff, more.complete, more.message,
-                          curve.pulloff_at_vanishing_contact, more.error)
-        pull = curve.pulloff
-        if pull is not None and not curve.pulloff_at_vanishing_contact and Q < pull.q + 1e-3 * abs(pull.q):
-            sols = list(curve.solutions)
-            i = min(range(len(sols)), key=lambda k: abs(sols[k].a - pull.a))
-            pull = _pulloff_from(problem, sols[max(i - 1, 0):i + 2])[0]
-            curve = dataclasses.replace(curve, pulloff=pull)
+        curve = load_curve(problem, points)
+    pull = curve.pulloff
+    if pull is not None and Q < pull.q + 1e-3 * abs(pull.q):
+        # near the pull-off its coarse value decides: refine it at the full tolerance
+        curve = refine_pulloff(problem, curve)
     sols = list(curve.solutions)
     if not sols:
         if curve.error is not None:
