@@ -33,9 +33,9 @@ def _bem(problem):
     if problem.control == "Q" and problem.effects.meniscus:
         return equilibria_at_load(problem)
     if problem.control == "gamma":
-        from .solver import _gamma_start
+        from .solver import gamma_start
 
-        return [solve_at(problem, _gamma_start(problem))]
+        return [solve_at(problem, gamma_start(problem))]
     if problem.control == "Q":
         # dry: the load grows monotonically with a; start from the power-law scaling
         at = min(1.0, 0.5 * problem.profile.r_max)

@@ -174,21 +174,25 @@ class Evaluator:
         vf = 2.0 * math.pi * _profile_integral(prof, a, b, self._rule)
         if not prob.effects.outer_deformation:
             return Affine(df, 0.0, vf, 0.0, resp)
-        row = self.basis.displacement_matrix(np.array([beta]))[0] - self.op._edge_row
+        row = self.basis.displacement_matrix(np.array([beta]))[0] - self.op.edge_row
         w_b = 4.0 * (_kernels.disk_integral(beta, beta) - _kernels.disk_integral(1.0, beta))
-        du_dry = a * float(row @ resp.coef_dry)
-        du_p = a * (float(row @ resp.coef_p) - w_b)
+        # u(b) - u(a), each part affine in p0
+        row_dry, row_p = float(row @ resp.coef_dry), float(row @ resp.coef_p)
+        du_dry = a * row_dry
+        du_p = a * (row_p - w_b)
         # int_a^b r (u - u(a)) dr by reciprocity; u(a) = c - f(a) from the edge collocation
         recip = self.basis.moments(beta)[:, 1] - self.op.edge_moment
+        rec_dry, rec_p = float(recip @ resp.coef_dry), float(recip @ resp.coef_p)
         S = 4.0 * _kernels.annulus_self_integral(beta, *self._rule)
         ua_dry = resp.c_dry - float(prof(a))
         ua_p = resp.c_p
         ring = 0.5 * (b * b - a * a)
-        iu_dry = a ** 3 * float(recip @ resp.coef_dry) - ua_dry * ring
-        iu_p = a ** 3 * (float(recip @ resp.coef_p) - S) - ua_p * ring
-        h_mag = (abs(df) + a * abs(float(row @ resp.coef_dry)) + abs(ua_dry), abs(du_p) + abs(ua_p))
-        t_dry = a ** 3 * abs(float(recip @ resp.coef_dry)) + abs(ua_dry * ring)
-        t_p = a ** 3 * (abs(float(recip @ resp.coef_p)) + abs(S)) + abs(ua_p * ring)
+        iu_dry = a ** 3 * rec_dry - ua_dry * ring
+        iu_p = a ** 3 * (rec_p - S) - ua_p * ring
+        # magnitudes of the terms, for the rounding floor of the residuals
+        h_mag = (abs(df) + a * abs(row_dry) + abs(ua_dry), abs(du_p) + abs(ua_p))
+        t_dry = a ** 3 * abs(rec_dry) + abs(ua_dry * ring)
+        t_p = a ** 3 * (abs(rec_p) + abs(S)) + abs(ua_p * ring)
         v_mag = (abs(vf) + 2.0 * math.pi * t_dry, 2.0 * math.pi * t_p)
         return Affine(df + du_dry, du_p, vf + 2.0 * math.pi * iu_dry, 2.0 * math.pi * iu_p, resp, h_mag, v_mag)
 

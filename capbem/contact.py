@@ -76,7 +76,7 @@ class ContactOperator:
         self.load_moment = edge[:, 0]
         # int p_j r u_1 dr: the beta-independent half of the reciprocity volume
         self.edge_moment = edge[:, 1]
-        self._edge_row = M[-1]
+        self.edge_row = M[-1]
 
     def _solve(self, rhs):
         lu, piv = self._lu

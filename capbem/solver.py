@@ -5,8 +5,9 @@ discretisations of rising polynomial degree on one graded mesh. The pressure
 converges geometrically in the degree (the basis carries the edge
 singularity, the mesh grading the nearby singularity at r = b), so with three
 successive levels x_{k-2}, x_{k-1}, x_k the error of x_k is estimated as
-|x_k - x_{k-1}|**2 / |x_{k-1} - x_{k-2}| (the geometric tail, Aitken). The
-sequence stops when this estimate is below ``tol`` for a, b, p0, c, q and F_a.
+|x_k - x_{k-1}|**2 / |x_{k-1} - x_{k-2}| (the geometric tail, Aitken), reported
+with a safety factor 2. The sequence stops when this estimate is below ``tol``
+for a, b, p0, c, q and F_a.
 """
 
 from dataclasses import dataclass, field
@@ -18,7 +19,7 @@ from .capillary import Discretisation, Evaluator, simplified_geometry, solve_sta
 from .errors import ConvergenceError, NoEquilibrium
 from .quadrature import tanh_sinh
 
-__all__ = ["Solution", "QUANTITIES", "DEGREES", "solve_at", "initial_state", "mesh_delta"]
+__all__ = ["Solution", "QUANTITIES", "DEGREES", "solve_at", "initial_state", "gamma_start", "mesh_delta"]
 
 QUANTITIES = ("a", "b", "p0", "c", "q", "fa")
 DEGREES = (2, 4, 6, 8, 10, 12, 14, 16, 20, 24, 28, 32)
@@ -84,7 +85,7 @@ def initial_state(problem, a):
     return a, b / a - 1.0, p0
 
 
-def _gamma_start(problem):
+def gamma_start(problem):
     """Contact radius of the simplified approach at fixed gamma = a/b (rigid gap)."""
     from scipy.optimize import brentq
 
@@ -293,14 +294,12 @@ def check_residuals(problem, state):
     out["load"] = float(abs(q - state.q) / max(abs(state.q), abs(state.q_dry), 1e-300))
     if problem.effects.meniscus:
         ua = op.displacement(resp, p0, np.array([a]))[0]
+        rr = a + (b - a) * x
+        h = prof(rr) - prof(a)
+        hb = float(prof(b) - prof(a))
         if problem.effects.outer_deformation:
-            rr = a + (b - a) * x
-            h = prof(rr) - prof(a) + op.displacement(resp, p0, rr) - ua
-            hb = float(prof(b) - prof(a) + op.displacement(resp, p0, np.array([b]))[0] - ua)
-        else:
-            rr = a + (b - a) * x
-            h = prof(rr) - prof(a)
-            hb = float(prof(b) - prof(a))
+            h = h + op.displacement(resp, p0, rr) - ua
+            hb += float(op.displacement(resp, p0, np.array([b]))[0] - ua)
         lap = p0 + (problem.K / b if problem.effects.azimuthal_curvature else 0.0)
         out["laplace"] = float(abs(lap * hb / (2 * problem.K * problem.cos_theta) - 1.0))
         vol = 2 * math.pi * (b - a) * float(np.sum(w * rr * h))

@@ -145,9 +145,9 @@ def test_simplified_approach_reproduces_2_21_and_2_22(n, alpha):
 def test_gamma_control_matches_alpha_control():
     ref = analytic.solve_alpha(0.1, 2, K, V)
     prob = Problem(PowerProfile(2), "gamma", ref.gamma, K=K, V=V)
-    from capbem.solver import _gamma_start
+    from capbem.solver import gamma_start
 
-    sol = solve_at(prob, _gamma_start(prob))
+    sol = solve_at(prob, gamma_start(prob))
     assert sol.a == pytest.approx(0.1, rel=1e-8)
 
 

@@ -13,7 +13,7 @@ from hypothesis import given, settings, strategies as st
 from capbem.continuation import default_range, equilibria_at_load
 from capbem.problem import Effects, Problem
 from capbem.profiles import PowerProfile
-from capbem.solver import _gamma_start, initial_state, solve_at
+from capbem.solver import gamma_start, initial_state, solve_at
 
 SETTINGS = settings(max_examples=12, deadline=None, derandomize=True)
 ns = st.sampled_from([1, 2, 3])
@@ -66,7 +66,7 @@ def test_more_liquid_at_fixed_gamma_lowers_the_laplace_pressure(n, gamma, lv, ra
     out = []
     for V in (10 ** lv, ratio * 10 ** lv):
         prob = Problem(PowerProfile(n), "gamma", gamma, K=1e-4, V=V)
-        out.append(solve_at(prob, _gamma_start(prob)).p0)
+        out.append(solve_at(prob, gamma_start(prob)).p0)
     assert out[1] < out[0]
 
 
