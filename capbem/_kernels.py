@@ -373,8 +373,41 @@ def influence_matrix_parallel(pts, mode, edges, deg, gl_x, gl_w, de_x, de_w, eta
 
 
 @njit(**_JIT)
+def lu_factor(A):
+    """LU factorisation with partial pivoting, in LAPACK getrf's layout.
+
+    Returns (lu, piv): L below the diagonal (unit diagonal implied), U on and
+    above it, and piv[k] the row swapped with row k at step k.
+    """
+    n = A.shape[0]
+    lu = A.copy()
+    piv = np.empty(n, dtype=np.int64)
+    for k in range(n):
+        p = k
+        big = abs(lu[k, k])
+        for i in range(k + 1, n):
+            if abs(lu[i, k]) > big:
+                big = abs(lu[i, k])
+                p = i
+        piv[k] = p
+        if p != k:
+            for j in range(n):
+                tmp = lu[k, j]
+                lu[k, j] = lu[p, j]
+                lu[p, j] = tmp
+        if lu[k, k] == 0.0:
+            continue
+        for i in range(k + 1, n):
+            lu[i, k] /= lu[k, k]
+            f = lu[i, k]
+            for j in range(k + 1, n):
+                lu[i, j] -= f * lu[k, j]
+    return lu, piv
+
+
+@njit(**_JIT)
 def lu_solve(lu, piv, b):
-    """Solve with a LAPACK getrf factorisation (scipy.linalg.lu_factor); b is (n, k).
+    """Solve with the factorisation of :func:`lu_factor` (LAPACK getrf layout); b is (n, k).
 
     Done here rather than by LAPACK because the systems are small and a
     threaded BLAS costs more in start-up than the solve itself.

@@ -20,6 +20,7 @@ import math
 
 import numpy as np
 
+from ._roots import find_root
 from .contact import ContactOperator
 from .errors import ConvergenceError, NoEquilibrium
 from .mesh import contact_mesh
@@ -137,9 +138,7 @@ def simplified_geometry(problem, a):
                 + (f" within the profile (r_max = {rmax:.6g})" if math.isfinite(rmax) else "")
             )
         hi = min(a + 2.0 * (hi - a), rmax * (1.0 - 1e-12))
-    from scipy.optimize import brentq
-
-    b = brentq(g, lo, hi, xtol=1e-15 * a, rtol=1e-15, maxiter=300)
+    b = find_root(g, lo, hi, xtol=1e-15 * a)
     p0 = problem.P0 if problem.P0 is not None else laplace_p0(b)
     return b, p0
 

@@ -17,9 +17,8 @@ from dataclasses import dataclass
 import math
 
 import numpy as np
-from scipy.linalg import lu_factor
-
 from . import _kernels
+from .errors import ConvergenceError
 
 from .operator import disk_displacement
 
@@ -71,7 +70,11 @@ class ContactOperator:
         A = np.empty((M.shape[0], M.shape[1] + 1))
         A[:, :-1] = M
         A[:, -1] = -1.0
-        self._lu = lu_factor(A)
+        lu, piv = _kernels.lu_factor(A)
+        if not np.all(np.isfinite(lu)) or np.min(np.abs(np.diag(lu))) == 0.0:
+            raise ConvergenceError(f"the collocation matrix of {basis.mesh.rings} rings, degree "
+                                   f"{basis.degree} is singular; change rings or degree")
+        self._lu = (lu, piv)
         edge = basis.moments(1.0)
         self.load_moment = edge[:, 0]
         # int p_j r u_1 dr: the beta-independent half of the reciprocity volume
@@ -80,7 +83,7 @@ class ContactOperator:
 
     def _solve(self, rhs):
         lu, piv = self._lu
-        return _kernels.lu_solve(lu, piv.astype(np.int64), np.ascontiguousarray(rhs))
+        return _kernels.lu_solve(lu, piv, np.ascontiguousarray(rhs))
 
     def solve(self, profile, a, gamma=None):
         """Contact response at radius a with a meniscus to b = a/gamma (None: dry)."""

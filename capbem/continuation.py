@@ -14,8 +14,8 @@ from dataclasses import dataclass
 import math
 
 import numpy as np
-from scipy.optimize import brentq, minimize_scalar
 
+from ._roots import find_root, minimise
 from .errors import CapbemError, ConvergenceError, NoEquilibrium
 from .solver import initial_state, solve_at
 
@@ -135,9 +135,8 @@ def _pulloff_from(problem, sols):
     def load(log_a):
         return _at(problem, math.exp(log_a), seed).q
 
-    res = minimize_scalar(load, bounds=(math.log(lo), math.log(hi)), method="bounded",
-                          options={"xatol": 1e-7})
-    sol = _at(problem, math.exp(res.x), seed)
+    best, _ = minimise(load, math.log(lo), math.log(hi), xatol=1e-7)
+    sol = _at(problem, math.exp(best), seed)
 
     return dataclasses.replace(sol, stable=None), False
 
@@ -229,7 +228,7 @@ def equilibria_at_load(problem, curve=None, points=24):
         def g(log_a):
             return _at(problem, math.exp(log_a), seed).q - Q
 
-        la = brentq(g, math.log(s0.a), math.log(s1.a), xtol=1e-14, rtol=1e-14)
+        la = find_root(g, math.log(s0.a), math.log(s1.a), xtol=1e-14)
         found.append((_at(problem, math.exp(la), seed), s1.q > s0.q))
     if nodes[-1].q == Q:
         found.append((nodes[-1], True))

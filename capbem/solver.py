@@ -15,6 +15,7 @@ import math
 
 import numpy as np
 
+from ._roots import find_root
 from .capillary import Discretisation, Evaluator, simplified_geometry, solve_state
 from .errors import ConvergenceError, NoEquilibrium
 from .quadrature import tanh_sinh
@@ -87,8 +88,6 @@ def initial_state(problem, a):
 
 def gamma_start(problem):
     """Contact radius of the simplified approach at fixed gamma = a/b (rigid gap)."""
-    from scipy.optimize import brentq
-
     g = problem.value
     prof = problem.profile
     rule = tanh_sinh()
@@ -108,7 +107,7 @@ def gamma_start(problem):
     lo, hi = math.log(1e-12), math.log(min(1e6, prof.r_max * g * 0.999))
     if resid(lo) * resid(hi) > 0:
         raise NoEquilibrium(f"no contact radius fits gamma = {g} with the rigid gap")
-    a = math.exp(brentq(resid, lo, hi, xtol=1e-14))
+    a = math.exp(find_root(resid, lo, hi, xtol=1e-14))
     b = a / g
     if problem.P0 is not None:
         return a, 1.0 / g - 1.0, problem.P0
