@@ -12,7 +12,7 @@ from .api import compare, solve, sweep
 from .errors import CapbemError, ConvergenceError, NoEquilibrium, SceneError
 from .problem import Effects, Numerics, Problem
 from .profiles import PolynomialProfile, PowerProfile, SphereProfile, TableProfile
-from .result import CurveResult, Result
+from .result import Curve, Result
 from .scene import Scene, builtin_scene, load_scene
 from .solver import Solution
 
@@ -25,7 +25,7 @@ __all__ = [
     "sweep",
     "compare",
     "Result",
-    "CurveResult",
+    "Curve",
     "Solution",
     "Problem",
     "Effects",

@@ -14,7 +14,7 @@ import numpy as np
 from .continuation import equilibria_at_load, load_curve, refine_pulloff, trace
 from .errors import NoEquilibrium, SceneError
 from .profiles import PowerProfile
-from .result import CurveResult, Result
+from .result import Curve, Result
 from .solver import Solution, initial_state, solve_at
 
 __all__ = ["solve", "sweep", "compare", "analytic_solutions"]
@@ -155,7 +155,7 @@ def sweep(scene):
             raise SceneError("a contact-radius sweep needs lo > 0", key=f"sweep.{sw.key}")
         curve = trace(base, grid=np.asarray(sw.values()))
         pull = curve.pulloff if base.effects.meniscus else None
-        return CurveResult(scene, curve.solutions, pull, scene.method, time.perf_counter() - t0,
+        return Curve(scene, curve.solutions, pull, scene.method, time.perf_counter() - t0,
                            curve.complete, curve.message)
     loads = np.linspace(sw.lo, sw.hi, sw.points)
     sols, pull = [], None
@@ -173,7 +173,7 @@ def sweep(scene):
             if Q > 0:
                 sols.extend(_bem(base.replace(control="Q", value=float(Q))))
     sols.sort(key=lambda s: s.a)
-    return CurveResult(scene, tuple(sols), pull, scene.method, time.perf_counter() - t0)
+    return Curve(scene, tuple(sols), pull, scene.method, time.perf_counter() - t0)
 
 
 def compare(scene):

@@ -19,11 +19,11 @@ from ._roots import find_root, minimise
 from .errors import CapbemError, ConvergenceError, NoEquilibrium
 from .solver import initial_state, solve_at
 
-__all__ = ["Curve", "trace", "find_pulloff", "load_curve", "equilibria_at_load", "default_range"]
+__all__ = ["Trace", "trace", "find_pulloff", "load_curve", "equilibria_at_load", "default_range"]
 
 
 @dataclass(frozen=True)
-class Curve:
+class Trace:
     """A traced load curve, ascending in a.
 
     complete is False when the trace stopped early; ``message`` says why and
@@ -72,7 +72,7 @@ def trace(problem, lo=None, hi=None, points=60, stability=True, grid=None):
     ``grid`` gives the contact radii explicitly instead. Without an upper
     bound (hi and grid both None) the range is extended until the load rises
     past its minimum, so that the pull-off found is a true turning point.
-    Returns a :class:`Curve`; a failed point ends the trace with
+    Returns a :class:`Trace`; a failed point ends the trace with
     ``complete = False`` and the part traced.
     """
     auto = grid is None and hi is None
@@ -104,7 +104,7 @@ def trace(problem, lo=None, hi=None, points=60, stability=True, grid=None):
             alphas += list(np.geomspace(a, 4.0 * a, max(6, points // 4) + 1)[1:])
             extensions += 1
     pull, vanishing = _pulloff_from(problem, sols)
-    return Curve(tuple(sols), pull, True, "", vanishing)
+    return Trace(tuple(sols), pull, True, "", vanishing)
 
 
 def _broken(problem, sols, a, exc):
@@ -116,7 +116,7 @@ def _broken(problem, sols, a, exc):
             pull = _pulloff_from(problem, sols)[0]
         except CapbemError as inner:
             message += f"; refining its pull-off failed too: {inner}"
-    return Curve(tuple(sols), pull, False, message, error=exc)
+    return Trace(tuple(sols), pull, False, message, error=exc)
 
 
 def _pulloff_from(problem, sols):
@@ -167,7 +167,7 @@ def load_curve(problem, points=24):
            and hi * 4.0 < problem.profile.r_max):
         lo2, hi = hi, hi * 4.0
         more = trace(coarse, lo2, hi, max(8, points // 4), stability=False)
-        curve = Curve(curve.solutions + more.solutions[1:], curve.pulloff, more.complete, more.message,
+        curve = Trace(curve.solutions + more.solutions[1:], curve.pulloff, more.complete, more.message,
                       curve.pulloff_at_vanishing_contact, more.error)
     return curve
 

@@ -15,7 +15,7 @@ from ._version import __version__
 from .errors import ConvergenceError
 from .profiles import PowerProfile
 
-__all__ = ["Result", "CurveResult", "solution_dict"]
+__all__ = ["Result", "Curve", "solution_dict"]
 
 # error-estimate keys per output block
 _SI_KEYS = {"a": "a", "b": "b", "p0": "p0", "q": "q", "c": "c", "fa": "fa"}
@@ -97,7 +97,7 @@ class Result:
 
 
 @dataclass(frozen=True)
-class CurveResult:
+class Curve:
     """A traced curve with its pull-off point (None for a dry contact)."""
 
     scene: object
