@@ -133,10 +133,11 @@ def plot(rows, path):
         ax.loglog(np.array(t) * 1e3, e, "o-", label=f"n={n}, alpha={alpha}")
     t_ref = np.median([r[7] for r in rows]) * 1e3
     ax.axvline(t_ref, color="k", ls=":", label=f"series evaluation ({t_ref:.1f} ms)")
-    from matplotlib.ticker import FormatStrFormatter, NullFormatter
+    from matplotlib.ticker import FormatStrFormatter
 
+    # the times span less than a decade: label the minor ticks too
     ax.xaxis.set_major_formatter(FormatStrFormatter("%g"))
-    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.xaxis.set_minor_formatter(FormatStrFormatter("%g"))
     ax.set_xlabel("wall time per solve [ms] (warm JIT, median)")
     ax.set_ylabel("max relative error vs series")
     ax.legend(fontsize=7)
