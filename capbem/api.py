@@ -15,7 +15,7 @@ from .continuation import equilibria_at_load, load_curve, refine_pulloff, trace
 from .errors import NoEquilibrium, SceneError
 from .profiles import PowerProfile
 from .result import Curve, Result
-from .solver import Solution, initial_state, solve_at
+from .solver import Solution, gamma_start, initial_state, solve_at
 
 __all__ = ["solve", "sweep", "compare", "analytic_solutions"]
 
@@ -33,8 +33,6 @@ def _bem(problem):
     if problem.control == "Q" and problem.effects.meniscus:
         return equilibria_at_load(problem)
     if problem.control == "gamma":
-        from .solver import gamma_start
-
         return [solve_at(problem, gamma_start(problem))]
     if problem.control == "Q":
         # dry: the load grows monotonically with a; start from the power-law scaling
@@ -46,7 +44,7 @@ def _bem(problem):
 
 
 def _fields(problem, sol, points=101):
-    """p(r) on [0, b], u(r) on [0, 2b] and h(r) on [a, b], dimensionless."""
+    """p(r) on [0, a], u(r) on [0, 2b] and h(r) on [a, b], dimensionless."""
     st = sol.state
     op, resp = st.operator, st.response
     a, b, p0 = sol.a, max(sol.b, sol.a), sol.p0
@@ -92,8 +90,7 @@ def analytic_solutions(problem, approach="exact"):
         states = list(analytic.solve_load(problem.value, n, K, V, approach))
     out = []
     for s in states:
-        vol = V
-        out.append(Solution(a=s.alpha, b=s.beta, p0=s.P0, c=s.C, q=s.Q, fa=s.Fa, volume=vol,
+        out.append(Solution(a=s.alpha, b=s.beta, p0=s.P0, c=s.C, q=s.Q, fa=s.Fa, volume=V,
                             stable=bool(s.stable), error_estimate={}, residuals={}, rings=0, degree=0,
                             iterations=0, history=(), state=s))
     return out
