@@ -411,7 +411,7 @@ def test_beyond_pulloff_in_si_gives_newtons(capsys, tmp_path):
 
 
 def test_unreachable_tolerance_exits_4(capsys, tmp_path):
-    """tol = 1e-15 is below the 4e-15 rounding floor of the solver: an honest failure."""
+    """tol = 1e-15 is below the 2e-13 accuracy floor of the solver: an honest failure."""
     code, out, err = run(capsys, "solve", write(tmp_path, PAPER_N1 + "[load]\nalpha = 0.1\n[numerics]\ntol = 1e-15\n"))
     assert code == 4 and out == ""
     assert "ConvergenceError" in err and "residuals" in err
