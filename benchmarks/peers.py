@@ -1,11 +1,18 @@
-"""The dry Hertz contact: capbem against an FFT-based half-space solver on a 2-D grid.
+"""The dry Hertz contact: capbem against FFT-based half-space solvers on a 2-D grid.
 
-Peer: ContactMechanics (PyPI ``contactmechanics``; ``pip install '.[peers]'``),
-a free (non-periodic) FFT half-space with constrained conjugate gradients.
-Both solve a paraboloid R = 1, E* = 1 pressed to penetration d = 0.01, whose
-Hertz answer is a = sqrt(R d), F = (4/3) E* sqrt(R) d^1.5 (Johnson 1985, 4.22-4.23).
-The error is the relative error of the load (and, for capbem, of the
-penetration at the Hertz contact radius).
+Peers (``pip install '.[peers]'``), each skipped with a note when missing:
+
+* ContactMechanics (PyPI ``contactmechanics``): a free (non-periodic) FFT
+  half-space with constrained conjugate gradients, displacement-controlled.
+  Error: the load at penetration d = 0.01.
+* tamaas: a periodic FFT half-space (Polonsky-Keer), load-controlled. Error:
+  the RMS of the nodal pressure error against Hertz, relative, at the Hertz load
+  of d = 0.01, in a cell 10 contact radii wide.
+
+A paraboloid R = 1, E* = 1; the Hertz answer a = sqrt(R d),
+F = (4/3) E* sqrt(R) d^1.5, p_max = 3F / (2 pi a^2) (Johnson 1985, 4.22-4.23).
+capbem is measured both ways (load and penetration at the Hertz radius, and
+peak pressure).
 """
 
 import time
@@ -45,6 +52,31 @@ def peer_rows(repeat, grids=(32, 64, 128, 256)):
     return rows
 
 
+def tamaas_rows(repeat, grids=(64, 128, 256)):
+    import tamaas
+
+    tamaas.set_log_level(tamaas.LogLevel.error)
+    force = 4.0 / 3.0 * ES * np.sqrt(R) * D ** 1.5
+    a = np.sqrt(R * D)
+    pmax = 3.0 * force / (2.0 * np.pi * a * a)
+    size = 10.0 * a
+    rows = []
+    for n in grids:
+        def run():
+            model = tamaas.ModelFactory.createModel(tamaas.model_type.basic_2d, [size, size], [n, n])
+            model.E, model.nu = ES, 0.0
+            x = (np.arange(n) + 0.5) * size / n - size / 2
+            X, Y = np.meshgrid(x, x, indexing="ij")
+            tamaas.PolonskyKeerRey(model, -(X ** 2 + Y ** 2) / (2 * R), 1e-12).solve(force / size ** 2)
+            hertz = pmax * np.sqrt(np.clip(1.0 - (X ** 2 + Y ** 2) / (a * a), 0.0, None))
+            p = np.asarray(model.traction).reshape(n, n)
+            return float(np.sqrt(np.sum((p - hertz) ** 2) / np.sum(hertz ** 2)))
+
+        err, t = _median_time(run, max(1, repeat if n <= 128 else 1))
+        rows.append((f"tamaas {tamaas.__version__} periodic FFT {n}x{n} (pressure, RMS)", t, err))
+    return rows
+
+
 def capbem_rows(repeat):
     from capbem.problem import Effects, Numerics, Problem
     from capbem.profiles import PowerProfile
@@ -59,15 +91,23 @@ def capbem_rows(repeat):
                        numerics=Numerics(tol=tol))
         sol, t = _median_time(lambda: solve_at(prob, (a, 0.0, 0.0)), repeat)
         err = max(abs(sol.q * np.pi * ES / f_hertz - 1), abs(sol.c / D - 1))
-        rows.append((f"capbem BEM, tol {tol:.0e}", t, err))
+        st = sol.state
+        peak = float(st.operator.pressure(st.response, 0.0, np.array([0.0]))[0]) * np.pi * ES
+        err = max(err, abs(peak / (3.0 * f_hertz / (2.0 * np.pi * a * a)) - 1))
+        rows.append((f"capbem BEM, tol {tol:.0e} (load, penetration, peak pressure)", t, err))
     return rows
 
 
 def peer_table(repeat=5):
-    rows = capbem_rows(repeat) + peer_rows(repeat)
-    lines = ["| solver | time [s] | relative error of the load |", "|---|---|---|"]
+    rows, notes = capbem_rows(repeat), []
+    for name, fn in (("contactmechanics", peer_rows), ("tamaas", tamaas_rows)):
+        try:
+            rows += fn(repeat)
+        except ImportError as exc:
+            notes.append(f"{name} skipped: {exc}")
+    lines = ["| solver | time [s] | relative error |", "|---|---|---|"]
     lines += [f"| {name} | {t:.4f} | {e:.1e} |" for name, t, e in rows]
-    return "\n".join(lines)
+    return "\n".join(lines + [""] + notes)
 
 
 if __name__ == "__main__":
