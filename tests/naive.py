@@ -66,3 +66,28 @@ def sneddon_dry(fprime, a):
     c = _quad(lambda t: fprime(a * math.sin(t)), 0.0, math.pi / 2) * a
     q = 2.0 / math.pi * a * a * _quad(lambda t: math.sin(t) ** 2 * fprime(a * math.sin(t)), 0.0, math.pi / 2)
     return c, q
+
+
+def disk_closed_form(r, b):
+    """(2.3) through scipy's ellipe/ellipk (parameter m), independent of the kernels."""
+    if r <= b:
+        return b * special.ellipe((r / b) ** 2)
+    m = (b / r) ** 2
+    return r * (special.ellipe(m) - (1.0 - m) * special.ellipk(m))
+
+
+def moment(x0, x1, k, beta, weighted, with_disk):
+    """int_{x0}^{x1} w(r) P_k(xi) r [D(r, beta)] dr by quadrature, D from scipy's closed form."""
+
+    def f(r):
+        xi = (2.0 * r - x0 - x1) / (x1 - x0)
+        w = math.sqrt(max((1.0 - r) * (1.0 + r), 0.0)) if weighted else 1.0
+        g = disk_closed_form(r, beta) if with_disk else 1.0
+        return w * special.eval_legendre(k, xi) * r * g
+
+    return _quad(f, x0, x1, [1.0 - 1e-8, 1.0 - 1e-4, 1.0 - 1e-2])
+
+
+def annulus_self(beta):
+    """int_1^beta r D(r, beta) dr by quadrature."""
+    return _quad(lambda r: r * disk_closed_form(r, beta), 1.0, beta, [beta * (1 - 1e-6), beta * (1 - 1e-3)])

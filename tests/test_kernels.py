@@ -110,3 +110,33 @@ def test_lu_solve_matches_numpy():
     lu, piv = lu_factor(A)
     x = _kernels.lu_solve(lu, piv.astype(np.int64), b)
     assert np.allclose(x, np.linalg.solve(A, b), rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("weighted", [False, True])
+@pytest.mark.parametrize("beta", [1.0, 1.001, 1.3, 4.0])
+def test_moments_match_quadrature(weighted, beta):
+    edges = np.array([0.0, 0.4, 0.8, 0.95, 1.0])
+    gx, gw = gauss_legendre(20)
+    dx, dw = tanh_sinh()
+    m = _kernels.weighted_moments(int(weighted), edges, 3, beta, gx, gw, dx, dw)
+    for e in range(4):
+        for k in range(4):
+            row = m[e * 4 + k]
+            ref0 = naive.moment(edges[e], edges[e + 1], k, beta, weighted, False)
+            ref1 = naive.moment(edges[e], edges[e + 1], k, beta, weighted, True)
+            assert row[0] == pytest.approx(ref0, rel=1e-11, abs=1e-14)
+            assert row[1] == pytest.approx(ref1, rel=1e-11, abs=1e-14)
+
+
+@pytest.mark.parametrize("beta", [1.0001, 1.05, 2.0, 10.0])
+def test_annulus_self_integral_matches_quadrature(beta):
+    dx, dw = tanh_sinh()
+    assert _kernels.annulus_self_integral(beta, dx, dw) == pytest.approx(naive.annulus_self(beta), rel=1e-12)
+
+
+def test_numba_lu_factor_solves_like_numpy():
+    rng = np.random.default_rng(3)
+    A = rng.normal(size=(40, 40))
+    b = rng.normal(size=(40, 2))
+    lu, piv = _kernels.lu_factor(A)
+    assert np.allclose(_kernels.lu_solve(lu, piv, b), np.linalg.solve(A, b), rtol=1e-11, atol=1e-11)
