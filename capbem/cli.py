@@ -216,7 +216,11 @@ def _cmd_figures(args):
 def _parser():
     from ._version import __version__
 
-    p = argparse.ArgumentParser(prog="capbem", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(
+        prog="capbem",
+        description="Boundary-element verifier of capillary adhesion between an axisymmetric punch and an "
+        "elastic half-space (Goryacheva & Makhovskaya 1999).",
+    )
     p.add_argument("--version", action="version", version=f"capbem {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
 
