@@ -15,7 +15,7 @@ from .continuation import equilibria_at_load, load_curve, refine_pulloff, trace
 from .errors import NoEquilibrium, SceneError
 from .profiles import PowerProfile
 from .result import Curve, Result
-from .solver import Solution, gamma_start, initial_state, solve_at
+from .solver import QUANTITIES, Solution, error_scales, gamma_start, initial_state, solve_at
 
 __all__ = ["solve", "sweep", "compare", "analytic_solutions"]
 
@@ -191,11 +191,9 @@ def compare(scene):
         e = min(exact, key=lambda x: abs(x.a - s.a)) if exact else None
         m = min(simple, key=lambda x: abs(x.a - s.a)) if simple else None
         rows = []
-        r = s.state.response
-        # the same scales as the error estimate: q and c are sums that can cancel
-        scales = {"a": abs(s.a), "b": abs(s.b), "p0": abs(s.p0), "fa": abs(s.fa),
-                  "c": abs(r.c_dry) + abs(s.p0 * r.c_p), "q": abs(r.q_dry) + abs(s.p0 * r.q_p)}
-        for name in ("a", "b", "p0", "c", "q", "fa"):
+        # the scales of the error estimate: q and c are sums that can cancel
+        scales = dict(zip(QUANTITIES, error_scales(s.state)))
+        for name in QUANTITIES:
             vb = getattr(s, name)
             ve = getattr(e, name) if e else math.nan
             vm = getattr(m, name) if m else math.nan

@@ -28,7 +28,8 @@ from .operator import RingBasis
 from .quadrature import tanh_sinh
 from . import _kernels
 
-__all__ = ["Affine", "Discretisation", "State", "Evaluator", "solve_state", "simplified_geometry"]
+__all__ = ["Affine", "Discretisation", "State", "Evaluator", "solve_state", "simplified_geometry",
+           "rigid_volume", "rigid_laplace_pressure"]
 
 
 @dataclass(frozen=True)
@@ -103,6 +104,17 @@ def _profile_integral(profile, a, b, rule):
     return (b - a) * float(np.sum(w * r * (profile(r) - profile(a))))
 
 
+def rigid_volume(problem, a, b, rule=None):
+    """Meniscus volume 2 pi int_a^b r (f(r) - f(a)) dr with the rigid gap (1.6)."""
+    return 2.0 * math.pi * _profile_integral(problem.profile, a, b, rule or tanh_sinh())
+
+
+def rigid_laplace_pressure(problem, a, b):
+    """Laplace pressure (1.2) with the rigid gap h(b) = f(b) - f(a) (and the azimuthal term if on)."""
+    p0 = 2.0 * problem.K * problem.cos_theta / float(problem.profile(b) - problem.profile(a))
+    return p0 - problem.K / b if problem.effects.azimuthal_curvature else p0
+
+
 def simplified_geometry(problem, a):
     """Meniscus radius and Laplace pressure with the outer deformation ignored.
 
@@ -110,24 +122,16 @@ def simplified_geometry(problem, a):
     simplified approach (2.21)-(2.22) for any profile, computed by quadrature.
     Returns (b, p0).
     """
-    prof = problem.profile
-    K2 = 2.0 * problem.K * problem.cos_theta
     rule = tanh_sinh()
-    rmax = prof.r_max
-
-    def laplace_p0(b):
-        h = float(prof(b) - prof(a))
-        if problem.effects.azimuthal_curvature:
-            return K2 / h - problem.K / b
-        return K2 / h
+    rmax = problem.profile.r_max
 
     if problem.P0 is not None:
         # h(b) = 2 K cos / (P0 [+ K/b]) fixes b
         def g(b):
-            return laplace_p0(b) - problem.P0
+            return rigid_laplace_pressure(problem, a, b) - problem.P0
     else:
         def g(b):
-            return 2.0 * math.pi * _profile_integral(prof, a, b, rule) - problem.V
+            return rigid_volume(problem, a, b, rule) - problem.V
 
     lo = a * (1.0 + 1e-14)
     hi = min(a * 2.0, rmax * (1.0 - 1e-12))
@@ -139,7 +143,7 @@ def simplified_geometry(problem, a):
             )
         hi = min(a + 2.0 * (hi - a), rmax * (1.0 - 1e-12))
     b = find_root(g, lo, hi, xtol=1e-15 * a)
-    p0 = problem.P0 if problem.P0 is not None else laplace_p0(b)
+    p0 = problem.P0 if problem.P0 is not None else rigid_laplace_pressure(problem, a, b)
     return b, p0
 
 

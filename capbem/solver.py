@@ -16,11 +16,14 @@ import math
 import numpy as np
 
 from ._roots import find_root
-from .capillary import Discretisation, Evaluator, simplified_geometry, solve_state
+from .capillary import (
+    Discretisation, Evaluator, rigid_laplace_pressure, rigid_volume, simplified_geometry, solve_state,
+)
 from .errors import ConvergenceError, NoEquilibrium
 from .quadrature import tanh_sinh
 
-__all__ = ["Solution", "QUANTITIES", "DEGREES", "solve_at", "initial_state", "gamma_start", "mesh_delta"]
+__all__ = ["Solution", "QUANTITIES", "DEGREES", "solve_at", "initial_state", "gamma_start", "mesh_delta",
+           "error_scales"]
 
 QUANTITIES = ("a", "b", "p0", "c", "q", "fa")
 DEGREES = (2, 4, 6, 8, 10, 12, 14, 16, 20, 24, 28, 32)
@@ -99,20 +102,15 @@ def gamma_start(problem):
         if problem.P0 is not None:
             lap = problem.P0 + (problem.K / b if problem.effects.azimuthal_curvature else 0.0)
             return math.log(float(prof(b) - prof(a)) * lap / k2)
-        x, w = rule
-        r = a + (b - a) * x
-        v = 2 * math.pi * (b - a) * float(np.sum(w * r * (prof(r) - prof(a))))
-        return math.log(v / problem.V)
+        return math.log(rigid_volume(problem, a, b, rule) / problem.V)
 
     lo, hi = math.log(1e-12), math.log(min(1e6, prof.r_max * g * 0.999))
     if resid(lo) * resid(hi) > 0:
         raise NoEquilibrium(f"no contact radius fits gamma = {g} with the rigid gap")
     a = math.exp(find_root(resid, lo, hi, xtol=1e-14))
     b = a / g
-    if problem.P0 is not None:
-        return a, 1.0 / g - 1.0, problem.P0
-    lap = k2 / float(prof(b) - prof(a))
-    return a, 1.0 / g - 1.0, lap - (problem.K / b if problem.effects.azimuthal_curvature else 0.0)
+    p0 = problem.P0 if problem.P0 is not None else rigid_laplace_pressure(problem, a, b)
+    return a, 1.0 / g - 1.0, p0
 
 
 def _levels(problem):
@@ -125,7 +123,7 @@ def _levels(problem):
     return DEGREES, False
 
 
-def _scales(state):
+def error_scales(state):
     """Magnitudes against which the errors are relative.
 
     q and c are sums of a dry part and a capillary part that can cancel
@@ -192,7 +190,7 @@ def solve_at(problem, start, check=True, stability=True):
         a0, d0, p00 = state.a, (state.b / state.a - 1.0) if state.b > state.a else 0.0, state.p0
         values.append(np.array([state.a, state.b, state.p0, state.c, state.q, state.fa]))
         if len(values) >= 2:
-            sc = _scales(state)
+            sc = error_scales(state)
             if len(values) >= 3:
                 est = {q: _estimate(values[-3][i], values[-2][i], values[-1][i], sc[i])
                        for i, q in enumerate(QUANTITIES)}

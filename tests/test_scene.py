@@ -19,6 +19,16 @@ EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 E, NU, SIGMA = 70e9, 0.17, 0.072
 
 
+def _override(d, sections):
+    """Replace sections of d; a None value removes the section."""
+    for name, value in sections.items():
+        if value is None:
+            d.pop(name, None)
+        else:
+            d[name] = value
+    return d
+
+
 def si_scene(**sections):
     """A valid SI scene dict (n = 1 via radius, volume control, zero load), with overrides."""
     d = {
@@ -28,12 +38,7 @@ def si_scene(**sections):
         "liquid": {"surface_tension": SIGMA, "volume": 6e-22},
         "load": {"force": 0.0},
     }
-    for name, value in sections.items():
-        if value is None:
-            d.pop(name, None)
-        else:
-            d[name] = value
-    return d
+    return _override(d, sections)
 
 
 def paper_scene(**sections):
@@ -43,12 +48,7 @@ def paper_scene(**sections):
         "liquid": {"K": 1e-4, "V": 1e-4},
         "load": {"Q": 0.0},
     }
-    for name, value in sections.items():
-        if value is None:
-            d.pop(name, None)
-        else:
-            d[name] = value
-    return d
+    return _override(d, sections)
 
 
 def scene_error(d, key, source=None):
