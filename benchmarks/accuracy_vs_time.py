@@ -27,11 +27,11 @@ import time
 
 import numpy as np
 
-from capbem import analytic
-from capbem.continuation import trace
-from capbem.problem import Numerics, Problem
-from capbem.profiles import PowerProfile
-from capbem.solver import initial_state, solve_at
+from capbem.series import equilibria as analytic
+from capbem.equilibrium.continuation import trace
+from capbem.model.problem import Numerics, Problem
+from capbem.model.profiles import PowerProfile
+from capbem.equilibrium.ladder import initial_state, solve_at
 
 K, V = 1e-4, 1e-4
 CASES = [(n, alpha) for n in (1, 2, 3) for alpha in (0.03, 0.1, 0.3)]

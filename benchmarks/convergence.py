@@ -17,13 +17,13 @@ import time
 
 import numpy as np
 
-from capbem import analytic
-from capbem.capillary import Evaluator, solve_state
-from capbem.mesh import RingMesh, contact_mesh, uniform_mesh
-from capbem.operator import RingBasis
-from capbem.problem import Effects, Numerics, Problem
-from capbem.profiles import PowerProfile, SphereProfile
-from capbem.solver import initial_state, solve_at
+from capbem.series import equilibria as analytic
+from capbem.equilibrium.newton import Evaluator, solve_state
+from capbem.bem.mesh import RingMesh, contact_mesh, uniform_mesh
+from capbem.bem.basis import RingBasis
+from capbem.model.problem import Effects, Numerics, Problem
+from capbem.model.profiles import PowerProfile, SphereProfile
+from capbem.equilibrium.ladder import initial_state, solve_at
 
 
 def hertz_u(r):

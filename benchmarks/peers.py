@@ -78,9 +78,9 @@ def tamaas_rows(repeat, grids=(64, 128, 256)):
 
 
 def capbem_rows(repeat):
-    from capbem.problem import Effects, Numerics, Problem
-    from capbem.profiles import PowerProfile
-    from capbem.solver import solve_at
+    from capbem.model.problem import Effects, Numerics, Problem
+    from capbem.model.profiles import PowerProfile
+    from capbem.equilibrium.ladder import solve_at
 
     f_hertz = 4.0 / 3.0 * ES * np.sqrt(R) * D ** 1.5
     a = np.sqrt(R * D)

@@ -24,11 +24,11 @@ import time
 
 import numpy as np
 
-from capbem._mapplot import plot_map
-from capbem.maps import _stable, _with_outer, read_map, run_map
-from capbem.problem import Numerics, Problem
-from capbem.profiles import PowerProfile
-from capbem.scene import load_scene
+from capbem.apps.plots.mapplot import plot_map
+from capbem.apps.maps import _stable, _with_outer, read_map, run_map
+from capbem.model.problem import Numerics, Problem
+from capbem.model.profiles import PowerProfile
+from capbem.scene.scene import load_scene
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCENES = os.path.join(ROOT, "examples", "maps")

@@ -7,14 +7,14 @@ Importing the package compiles nothing: the numba kernels compile (or load
 from their cache) on first use.
 """
 
-from ._version import __version__
-from .api import compare, solve, sweep
-from .errors import CapbemError, ConvergenceError, NoEquilibrium, SceneError
-from .problem import Effects, Numerics, Problem
-from .profiles import PolynomialProfile, PowerProfile, SphereProfile, TableProfile
-from .result import Curve, Result
-from .scene import Scene, builtin_scene, load_scene
-from .solver import Solution
+from capbem._version import __version__
+from capbem.api.run import compare, solve, sweep
+from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium, SceneError
+from capbem.model.problem import Effects, Numerics, Problem
+from capbem.model.profiles import PolynomialProfile, PowerProfile, SphereProfile, TableProfile
+from capbem.api.result import Curve, Result
+from capbem.scene.scene import Scene, builtin_scene, load_scene
+from capbem.equilibrium.ladder import Solution
 
 __all__ = [
     "__version__",

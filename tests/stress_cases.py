@@ -11,8 +11,7 @@ import math
 import time
 
 import capbem
-from capbem import analytic
-
+from capbem.series import equilibria as analytic
 PAPER = {"units": "paper"}
 
 

@@ -15,12 +15,12 @@ import math
 import numpy as np
 import pytest
 
-from capbem import analytic
-from capbem.continuation import equilibria_at_load, trace
+from capbem.series import equilibria as analytic
+from capbem.equilibrium.continuation import equilibria_at_load, trace
 from capbem.errors import NoEquilibrium
-from capbem.problem import Effects, Numerics, Problem
-from capbem.profiles import PolynomialProfile, PowerProfile, SphereProfile
-from capbem.solver import initial_state, solve_at
+from capbem.model.problem import Effects, Numerics, Problem
+from capbem.model.profiles import PolynomialProfile, PowerProfile, SphereProfile
+from capbem.equilibrium.ladder import initial_state, solve_at
 
 K, V = 1e-4, 1e-4
 
@@ -145,7 +145,7 @@ def test_simplified_approach_reproduces_2_21_and_2_22(n, alpha):
 def test_gamma_control_matches_alpha_control():
     ref = analytic.solve_alpha(0.1, 2, K, V)
     prob = Problem(PowerProfile(2), "gamma", ref.gamma, K=K, V=V)
-    from capbem.solver import gamma_start
+    from capbem.equilibrium.ladder import gamma_start
 
     sol = solve_at(prob, gamma_start(prob))
     assert sol.a == pytest.approx(0.1, rel=1e-8)

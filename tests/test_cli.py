@@ -19,10 +19,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 import capbem
-from capbem import analytic
-from capbem.cli import main
+from capbem.series import equilibria as analytic
+from capbem.apps.cli import main
 from capbem.errors import ConvergenceError, NoEquilibrium
-from capbem.scene import SECTIONS
+from capbem.scene.scene import SECTIONS
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
@@ -422,7 +422,7 @@ def test_convergence_error_exits_4(capsys, monkeypatch, tmp_path):
     def fail(*args, **kwargs):
         raise ConvergenceError("Newton stalled", history=[(3e-3, 1e-4)])
 
-    monkeypatch.setattr("capbem.solver.solve_state", fail)
+    monkeypatch.setattr("capbem.equilibrium.ladder.solve_state", fail)
     code, out, err = run(capsys, "solve", write(tmp_path, PAPER_N1 + "[load]\nalpha = 0.1\n"), "--json")
     assert code == 4 and out == ""
     assert "Newton stalled" in err and "0.003" in err
@@ -430,10 +430,10 @@ def test_convergence_error_exits_4(capsys, monkeypatch, tmp_path):
 
 
 def test_non_finite_result_exits_4_without_printing_it(capsys, monkeypatch, tmp_path):
-    import capbem.api
+    import capbem.api.run
 
-    real = capbem.api._bem
-    monkeypatch.setattr(capbem.api, "_bem", lambda p: [dataclasses.replace(s, fa=math.nan) for s in real(p)])
+    real = capbem.api.run._bem
+    monkeypatch.setattr(capbem.api.run, "_bem", lambda p: [dataclasses.replace(s, fa=math.nan) for s in real(p)])
     code, out, err = run(capsys, "solve", write(tmp_path, PAPER_N1 + "[load]\nalpha = 0.1\n"), "--json")
     assert code == 4 and out == ""
     assert "non-finite" in err

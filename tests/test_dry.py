@@ -13,9 +13,9 @@ import pytest
 from scipy.special import factorial2
 
 from capbem.errors import NoEquilibrium
-from capbem.problem import Effects, Numerics, Problem
-from capbem.profiles import PolynomialProfile, PowerProfile, SphereProfile
-from capbem.solver import initial_state, solve_at
+from capbem.model.problem import Effects, Numerics, Problem
+from capbem.model.profiles import PolynomialProfile, PowerProfile, SphereProfile
+from capbem.equilibrium.ladder import initial_state, solve_at
 
 import naive
 

@@ -7,10 +7,10 @@ Below ~1e-12 the true error is rounding, and only the first condition is asked.
 
 import pytest
 
-from capbem import analytic
-from capbem.problem import Numerics, Problem
-from capbem.profiles import PowerProfile
-from capbem.solver import initial_state, solve_at
+from capbem.series import equilibria as analytic
+from capbem.model.problem import Numerics, Problem
+from capbem.model.profiles import PowerProfile
+from capbem.equilibrium.ladder import initial_state, solve_at
 
 K = V = 1e-4
 FLOOR = 1e-12

@@ -7,11 +7,11 @@ import pytest
 
 pytest.importorskip("matplotlib")
 
-from capbem import _figdata as fd
-from capbem import analytic
-from capbem.cli import main
-from capbem.figures import FIGURES
-from capbem.solver import initial_state, solve_at
+from capbem.apps import figdata as fd
+from capbem.series import equilibria as analytic
+from capbem.apps.cli import main
+from capbem.apps.plots.figures import FIGURES
+from capbem.equilibrium.ladder import initial_state, solve_at
 
 POINTS = 6
 

@@ -5,10 +5,10 @@ import pytest
 from scipy import special
 from scipy.linalg import lu_factor
 
-from capbem import _kernels
-from capbem.operator import RingBasis, ellipe, ellipk
-from capbem.mesh import RingMesh, uniform_mesh
-from capbem.quadrature import gauss_legendre, tanh_sinh
+from capbem.bem import elliptic, kernels, linalg
+from capbem.bem.basis import RingBasis, ellipe, ellipk
+from capbem.bem.mesh import RingMesh, uniform_mesh
+from capbem.calculus.quadrature import gauss_legendre, tanh_sinh
 
 import naive
 
@@ -26,7 +26,7 @@ def test_ellipk_matches_scipy_to_1e14():
 
 def test_ellipk_complementary_matches_scipy_ellipkm1():
     m1 = np.logspace(-300, 1, 3000)
-    rel = np.abs(_kernels.ellipkm1_array(m1) / special.ellipkm1(m1) - 1.0)
+    rel = np.abs(elliptic.ellipkm1_array(m1) / special.ellipkm1(m1) - 1.0)
     assert rel.max() < 1e-14
 
 
@@ -47,20 +47,20 @@ def test_carlson_rd_matches_scipy():
     rng = np.random.default_rng(1)
     x, y = rng.uniform(0, 10, 500), rng.uniform(0, 3, 500)
     z = rng.uniform(1e-6, 5, 500)
-    mine = np.array([_kernels.carlson_rd(*v) for v in zip(x, y, z)])
+    mine = np.array([elliptic.carlson_rd(*v) for v in zip(x, y, z)])
     assert np.max(np.abs(mine / special.elliprd(x, y, z) - 1)) < 1e-14
 
 
 @pytest.mark.parametrize("r", [0.0, 1e-3, 0.3, 0.9, 0.999, 1.0, 1.001, 1.5, 10.0])
 def test_disk_closed_form_matches_quadrature(r):
     # (2.3) evaluated by the kernel vs direct quadrature of its left side
-    assert _kernels.disk_integral(r, 1.0) == pytest.approx(naive.disk_integral(r, 1.0), rel=1e-12)
+    assert elliptic.disk_integral(r, 1.0) == pytest.approx(naive.disk_integral(r, 1.0), rel=1e-12)
 
 
 def test_disk_closed_form_is_continuous_at_the_rim():
     b = 0.7
-    inside = _kernels.disk_integral(b * (1 - 1e-12), b)
-    outside = _kernels.disk_integral(b * (1 + 1e-12), b)
+    inside = elliptic.disk_integral(b * (1 - 1e-12), b)
+    outside = elliptic.disk_integral(b * (1 + 1e-12), b)
     assert inside == pytest.approx(b, rel=1e-10) and outside == pytest.approx(b, rel=1e-10)
 
 
@@ -76,7 +76,7 @@ def test_element_integrals_match_quadrature(weighted, x0, x1):
     out = np.empty(5)
     worst = 0.0
     for r in RADII:
-        _kernels.element_integrals(r, int(weighted), x0, x1, 4, gx, gw, dx, dw, 1.0, out)
+        kernels.element_integrals(r, int(weighted), x0, x1, 4, gx, gw, dx, dw, 1.0, out)
         ref = np.array([naive.element_integral(r, x0, x1, k, weighted) for k in range(5)])
         scale = abs(ref[0])
         worst = max(worst, np.max(np.abs(out - ref)) / scale)
@@ -90,7 +90,7 @@ def test_constant_rings_quadrature_equals_disk_differences():
     pts = np.concatenate([0.5 * (edges[1:] + edges[:-1]), edges, [1.2, 2.0, 7.0]])
     basis = RingBasis(RingMesh(tuple(edges)), 0, weighted=False)
     quad = basis.displacement_matrix(pts) / 4.0
-    exact = _kernels.ring_matrix_constant(pts, edges)
+    exact = kernels.ring_matrix_constant(pts, edges)
     assert np.max(np.abs(quad - exact)) < 1e-14 * np.max(np.abs(exact)) * 10
 
 
@@ -100,7 +100,7 @@ def test_parallel_and_serial_assembly_agree_bitwise():
     dx, dw = tanh_sinh()
     pts = np.linspace(0, 2, 97)
     args = (pts, 1, basis.mesh.array(), 3, gx, gw, dx, dw, 1.0)
-    assert np.array_equal(_kernels.influence_matrix(*args), _kernels.influence_matrix_parallel(*args))
+    assert np.array_equal(kernels.influence_matrix(*args), kernels.influence_matrix_parallel(*args))
 
 
 def test_lu_solve_matches_numpy():
@@ -108,7 +108,7 @@ def test_lu_solve_matches_numpy():
     A = rng.normal(size=(30, 30))
     b = rng.normal(size=(30, 3))
     lu, piv = lu_factor(A)
-    x = _kernels.lu_solve(lu, piv.astype(np.int64), b)
+    x = linalg.lu_solve(lu, piv.astype(np.int64), b)
     assert np.allclose(x, np.linalg.solve(A, b), rtol=1e-12, atol=1e-12)
 
 
@@ -118,7 +118,7 @@ def test_moments_match_quadrature(weighted, beta):
     edges = np.array([0.0, 0.4, 0.8, 0.95, 1.0])
     gx, gw = gauss_legendre(20)
     dx, dw = tanh_sinh()
-    m = _kernels.weighted_moments(int(weighted), edges, 3, beta, gx, gw, dx, dw)
+    m = kernels.weighted_moments(int(weighted), edges, 3, beta, gx, gw, dx, dw)
     for e in range(4):
         for k in range(4):
             row = m[e * 4 + k]
@@ -131,12 +131,12 @@ def test_moments_match_quadrature(weighted, beta):
 @pytest.mark.parametrize("beta", [1.0001, 1.05, 2.0, 10.0])
 def test_annulus_self_integral_matches_quadrature(beta):
     dx, dw = tanh_sinh()
-    assert _kernels.annulus_self_integral(beta, dx, dw) == pytest.approx(naive.annulus_self(beta), rel=1e-12)
+    assert kernels.annulus_self_integral(beta, dx, dw) == pytest.approx(naive.annulus_self(beta), rel=1e-12)
 
 
 def test_numba_lu_factor_solves_like_numpy():
     rng = np.random.default_rng(3)
     A = rng.normal(size=(40, 40))
     b = rng.normal(size=(40, 2))
-    lu, piv = _kernels.lu_factor(A)
-    assert np.allclose(_kernels.lu_solve(lu, piv, b), np.linalg.solve(A, b), rtol=1e-11, atol=1e-11)
+    lu, piv = linalg.lu_factor(A)
+    assert np.allclose(linalg.lu_solve(lu, piv, b), np.linalg.solve(A, b), rtol=1e-11, atol=1e-11)

@@ -7,11 +7,11 @@ import sys
 
 import pytest
 
-from capbem.api import _bem
-from capbem.cli import main
+from capbem.api.run import _bem
+from capbem.apps.cli import main
 from capbem.errors import SceneError
-from capbem.maps import MissingDependency, columns, read_map, run_map
-from capbem.scene import Scene
+from capbem.apps.maps import MissingDependency, columns, read_map, run_map
+from capbem.scene.scene import Scene
 
 
 def toml_text(x, y, record, load=True, tol=1e-6):
@@ -35,7 +35,7 @@ def small(tmp_path_factory):
     folder = tmp_path_factory.mktemp("map")
     path = folder / "small.toml"
     path.write_text(toml_text(ALPHA, KAX, RECORD, load=False))
-    from capbem.scene import load_scene
+    from capbem.scene.scene import load_scene
 
     scene = load_scene(path)
     ref = folder / "serial.csv"
@@ -129,7 +129,7 @@ def test_load_map_records_the_stable_root_and_failures(tmp_path):
     k = {"quantity": "K", "range": [1e-4, 1e-4], "count": 1, "spacing": "log"}
     path = tmp_path / "load.toml"
     path.write_text(toml_text(q, k, ["alpha", "fa_rel_diff"]))
-    from capbem.scene import load_scene
+    from capbem.scene.scene import load_scene
 
     scene = load_scene(path)
     run_map(scene, tmp_path / "load.csv", workers=1)

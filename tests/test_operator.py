@@ -8,8 +8,8 @@ annulus as the difference of two disks. Units: p* = 1, contact radius 1.
 import numpy as np
 import pytest
 
-from capbem.mesh import RingMesh, uniform_mesh
-from capbem.operator import RingBasis, disk_displacement
+from capbem.bem.mesh import RingMesh, uniform_mesh
+from capbem.bem.basis import RingBasis, disk_displacement
 
 RADII = np.array([0.0, 0.25, 0.5, 0.9, 0.999, 1.0, 1.001, 1.5, 4.0])
 

@@ -10,10 +10,10 @@ import math
 
 from hypothesis import given, settings, strategies as st
 
-from capbem.continuation import default_range, equilibria_at_load
-from capbem.problem import Effects, Problem
-from capbem.profiles import PowerProfile
-from capbem.solver import gamma_start, initial_state, solve_at
+from capbem.equilibrium.continuation import default_range, equilibria_at_load
+from capbem.model.problem import Effects, Problem
+from capbem.model.profiles import PowerProfile
+from capbem.equilibrium.ladder import gamma_start, initial_state, solve_at
 
 SETTINGS = settings(max_examples=12, deadline=None, derandomize=True)
 ns = st.sampled_from([1, 2, 3])

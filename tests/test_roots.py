@@ -5,7 +5,7 @@ import math
 import pytest
 from scipy import optimize
 
-from capbem._roots import find_root, minimise
+from capbem.calculus.roots import find_root, minimise
 
 FUNCS = [
     (lambda x: x ** 3 - 2 * x - 5, 2.0, 3.0),

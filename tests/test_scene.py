@@ -9,10 +9,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from capbem.errors import SceneError
-from capbem.problem import Problem
-from capbem.profiles import PolynomialProfile, PowerProfile, SphereProfile, TableProfile
-from capbem.scene import RECORD_QUANTITIES, Scene, builtin_scene, load_scene
-from capbem.units import R_GAS, Scaling, kelvin_pressure
+from capbem.model.problem import Problem
+from capbem.model.profiles import PolynomialProfile, PowerProfile, SphereProfile, TableProfile
+from capbem.scene.scene import RECORD_QUANTITIES, Scene, builtin_scene, load_scene
+from capbem.model.units import R_GAS, Scaling, kelvin_pressure
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 

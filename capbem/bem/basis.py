@@ -1,4 +1,4 @@
-"""The ring-element operator (1.5) in dimensionless form.
+"""The ring basis of the pressure and its influence on the displacement (1.5), dimensionless.
 
 With pressures in units of p* = pi E / (1 - nu**2) and lengths in units of the
 contact radius, (1.5) reads u(r) = 4 int_0^R p(r') K(k) r' dr' / (r + r').
@@ -12,9 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _kernels
-from .mesh import RingMesh
-from .quadrature import gauss_legendre, tanh_sinh
+from capbem.bem import elliptic, kernels
+from capbem.bem.mesh import RingMesh
+from capbem.calculus.quadrature import gauss_legendre, tanh_sinh
 
 __all__ = ["RingBasis", "disk_displacement", "ellipk", "ellipe"]
 
@@ -31,19 +31,19 @@ def _rules():
 def ellipk(m):
     """Complete elliptic integral of the first kind K(m), parameter m = k**2 (scipy's convention)."""
     m = np.asarray(m, dtype=float)
-    return _kernels.ellipk_array(m.ravel()).reshape(m.shape)
+    return elliptic.ellipk_array(m.ravel()).reshape(m.shape)
 
 
 def ellipe(m):
     """Complete elliptic integral of the second kind E(m), parameter m = k**2 (scipy's convention)."""
     m = np.asarray(m, dtype=float)
-    return _kernels.ellipe_array(m.ravel()).reshape(m.shape)
+    return elliptic.ellipe_array(m.ravel()).reshape(m.shape)
 
 
 def disk_displacement(r, b):
     """Displacement 4 D(r, b) of a unit uniform pressure on the disk of radius b, (2.3)."""
     r = np.asarray(r, dtype=float)
-    return 4.0 * _kernels.disk_integral_array(r.ravel(), float(b)).reshape(r.shape)
+    return 4.0 * elliptic.disk_integral_array(r.ravel(), float(b)).reshape(r.shape)
 
 
 @dataclass(frozen=True)
@@ -86,7 +86,7 @@ class RingBasis:
             raise ValueError("evaluation radii must be non-negative")
         gx, gw, dx, dw = _rules()
         # threads pay off only for large assemblies; small ones are faster serial
-        kernel = _kernels.influence_matrix_parallel if pts.size * self.size >= 200_000 else _kernels.influence_matrix
+        kernel = kernels.influence_matrix_parallel if pts.size * self.size >= 200_000 else kernels.influence_matrix
         return 4.0 * kernel(pts, self.mode, self.mesh.array(), self.degree, gx, gw, dx, dw, _ETA)
 
     def moments(self, beta):
@@ -97,7 +97,7 @@ class RingBasis:
         int_0^1 r p_j (u_beta - u_1) dr.
         """
         gx, gw, dx, dw = _rules()
-        m = _kernels.weighted_moments(self.mode, self.mesh.array(), self.degree, float(beta), gx, gw, dx, dw)
+        m = kernels.weighted_moments(self.mode, self.mesh.array(), self.degree, float(beta), gx, gw, dx, dw)
         m[:, 1] *= 4.0
         return m
 

@@ -14,7 +14,7 @@ import sys
 
 import numpy as np
 
-from ._io import save_figure
+from capbem.apps.output import save_figure
 
 __all__ = ["pressure_plot", "FIGURES", "render"]
 
@@ -49,7 +49,7 @@ def pressure_plot(scene, path, force=False):
     if plt is None:
         print("capbem: matplotlib is not installed; no plot written (pip install 'capbem[plot]')", file=sys.stderr)
         return False
-    from .api import solve
+    from capbem.api.run import solve
 
     result = solve(scene)
     fig, ax = plt.subplots(figsize=(6, 4))
@@ -270,8 +270,7 @@ def render(out, points=None, force=False, progress=None):
     Refuses (FileExistsError) before computing anything when a target exists
     and ``force`` is off. ``progress`` is called with a short message per step.
     """
-    from . import _figdata as fd
-
+    from capbem.apps import figdata as fd
     plt = _pyplot()
     if plt is None:
         raise ImportError("matplotlib is not installed (pip install 'capbem[plot]')")

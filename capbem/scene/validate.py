@@ -12,8 +12,8 @@ import math
 import numbers
 from pathlib import Path
 
-from .errors import SceneError
-from .profiles import PolynomialProfile, PowerProfile, SphereProfile, TableProfile
+from capbem.errors import SceneError
+from capbem.model.profiles import PolynomialProfile, PowerProfile, SphereProfile, TableProfile
 
 __all__ = ["MISSING", "PROFILE_KEYS", "Section", "read_punch", "read_table", "show", "type_name"]
 

@@ -15,12 +15,12 @@ import math
 
 import numpy as np
 
-from ._roots import find_root
-from .capillary import (
+from capbem.calculus.roots import find_root
+from capbem.equilibrium.newton import (
     Discretisation, Evaluator, rigid_laplace_pressure, rigid_volume, simplified_geometry, solve_state,
 )
-from .errors import ConvergenceError, NoEquilibrium
-from .quadrature import tanh_sinh
+from capbem.errors import ConvergenceError, NoEquilibrium
+from capbem.calculus.quadrature import tanh_sinh
 
 __all__ = ["Solution", "QUANTITIES", "DEGREES", "solve_at", "initial_state", "gamma_start", "mesh_delta",
            "error_scales"]

@@ -10,7 +10,7 @@ other axis, with the 1 % and 10 % levels.
 import math
 import numpy as np
 
-from ._io import save_figure
+from capbem.apps.output import save_figure
 
 __all__ = ["plot_map"]
 
@@ -69,7 +69,7 @@ def plot_map(scene, rows, path, title=None):
         from matplotlib.colors import LogNorm
     except ImportError:
         return False
-    from .maps import _record_columns
+    from capbem.apps.maps import _record_columns
 
     mx, my = scene.map.x, scene.map.y
     xs, ys = np.array(mx.values()), np.array(my.values())

@@ -47,8 +47,8 @@ import os
 import sys
 import time
 
-from ._io import write_text
-from .errors import CapbemError, ConvergenceError, NoEquilibrium, SceneError
+from capbem.apps.output import write_text
+from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium, SceneError
 
 __all__ = ["MapResult", "run_map", "read_map", "columns", "evaluate_point", "MissingDependency"]
 
@@ -98,8 +98,8 @@ def _grid(scene):
 
 def _scaling(scene, x, y):
     """The scene-unit scaling at one point (an SI n axis changes the length scale)."""
-    from .profiles import PowerProfile
-    from .units import Scaling
+    from capbem.model.profiles import PowerProfile
+    from capbem.model.units import Scaling
 
     axes = dict(zip((scene.map.x.quantity, scene.map.y.quantity), (x, y)))
     if scene.units == "paper" or "n" not in axes:
@@ -117,7 +117,7 @@ def _point_problem(scene, x, y):
 
 def _stable(problem):
     """The BEM equilibrium of a problem; under a load control the stable one (the larger radius of several)."""
-    from .api import _bem
+    from capbem.api.run import _bem
 
     sols = _bem(problem)
     if problem.control != "Q":
@@ -131,7 +131,7 @@ def _stable(problem):
 
 def _pulloff(problem):
     """The pull-off load; a minimum at the end of a stopped or too short trace is no pull-off, so it fails."""
-    from .continuation import find_pulloff
+    from capbem.equilibrium.continuation import find_pulloff
 
     curve = find_pulloff(problem)
     if not curve.complete:
@@ -355,7 +355,7 @@ def run_map(scene, output, workers=None, scheduler=None, resume=False, force=Fal
     -------
     MapResult
     """
-    from .api import _as_scene
+    from capbem.api.run import _as_scene
 
     scene = _as_scene(scene)
     if scene.map is None:

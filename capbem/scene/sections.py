@@ -10,9 +10,9 @@ stay in :mod:`capbem.scene`.
 from dataclasses import dataclass
 import math
 
-from ._validate import Section, show
-from .problem import Effects, Numerics
-from .units import kelvin_pressure, reduced_modulus
+from capbem.scene.validate import Section, show
+from capbem.model.problem import Effects, Numerics
+from capbem.model.units import kelvin_pressure, reduced_modulus
 
 __all__ = ["Solid", "Liquid", "Load", "Sweep", "MapAxis", "MapSpec", "RECORD_QUANTITIES"]
 

@@ -16,7 +16,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy import optimize, special
 
-from capbem import _series as _s
+from capbem.series import terms as _s
 from capbem.errors import ConvergenceError, NoEquilibrium
 
 __all__ = [

@@ -20,13 +20,12 @@ import math
 
 import numpy as np
 
-from ._roots import find_root
-from .contact import ContactOperator
-from .errors import ConvergenceError, NoEquilibrium
-from .mesh import contact_mesh
-from .operator import RingBasis
-from .quadrature import tanh_sinh
-from . import _kernels
+from capbem.calculus.roots import find_root
+from capbem.bem.operator import ContactOperator
+from capbem.errors import ConvergenceError, NoEquilibrium
+from capbem.bem.mesh import contact_mesh
+from capbem.bem.basis import RingBasis
+from capbem.calculus.quadrature import tanh_sinh
 
 __all__ = ["Affine", "Discretisation", "State", "Evaluator", "solve_state", "simplified_geometry",
            "rigid_volume", "rigid_laplace_pressure"]
@@ -178,7 +177,7 @@ class Evaluator:
         if not prob.effects.outer_deformation:
             return Affine(df, 0.0, vf, 0.0, resp)
         row = self.basis.displacement_matrix(np.array([beta]))[0] - self.op.edge_row
-        w_b = 4.0 * (_kernels.disk_integral(beta, beta) - _kernels.disk_integral(1.0, beta))
+        w_b = self.op.annulus_edge_displacement(beta)
         # u(b) - u(a), each part affine in p0
         row_dry, row_p = float(row @ resp.coef_dry), float(row @ resp.coef_p)
         du_dry = a * row_dry
@@ -186,7 +185,7 @@ class Evaluator:
         # int_a^b r (u - u(a)) dr by reciprocity; u(a) = c - f(a) from the edge collocation
         recip = self.basis.moments(beta)[:, 1] - self.op.edge_moment
         rec_dry, rec_p = float(recip @ resp.coef_dry), float(recip @ resp.coef_p)
-        S = 4.0 * _kernels.annulus_self_integral(beta, *self._rule)
+        S = self.op.annulus_self_work(beta)
         ua_dry = resp.c_dry - float(prof(a))
         ua_p = resp.c_p
         ring = 0.5 * (b * b - a * a)

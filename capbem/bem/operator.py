@@ -17,10 +17,11 @@ from dataclasses import dataclass
 import math
 
 import numpy as np
-from . import _kernels
-from .errors import ConvergenceError
 
-from .operator import disk_displacement
+from capbem.bem import elliptic, kernels, linalg
+from capbem.bem.basis import disk_displacement
+from capbem.calculus.quadrature import tanh_sinh
+from capbem.errors import ConvergenceError
 
 __all__ = ["ContactOperator", "LinearResponse"]
 
@@ -70,7 +71,7 @@ class ContactOperator:
         A = np.empty((M.shape[0], M.shape[1] + 1))
         A[:, :-1] = M
         A[:, -1] = -1.0
-        lu, piv = _kernels.lu_factor(A)
+        lu, piv = linalg.lu_factor(A)
         if not np.all(np.isfinite(lu)) or np.min(np.abs(np.diag(lu))) == 0.0:
             raise ConvergenceError(f"the collocation matrix of {basis.mesh.rings} rings, degree "
                                    f"{basis.degree} is singular; change rings or degree")
@@ -83,7 +84,7 @@ class ContactOperator:
 
     def _solve(self, rhs):
         lu, piv = self._lu
-        return _kernels.lu_solve(lu, piv, np.ascontiguousarray(rhs))
+        return linalg.lu_solve(lu, piv, np.ascontiguousarray(rhs))
 
     def solve(self, profile, a, gamma=None):
         """Contact response at radius a with a meniscus to b = a/gamma (None: dry)."""
@@ -117,3 +118,12 @@ class ContactOperator:
         if response.gamma:
             u = u - p0 * disk_displacement(rho, 1.0 / response.gamma)
         return (response.a * u).reshape(r.shape)
+
+    def annulus_edge_displacement(self, beta):
+        """u(b) - u(a) of a unit uniform pressure on the disk of radius beta (units of a): 4 (D(beta) - D(1))."""
+        return 4.0 * (elliptic.disk_integral(beta, beta) - elliptic.disk_integral(1.0, beta))
+
+    def annulus_self_work(self, beta):
+        """4 int_1^beta rho D(rho, beta) d rho: the annulus' own share of the reciprocity volume."""
+        x, w = tanh_sinh()
+        return 4.0 * kernels.annulus_self_integral(beta, x, w)

@@ -33,7 +33,7 @@ try:
 except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib
 
-from ._sections import (
+from capbem.scene.sections import (
     _DRY_RECORDS,
     _LOADLESS_RECORDS,
     _NAMES,
@@ -53,11 +53,11 @@ from ._sections import (
     _read_solid,
     _read_sweep,
 )
-from ._validate import Section, read_punch, type_name
-from .errors import SceneError
-from .problem import CONTROLS, Effects, Numerics, Problem
-from .profiles import PowerProfile
-from .units import Scaling
+from capbem.scene.validate import Section, read_punch, type_name
+from capbem.errors import SceneError
+from capbem.model.problem import CONTROLS, Effects, Numerics, Problem
+from capbem.model.profiles import PowerProfile
+from capbem.model.units import Scaling
 
 __all__ = [
     "Scene",
@@ -360,12 +360,12 @@ def load_scene(path):
 
 
 def builtin_scene(name="demo"):
-    """A scene shipped with capbem (``capbem/data/<name>.toml``); "demo" is the paper's Fig. 2, n = 1."""
+    """A scene shipped with capbem (``capbem/scene/data/<name>.toml``); "demo" is the paper's Fig. 2, n = 1."""
     from importlib import resources
 
-    data = resources.files("capbem").joinpath("data")
+    data = resources.files("capbem.scene").joinpath("data")
     available = sorted(p.name[:-5] for p in data.iterdir() if p.name.endswith(".toml"))
     if name not in available:
         raise SceneError(f"no built-in scene {name!r}; available: {', '.join(available)}")
     text = data.joinpath(f"{name}.toml").read_text(encoding="utf-8")
-    return Scene.from_dict(tomllib.loads(text), source=f"capbem/data/{name}.toml")
+    return Scene.from_dict(tomllib.loads(text), source=f"capbem/scene/data/{name}.toml")

@@ -11,9 +11,9 @@ import math
 
 import numpy as np
 
-from ._version import __version__
-from .errors import ConvergenceError
-from .profiles import PowerProfile
+from capbem._version import __version__
+from capbem.errors import ConvergenceError
+from capbem.model.profiles import PowerProfile
 
 __all__ = ["Result", "Curve", "solution_dict"]
 

@@ -13,11 +13,11 @@ import math
 
 import numpy as np
 
-from . import analytic
-from .continuation import default_range, equilibria_at_load, trace
-from .errors import ConvergenceError
-from .problem import Effects, Numerics, Problem
-from .profiles import PowerProfile
+from capbem.series import equilibria as analytic
+from capbem.equilibrium.continuation import default_range, equilibria_at_load, trace
+from capbem.errors import ConvergenceError
+from capbem.model.problem import Effects, Numerics, Problem
+from capbem.model.profiles import PowerProfile
 
 __all__ = ["TOL", "POINTS", "Q_MAX", "FIG2", "FIG3", "FIG4", "FIG5", "FIG5B", "TABLE1", "TABLE1_READING",
            "LoadCurve", "Equilibrium", "problem", "load_curve", "equilibrium", "stable_at", "kink_slopes",

@@ -9,7 +9,7 @@ import json
 import os
 import sys
 
-from ._io import save_figure, write_text
+from capbem.apps.output import save_figure, write_text
 
 __all__ = ["main"]
 
@@ -38,7 +38,7 @@ def _solution_table(d):
 
 
 def _cmd_solve(args):
-    from .api import solve
+    from capbem.api.run import solve
 
     if args.output and os.path.exists(args.output) and not args.force:
         raise FileExistsError(f"{args.output} exists; pass --force to overwrite it")
@@ -79,7 +79,7 @@ def _plot_curve(result, path, force):
             x, y = zip(*pts)
             ax.plot(x, y, style, label=label)
     if result.pulloff is not None:
-        from .result import solution_dict
+        from capbem.api.result import solution_dict
 
         p = solution_dict(result.pulloff, result.scene)
         blk = p["si"] if "si" in p else p["paper"]
@@ -96,8 +96,8 @@ def _plot_curve(result, path, force):
 
 
 def _cmd_sweep(args):
-    from .api import sweep
-    from .result import solution_dict
+    from capbem.api.run import sweep
+    from capbem.api.result import solution_dict
 
     for target in filter(None, (args.output, args.plot)):
         if os.path.exists(target) and not args.force:
@@ -136,7 +136,7 @@ def _compare_text(bem, tables):
 
 
 def _cmd_compare(args):
-    from .api import compare
+    from capbem.api.run import compare
 
     bem, tables = compare(args.scene)
     print(_compare_text(bem, tables))
@@ -144,8 +144,8 @@ def _cmd_compare(args):
 
 
 def _cmd_demo(args):
-    from .api import compare, solve
-    from .scene import builtin_scene
+    from capbem.api.run import compare, solve
+    from capbem.scene.scene import builtin_scene
 
     scene = builtin_scene("demo")
     print("capbem demo: the paper's Fig. 2 case (n = 1, K = 1e-4, V = 1e-4, Q = 0)")
@@ -153,7 +153,7 @@ def _cmd_demo(args):
     print()
     print(_compare_text(*compare(scene)))
     if args.plot:
-        from .figures import pressure_plot
+        from capbem.apps.plots.figures import pressure_plot
 
         written = pressure_plot(scene, args.plot, args.force)
         if written:
@@ -164,9 +164,9 @@ def _cmd_demo(args):
 def _cmd_map(args):
     from collections import Counter
 
-    from ._mapplot import plot_map
-    from .maps import read_map, run_map
-    from .scene import load_scene
+    from capbem.apps.plots.mapplot import plot_map
+    from capbem.apps.maps import read_map, run_map
+    from capbem.scene.scene import load_scene
 
     scene = load_scene(args.scene)
     if args.plot and os.path.exists(args.plot) and not args.force:
@@ -195,7 +195,7 @@ def _positive_int(text):
 def _cmd_figures(args):
     import time
 
-    from .figures import render
+    from capbem.apps.plots.figures import render
 
     talk = not args.quiet and sys.stderr.isatty()
     t0 = time.time()
@@ -214,7 +214,7 @@ def _cmd_figures(args):
 
 
 def _parser():
-    from ._version import __version__
+    from capbem._version import __version__
 
     p = argparse.ArgumentParser(
         prog="capbem",
@@ -271,7 +271,7 @@ def _parser():
 
 def main(argv=None):
     """Run the command line; returns the exit code."""
-    from .errors import CapbemError
+    from capbem.errors import CapbemError
 
     args = _parser().parse_args(argv)
     try:

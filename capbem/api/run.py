@@ -11,17 +11,17 @@ import time
 
 import numpy as np
 
-from .continuation import equilibria_at_load, load_curve, refine_pulloff, trace
-from .errors import NoEquilibrium, SceneError
-from .profiles import PowerProfile
-from .result import Curve, Result
-from .solver import QUANTITIES, Solution, error_scales, gamma_start, initial_state, solve_at
+from capbem.equilibrium.continuation import equilibria_at_load, load_curve, refine_pulloff, trace
+from capbem.errors import NoEquilibrium, SceneError
+from capbem.model.profiles import PowerProfile
+from capbem.api.result import Curve, Result
+from capbem.equilibrium.ladder import QUANTITIES, Solution, error_scales, gamma_start, initial_state, solve_at
 
 __all__ = ["solve", "sweep", "compare", "analytic_solutions"]
 
 
 def _as_scene(scene):
-    from .scene import Scene, load_scene
+    from capbem.scene.scene import Scene, load_scene
 
     if isinstance(scene, Scene):
         return scene
@@ -70,8 +70,7 @@ def analytic_solutions(problem, approach="exact"):
     Only for the volume control, integer n and no azimuthal term; otherwise a
     SceneError says why.
     """
-    from . import analytic
-
+    from capbem.series import equilibria as analytic
     prof = problem.profile
     if not isinstance(prof, PowerProfile) or not float(prof.n).is_integer() or abs(prof.A - 1.0) > 1e-12:
         raise SceneError("method = 'analytic' needs a power-law punch with integer n", key="numerics.method")

@@ -15,9 +15,9 @@ import math
 
 import numpy as np
 
-from ._roots import find_root, minimise
-from .errors import CapbemError, ConvergenceError, NoEquilibrium
-from .solver import initial_state, solve_at
+from capbem.calculus.roots import find_root, minimise
+from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium
+from capbem.equilibrium.ladder import initial_state, solve_at
 
 __all__ = ["Trace", "trace", "find_pulloff", "load_curve", "equilibria_at_load", "default_range"]
 
