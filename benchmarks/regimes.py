@@ -25,7 +25,7 @@ import time
 import numpy as np
 
 from capbem.apps.plots.mapplot import plot_map
-from capbem.apps.maps import _stable, _with_outer, read_map, run_map
+from capbem.apps.maps import read_map, run_map, stable_solution, with_outer_deformation
 from capbem.model.problem import Numerics, Problem
 from capbem.model.profiles import PowerProfile
 from capbem.scene.scene import load_scene
@@ -142,7 +142,7 @@ def _trend_point(args):
     out = []
     for on in (True, False):
         try:
-            s = _stable(_with_outer(p, on))
+            s = stable_solution(with_outer_deformation(p, on))
             out += [s.p0, s.fa]
         except Exception:  # beyond either pull-off
             out += [math.nan, math.nan]

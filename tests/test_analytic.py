@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from scipy import integrate, special
 
-from capbem.series import equilibria as an
+from capbem import series as an
 from capbem.errors import NoEquilibrium
 
 import printed_formulas as pf

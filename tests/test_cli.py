@@ -432,8 +432,8 @@ def test_convergence_error_exits_4(capsys, monkeypatch, tmp_path):
 def test_non_finite_result_exits_4_without_printing_it(capsys, monkeypatch, tmp_path):
     import capbem.api.run
 
-    real = capbem.api.run._bem
-    monkeypatch.setattr(capbem.api.run, "_bem", lambda p: [dataclasses.replace(s, fa=math.nan) for s in real(p)])
+    real = capbem.api.run.bem_solutions
+    monkeypatch.setattr(capbem.api.run, "bem_solutions", lambda p: [dataclasses.replace(s, fa=math.nan) for s in real(p)])
     code, out, err = run(capsys, "solve", write(tmp_path, PAPER_N1 + "[load]\nalpha = 0.1\n"), "--json")
     assert code == 4 and out == ""
     assert "non-finite" in err

@@ -44,7 +44,7 @@ def test_plotted_curves_are_the_solvers(out, name, key, index):
     block = data if key is None else data[key]
     for curve in block["curves"][index][1]:
         for i in (1, curve.ipull, curve.alpha.size - 2):
-            prob = fd.problem(curve.n, curve.K, curve.V, curve.approach, value=float(curve.alpha[i]))
+            prob = fd.figure_problem(curve.n, curve.K, curve.V, curve.approach, value=float(curve.alpha[i]))
             sol = solve_at(prob, initial_state(prob, prob.value), check=False, stability=False)
             scale = abs(sol.state.response.q_dry) + abs(sol.p0 * sol.state.response.q_p)
             assert abs(curve.Q[i] - sol.q) <= 1e-6 * scale

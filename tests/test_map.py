@@ -7,10 +7,11 @@ import sys
 
 import pytest
 
-from capbem.api.run import _bem
+from capbem.api.run import bem_solutions
 from capbem.apps.cli import main
 from capbem.errors import SceneError
-from capbem.apps.maps import MissingDependency, columns, read_map, run_map
+from capbem.apps.maps import columns, read_map, run_map
+from capbem.apps.output import MissingDependency
 from capbem.scene.scene import Scene
 
 
@@ -137,7 +138,7 @@ def test_load_map_records_the_stable_root_and_failures(tmp_path):
     assert rows[0]["status"] == "NoEquilibrium" and "beyond pull-off" in rows[0]["message"]
     assert rows[0]["alpha"] == rows[0]["fa_rel_diff"] == ""
     assert rows[1]["status"] == "ok"
-    both = _bem(scene.map_problem(-5e-4, 1e-4))
+    both = bem_solutions(scene.map_problem(-5e-4, 1e-4))
     assert len(both) == 2 and [s.stable for s in both] == [False, True]
     assert float(rows[1]["alpha"]) == both[1].a
 

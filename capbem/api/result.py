@@ -14,12 +14,10 @@ import numpy as np
 from capbem._version import __version__
 from capbem.errors import ConvergenceError
 from capbem.model.profiles import PowerProfile
+from capbem.model.units import SOLUTION_QUANTITIES
+from capbem.scene.sections import effects_dict
 
 __all__ = ["Result", "Curve", "solution_dict"]
-
-# error-estimate keys per output block
-_SI_KEYS = {"a": "a", "b": "b", "p0": "p0", "q": "q", "c": "c", "fa": "fa"}
-_PAPER_KEYS = {"a": "alpha", "b": "beta", "p0": "P0", "q": "Q", "c": "C", "fa": "Fa"}
 
 
 def _finite(x):
@@ -35,26 +33,11 @@ def solution_dict(sol, scene, fields=None):
     sc = scene.scaling
     out = {}
     if scene.units == "si":
-        out["si"] = {
-            "a": _finite(sc.length_from_paper(sol.a)),
-            "b": _finite(sc.length_from_paper(sol.b)),
-            "p0": _finite(sc.pressure_from_paper(sol.p0)),
-            "q": _finite(sc.force_from_paper(sol.q)),
-            "c": _finite(sc.length_from_paper(sol.c)),
-            "fa": _finite(sc.force_from_paper(sol.fa)),
-            "volume": _finite(sc.volume_from_paper(sol.volume)),
-        }
+        # gamma = a/b is dimensionless: only the paper block holds it
+        out["si"] = {q.attr: _finite(sc.from_paper(q.kind, getattr(sol, q.attr)))
+                     for q in SOLUTION_QUANTITIES if q.kind != "ratio"}
     if isinstance(scene.input_profile, PowerProfile) or scene.units == "paper":
-        out["paper"] = {
-            "alpha": _finite(sol.a),
-            "beta": _finite(sol.b),
-            "gamma": _finite(sol.gamma),
-            "P0": _finite(sol.p0),
-            "Q": _finite(sol.q),
-            "C": _finite(sol.c),
-            "Fa": _finite(sol.fa),
-            "V": _finite(sol.volume),
-        }
+        out["paper"] = {q.paper: _finite(getattr(sol, q.attr)) for q in SOLUTION_QUANTITIES}
     out["stable"] = sol.stable
     out["error_estimate"] = {k: float(v) for k, v in sol.error_estimate.items()}
     out["residuals"] = {k: float(v) for k, v in sol.residuals.items()}
@@ -64,14 +47,6 @@ def solution_dict(sol, scene, fields=None):
     if fields is not None:
         out["fields"] = fields
     return out
-
-
-def _effects_dict(effects):
-    return {
-        "meniscus": effects.meniscus,
-        "outer_deformation": effects.outer_deformation,
-        "azimuthal_curvature": effects.azimuthal_curvature,
-    }
 
 
 @dataclass(frozen=True)
@@ -89,7 +64,7 @@ class Result:
         return {
             "capbem_version": __version__,
             "method": self.method,
-            "effects": _effects_dict(self.scene.effects),
+            "effects": effects_dict(self.scene.effects),
             "elapsed_s": float(self.elapsed_s),
             "solutions": [solution_dict(s, self.scene, f) for s, f in zip(self.solutions, fields)],
             "scene": self.scene.to_dict(),
@@ -112,7 +87,7 @@ class Curve:
         return {
             "capbem_version": __version__,
             "method": self.method,
-            "effects": _effects_dict(self.scene.effects),
+            "effects": effects_dict(self.scene.effects),
             "elapsed_s": float(self.elapsed_s),
             "complete": self.complete,
             "message": self.message,

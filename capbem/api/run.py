@@ -11,16 +11,17 @@ import time
 
 import numpy as np
 
-from capbem.equilibrium.continuation import equilibria_at_load, load_curve, refine_pulloff, trace
+from capbem.equilibrium.continuation import bracketing_curve, equilibria_at_load, refine_pulloff, trace
 from capbem.errors import NoEquilibrium, SceneError
 from capbem.model.profiles import PowerProfile
 from capbem.api.result import Curve, Result
-from capbem.equilibrium.ladder import QUANTITIES, Solution, error_scales, gamma_start, initial_state, solve_at
+from capbem.equilibrium.ladder import QUANTITIES, Solution, gamma_start, initial_state, solve_at
 
-__all__ = ["solve", "sweep", "compare", "analytic_solutions"]
+__all__ = ["solve", "sweep", "compare", "analytic_solutions", "bem_solutions", "as_scene"]
 
 
-def _as_scene(scene):
+def as_scene(scene):
+    """A Scene as is, or loaded from a TOML path."""
     from capbem.scene.scene import Scene, load_scene
 
     if isinstance(scene, Scene):
@@ -28,7 +29,7 @@ def _as_scene(scene):
     return load_scene(scene)
 
 
-def _bem(problem):
+def bem_solutions(problem):
     """All BEM equilibria of one dimensionless problem, ascending in a."""
     if problem.control == "Q" and problem.effects.meniscus:
         return equilibria_at_load(problem)
@@ -37,30 +38,25 @@ def _bem(problem):
     if problem.control == "Q":
         # dry: the load grows monotonically with a; start from the power-law scaling
         at = min(1.0, 0.5 * problem.profile.r_max)
-        trial = solve_at(problem.replace(control="alpha", value=at), (at, 0.0, 0.0), check=False, stability=False)
+        trial = solve_at(problem.replace(control="alpha", value=at), initial_state(problem, at), check=False,
+                         stability=False)
         a0 = min(at * max(problem.value / trial.q, 1e-300) ** (1.0 / 3.0), 0.9 * problem.profile.r_max)
-        return [solve_at(problem, (a0, 0.0, 0.0))]
+        return [solve_at(problem, initial_state(problem, a0))]
     return [solve_at(problem, initial_state(problem, problem.value))]
 
 
 def _fields(problem, sol, points=101):
     """p(r) on [0, a], u(r) on [0, 2b] and h(r) on [a, b], dimensionless."""
-    st = sol.state
-    op, resp = st.operator, st.response
-    a, b, p0 = sol.a, max(sol.b, sol.a), sol.p0
+    a, b = sol.a, max(sol.b, sol.a)
     r_in = np.linspace(0.0, a, points)
-    out = {"r_contact": r_in.tolist(), "p_contact": op.pressure(resp, p0, r_in).tolist()}
+    out = {"r_contact": r_in.tolist(), "p_contact": sol.pressure(r_in).tolist()}
     r_all = np.linspace(0.0, 2.0 * b, 2 * points)
     out["r"] = r_all.tolist()
-    out["u"] = op.displacement(resp, p0, r_all).tolist()
+    out["u"] = sol.displacement(r_all).tolist()
     if problem.effects.meniscus:
         r_m = np.linspace(a, b, points)
-        ua = float(op.displacement(resp, p0, np.array([a]))[0])
-        h = problem.profile(r_m) - problem.profile(a)
-        if problem.effects.outer_deformation:
-            h = h + op.displacement(resp, p0, r_m) - ua
         out["r_meniscus"] = r_m.tolist()
-        out["h"] = np.asarray(h).tolist()
+        out["h"] = np.asarray(sol.gap(r_m)).tolist()
     return out
 
 
@@ -97,9 +93,9 @@ def analytic_solutions(problem, approach="exact"):
 
 def _in_scene_units(exc, scene):
     """A NoEquilibrium re-stated in newtons for an SI scene (the solvers speak in Q)."""
-    if scene.units != "si" or exc.pulloff is None or scene.load.key != "force":
+    if scene.units != "si" or exc.pulloff is None or scene.load.control != "Q":
         return exc
-    pull = scene.scaling.force_from_paper(exc.pulloff)
+    pull = scene.scaling.from_paper("force", exc.pulloff)
     return NoEquilibrium(f"load.force = {scene.load.given:.6g} N is beyond pull-off: the pull-off force is "
                          f"{pull:.6g} N (dimensionless: {exc})", pulloff=pull)
 
@@ -118,14 +114,14 @@ def solve(scene, fields=False):
     -------
     Result
     """
-    scene = _as_scene(scene)
+    scene = as_scene(scene)
     if scene.load is None:
         raise SceneError("this scene has no [load] table; a [sweep] scene is run with `capbem sweep`",
                          key="load", source=scene.source)
     t0 = time.perf_counter()
     problem = scene.problem()
     try:
-        sols = analytic_solutions(problem) if scene.method == "analytic" else _bem(problem)
+        sols = analytic_solutions(problem) if scene.method == "analytic" else bem_solutions(problem)
     except NoEquilibrium as exc:
         raise _in_scene_units(exc, scene) from None
     flds = tuple(_fields(problem, s) for s in sols) if fields and scene.method != "analytic" else None
@@ -139,7 +135,7 @@ def sweep(scene):
     every equilibrium at each load. The pull-off (minimum load) is refined on
     the traced curve.
     """
-    scene = _as_scene(scene)
+    scene = as_scene(scene)
     if scene.sweep is None:
         raise SceneError("this scene has no [sweep] table; a [load] scene is run with `capbem solve`",
                          key="sweep", source=scene.source)
@@ -157,7 +153,7 @@ def sweep(scene):
     sols, pull = [], None
     if base.effects.meniscus:
         # one bracketing curve serves every load of the sweep
-        curve = refine_pulloff(base, load_curve(base.replace(control="Q", value=float(np.max(loads)))))
+        curve = refine_pulloff(base, bracketing_curve(base.replace(control="Q", value=float(np.max(loads)))))
         pull = curve.pulloff
         for Q in loads:
             try:
@@ -167,7 +163,7 @@ def sweep(scene):
     else:
         for Q in loads:
             if Q > 0:
-                sols.extend(_bem(base.replace(control="Q", value=float(Q))))
+                sols.extend(bem_solutions(base.replace(control="Q", value=float(Q))))
     sols.sort(key=lambda s: s.a)
     return Curve(scene, tuple(sols), pull, scene.method, time.perf_counter() - t0)
 
@@ -175,13 +171,14 @@ def sweep(scene):
 def compare(scene):
     """BEM, analytic exact and analytic simplified side by side for a [load] scene.
 
-    Returns a list of rows (quantity, bem, exact, simplified, rel_diff_exact,
-    rel_diff_simplified, estimate, flagged) for each equilibrium pair matched
-    by contact radius.
+    Returns (bem, tables): the BEM Solutions, ascending in a, and for each of
+    them a table, a list of rows (quantity, bem, exact, simplified,
+    rel_diff_exact, rel_diff_simplified, estimate, flagged) against the series
+    equilibria nearest in contact radius.
     """
-    scene = _as_scene(scene)
+    scene = as_scene(scene)
     problem = scene.problem()
-    bem = _bem(problem)
+    bem = bem_solutions(problem)
     exact = analytic_solutions(problem, "exact")
     simple = analytic_solutions(problem.replace(effects=dataclasses.replace(problem.effects, outer_deformation=False)),
                                 "simplified")
@@ -191,7 +188,7 @@ def compare(scene):
         m = min(simple, key=lambda x: abs(x.a - s.a)) if simple else None
         rows = []
         # the scales of the error estimate: q and c are sums that can cancel
-        scales = dict(zip(QUANTITIES, error_scales(s.state)))
+        scales = dict(zip(QUANTITIES, s.error_scales()))
         for name in QUANTITIES:
             vb = getattr(s, name)
             ve = getattr(e, name) if e else math.nan

@@ -1,15 +1,16 @@
 """The ``capbem`` command line: a thin layer over :mod:`capbem.api`.
 
-Exit codes: 0 success, 1 refused output (a file exists; pass --force) or
-other I/O failure, 2 scene error, 3 no equilibrium, 4 numerical failure.
+Exit codes: 0 success, 1 refused output (a file exists; pass --force), a
+missing extra or another I/O failure, 2 scene error, 3 no equilibrium, 4
+numerical failure: every CapbemError exits with its ``exit_code``.
 """
 
 import argparse
 import json
-import os
 import sys
 
-from capbem.apps.output import save_figure, write_text
+from capbem.apps.output import MissingDependency, refuse_existing, write_text
+from capbem.errors import CapbemError
 
 __all__ = ["main"]
 
@@ -40,8 +41,7 @@ def _solution_table(d):
 def _cmd_solve(args):
     from capbem.api.run import solve
 
-    if args.output and os.path.exists(args.output) and not args.force:
-        raise FileExistsError(f"{args.output} exists; pass --force to overwrite it")
+    refuse_existing(args.output, force=args.force)
     result = solve(args.scene, fields=args.fields)
     d = result.to_dict()
     text = json.dumps(d, indent=2) if args.json else _solution_table(d)
@@ -60,60 +60,40 @@ def _curve_csv(result):
     return "\n".join(rows) + "\n"
 
 
-def _plot_curve(result, path, force):
-    try:
-        import matplotlib
+def _pulloff_block(result):
+    """The pull-off values of a Curve in the scene's units (the SI block when there is one)."""
+    from capbem.api.result import solution_dict
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        print("matplotlib is not installed; no plot written (pip install 'capbem[plot]')", file=sys.stderr)
-        return
-    names, data, stable = result.table()
-    ia, iq = names.index("a" if "a" in names else "alpha"), names.index("q" if "q" in names else "Q")
-    fig, ax = plt.subplots(figsize=(6, 4))
-    st = [bool(s) for s in stable]
-    for flag, style, label in ((True, "-", "stable"), (False, "--", "unstable")):
-        pts = [(r[ia], r[iq]) for r, s in zip(data, st) if s == flag]
-        if pts:
-            x, y = zip(*pts)
-            ax.plot(x, y, style, label=label)
-    if result.pulloff is not None:
-        from capbem.api.result import solution_dict
+    p = solution_dict(result.pulloff, result.scene)
+    return p["si"] if "si" in p else p["paper"]
 
-        p = solution_dict(result.pulloff, result.scene)
-        blk = p["si"] if "si" in p else p["paper"]
-        ax.plot(blk.get("a", blk.get("alpha")), blk.get("q", blk.get("Q")), "ko", label="pull-off")
-    unit = " (SI)" if result.scene.units == "si" else " (paper units)"
-    ax.set_xlabel("contact radius" + unit)
-    ax.set_ylabel("load" + unit)
-    ax.legend()
-    fig.tight_layout()
+
+def _plot_or_say(draw):
+    """Run ``draw()``; without matplotlib say so on stderr and go on (the plot is an extra)."""
     try:
-        save_figure(fig, path, force)
-    finally:
-        plt.close(fig)
+        draw()
+    except MissingDependency as exc:
+        print(f"capbem: {exc}", file=sys.stderr)
+        return False
+    return True
 
 
 def _cmd_sweep(args):
     from capbem.api.run import sweep
-    from capbem.api.result import solution_dict
+    from capbem.apps.plots.curveplot import plot_curve
 
-    for target in filter(None, (args.output, args.plot)):
-        if os.path.exists(target) and not args.force:
-            raise FileExistsError(f"{target} exists; pass --force to overwrite it")
+    refuse_existing(args.output, args.plot, force=args.force)
     result = sweep(args.scene)
     write_text(args.output, _curve_csv(result), args.force)
+    pulloff = None if result.pulloff is None else _pulloff_block(result)
     if args.plot:
-        _plot_curve(result, args.plot, args.force)
+        _plot_or_say(lambda: plot_curve(result, args.plot, pulloff, args.force))
     d = result.to_dict()
     if args.json:
         print(json.dumps(d, indent=2))
     else:
-        if result.pulloff is not None:
-            p = solution_dict(result.pulloff, result.scene)
-            blk = p["si"] if "si" in p else p["paper"]
-            print("pull-off: " + ", ".join(f"{k} = {_fmt(v)}" for k, v in blk.items()))
+        if pulloff is not None:
+            print("pull-off: " + ", ".join(f"{k} = {_fmt(v)}" for k, v in pulloff.items()))
             if result.solutions and result.pulloff.a in (result.solutions[0].a, result.solutions[-1].a):
                 # the minimum over a grid that is still falling at its end is not the turning point
                 print("note: the minimum load is at an end of the swept range; the true pull-off "
@@ -147,6 +127,7 @@ def _cmd_demo(args):
     from capbem.api.run import compare, solve
     from capbem.scene.scene import builtin_scene
 
+    refuse_existing(args.plot, force=args.force)
     scene = builtin_scene("demo")
     print("capbem demo: the paper's Fig. 2 case (n = 1, K = 1e-4, V = 1e-4, Q = 0)")
     print(_solution_table(solve(scene).to_dict()))
@@ -155,8 +136,7 @@ def _cmd_demo(args):
     if args.plot:
         from capbem.apps.plots.figures import pressure_plot
 
-        written = pressure_plot(scene, args.plot, args.force)
-        if written:
+        if _plot_or_say(lambda: pressure_plot(scene, args.plot, args.force)):
             print(f"plot written to {args.plot}")
     return 0
 
@@ -169,19 +149,14 @@ def _cmd_map(args):
     from capbem.scene.scene import load_scene
 
     scene = load_scene(args.scene)
-    if args.plot and os.path.exists(args.plot) and not args.force:
-        raise FileExistsError(f"{args.plot} exists; pass --force to overwrite it")
+    refuse_existing(args.plot, force=args.force)
     res = run_map(scene, args.output, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
                   force=args.force)
     failed = ", ".join(f"{n} {k}" for k, n in sorted(Counter(res.failed).items()))
     print(f"{res.total} points in {args.output} ({res.computed} computed in {res.elapsed:.1f} s"
           + (f"; failed: {failed}" if failed else "") + ")")
-    if args.plot:
-        if plot_map(scene, read_map(args.output)[1], args.plot):
-            print(f"plot written to {args.plot}")
-        else:
-            print("capbem: matplotlib is not installed; no plot written (pip install 'capbem[plot]')",
-                  file=sys.stderr)
+    if args.plot and _plot_or_say(lambda: plot_map(scene, read_map(args.output)[1], args.plot)):
+        print(f"plot written to {args.plot}")
     return 0
 
 
@@ -203,11 +178,7 @@ def _cmd_figures(args):
     def progress(msg):
         print(f"capbem figures [{time.time() - t0:5.1f} s] {msg}", file=sys.stderr)
 
-    try:
-        paths = render(args.out, points=args.points, force=args.force, progress=progress if talk else None)
-    except ImportError as exc:
-        print(f"capbem: {exc}", file=sys.stderr)
-        return 1
+    paths = render(args.out, points=args.points, force=args.force, progress=progress if talk else None)
     for path in paths:
         print(path)
     return 0
@@ -271,17 +242,12 @@ def _parser():
 
 def main(argv=None):
     """Run the command line; returns the exit code."""
-    from capbem.errors import CapbemError
-
     args = _parser().parse_args(argv)
     try:
         return args.func(args)
-    except CapbemError as exc:
+    except CapbemError as exc:  # OutputExists and MissingDependency included
         print(f"capbem: {type(exc).__name__}: {exc}", file=sys.stderr)
         return exc.exit_code
-    except FileExistsError as exc:
-        print(f"capbem: {exc}", file=sys.stderr)
-        return 1
     except OSError as exc:
         print(f"capbem: cannot write output: {exc}", file=sys.stderr)
         return 1

@@ -1,8 +1,8 @@
 """Data behind ``capbem figures``: the paper's Figs 2-6 by BEM, with the series overlaid.
 
-Every curve is traced by the BEM solver (:mod:`capbem.continuation`) in the
-exact approach and in the simplified one (outer deformation ignored); the
-corrected series of :mod:`capbem.analytic` supplies the overlays. Curves are
+Every curve is traced by the BEM solver (:mod:`capbem.equilibrium.continuation`)
+in the exact approach and in the simplified one (outer deformation ignored);
+the corrected series of :mod:`capbem.series` supplies the overlays. Curves are
 cached per parameter set, so figures sharing a curve compute it once and a
 caller asking again for the same point count gets the plotted data back.
 """
@@ -13,15 +13,16 @@ import math
 
 import numpy as np
 
-from capbem.series import equilibria as analytic
-from capbem.equilibrium.continuation import default_range, equilibria_at_load, trace
+from capbem.equilibrium.continuation import default_range, equilibria_at_load, trace as bem_trace
 from capbem.errors import ConvergenceError
 from capbem.model.problem import Effects, Numerics, Problem
 from capbem.model.profiles import PowerProfile
+from capbem.model.units import quantity
+from capbem import series
 
 __all__ = ["TOL", "POINTS", "Q_MAX", "FIG2", "FIG3", "FIG4", "FIG5", "FIG5B", "TABLE1", "TABLE1_READING",
-           "LoadCurve", "Equilibrium", "problem", "load_curve", "equilibrium", "stable_at", "kink_slopes",
-           "figure_data"]
+           "FigureCurve", "FigureEquilibrium", "figure_problem", "figure_curve", "figure_equilibrium",
+           "stable_at", "kink_slopes", "figure_data"]
 
 TOL = 1e-7
 POINTS = 60
@@ -46,7 +47,8 @@ TABLE1_READING = ("Table 1 read as rows K, columns V: curve 1 = (K1, V1), 2 = (K
                   "(b) n=3: K1=2e-5, K2=1e-5, V1=2e-3, V2=1e-4")
 
 
-def problem(n, K, V, approach, control="alpha", value=0.1):
+def figure_problem(n, K, V, approach, control="alpha", value=0.1):
+    """The Problem of one curve of the figures: a power punch f = r**(2n) in paper units, at tol TOL."""
     eff = Effects(outer_deformation=(approach == "exact"))
     return Problem(PowerProfile(n), control, value, K=K, V=V, effects=eff, numerics=Numerics(tol=TOL))
 
@@ -56,7 +58,7 @@ def _describe(n, K, V, approach):
 
 
 @dataclass(frozen=True)
-class LoadCurve:
+class FigureCurve:
     """One load curve at fixed K, V, ascending in alpha, with the pull-off point inserted.
 
     stable[i] is dQ/dalpha > 0 along the BEM curve; ipull the index of the pull-off,
@@ -87,15 +89,15 @@ def _hertz_alpha(n, Q):
 
 
 @functools.lru_cache(maxsize=None)
-def load_curve(n, K, V, approach, points=POINTS):
-    """The BEM load curve from a vanishing contact to the load Q_MAX[n]."""
-    prob = problem(n, K, V, approach)
+def figure_curve(n, K, V, approach, points=POINTS):
+    """The BEM load curve from a vanishing contact to the load Q_MAX[n], with its series (a FigureCurve)."""
+    prob = figure_problem(n, K, V, approach)
     lo, hi = default_range(prob)
     mid = 0.04 * hi  # a fifth of the meniscus radius at a vanishing contact
     hi = max(2.0 * mid, _hertz_alpha(n, Q_MAX[n]))
-    parts = [trace(prob, lo, mid, max(3, points // 3)), trace(prob, mid, hi, max(4, points - points // 3))]
+    parts = [bem_trace(prob, lo, mid, max(3, points // 3)), bem_trace(prob, mid, hi, max(4, points - points // 3))]
     while parts[-1].complete and parts[-1].solutions[-1].q < Q_MAX[n]:
-        parts.append(trace(prob, hi, 1.3 * hi, 3))
+        parts.append(bem_trace(prob, hi, 1.3 * hi, 3))
         hi *= 1.3
     for part in parts:
         if not part.complete:
@@ -109,24 +111,23 @@ def load_curve(n, K, V, approach, points=POINTS):
     if not vanishing and all(abs(s.a - pull.a) > 1e-12 * pull.a for s in sols):
         sols.insert(int(np.searchsorted([s.a for s in sols], pull.a)), pull)
     ipull = next(i for i, s in enumerate(sols) if s.a == pull.a)
-    arr = {k: np.array([getattr(s, name) for s in sols]) for k, name in
-           (("alpha", "a"), ("beta", "b"), ("P0", "p0"), ("Q", "q"), ("C", "c"), ("Fa", "fa"))}
+    arr = {k: np.array([getattr(s, quantity(k).attr) for s in sols]) for k in ("alpha", "beta", "P0", "Q", "C", "Fa")}
     # dQ/dalpha > 0 by one-sided differences away from the pull-off (a central
     # difference straddling the minimum on a coarse grid takes the wrong sign)
     dq = np.diff(arr["Q"])
     stable = np.concatenate([dq[:ipull] > 0, [True], dq[ipull:] > 0])
     if ipull == 0:
         stable[0] = dq[0] > 0
-    ser = analytic.trace(n, K, V, approach)
+    ser = series.trace(n, K, V, approach)
     keep = ser["alpha"] <= arr["alpha"][-1]
     ser = {k: v[keep] for k, v in ser.items()}
     ser["stable"] = np.gradient(ser["Q"], ser["alpha"]) > 0
-    return LoadCurve(n, K, V, approach, stable=stable, ipull=ipull, vanishing=vanishing,
-                     series=ser, series_pull=analytic.pulloff(n, K, V, approach), **arr)
+    return FigureCurve(n, K, V, approach, stable=stable, ipull=ipull, vanishing=vanishing,
+                     series=ser, series_pull=series.pulloff(n, K, V, approach), **arr)
 
 
 @dataclass(frozen=True)
-class Equilibrium:
+class FigureEquilibrium:
     """One equilibrium at a load, with its surface fields.
 
     P, P_dry on rho_p (0 .. 1.6 delta), U on rho_u (1 .. 2.5 delta), BEM;
@@ -161,28 +162,27 @@ def _rho_u(delta):
 
 
 @functools.lru_cache(maxsize=None)
-def equilibrium(n, K, V, Q, approach, points=POINTS):
-    """The stable equilibrium at load Q (the figures at fixed load show that one)."""
-    prob = problem(n, K, V, approach, control="Q", value=Q)
+def figure_equilibrium(n, K, V, Q, approach, points=POINTS):
+    """The stable equilibrium at load Q with its fields (the figures at fixed load show that one)."""
+    prob = figure_problem(n, K, V, approach, control="Q", value=Q)
     sols = [s for s in equilibria_at_load(prob, points=max(points, 12)) if s.stable]
     if len(sols) != 1:
         raise ConvergenceError(f"{_describe(n, K, V, approach)}, Q={Q:g}: {len(sols)} stable equilibria")
     sol = sols[0]
-    st, op = sol.state, sol.state.operator
     delta = sol.b / sol.a
     rho_p = np.union1d(np.linspace(0.0, 1.6 * delta, 401), [1.0, delta])
-    inside = op.pressure(st.response, sol.p0, sol.a * np.minimum(rho_p, 1.0))
-    P = np.where(rho_p <= 1.0, inside, np.where(rho_p <= delta, -sol.p0, 0.0))
-    P_dry = op.basis.pressure(st.response.coef_dry, rho_p)
+    r_in = sol.a * np.minimum(rho_p, 1.0)
+    P = np.where(rho_p <= 1.0, sol.pressure(r_in), np.where(rho_p <= delta, -sol.p0, 0.0))
+    P_dry = np.where(rho_p <= 1.0, sol.dry_pressure(r_in), 0.0)
     rho_u = _rho_u(delta)
-    U = op.displacement(st.response, sol.p0, sol.a * rho_u)
-    ser = [s for s in analytic.solve_load(Q, n, K, V, approach) if s.stable][0]
-    with np.errstate(invalid="ignore"):  # analytic.displacement evaluates both branches of a where
-        U_series = analytic.displacement(rho_u, n, ser.alpha, ser.gamma, ser.P0)
-    return Equilibrium(
+    U = sol.displacement(sol.a * rho_u)
+    ser = [s for s in series.solve_load(Q, n, K, V, approach) if s.stable][0]
+    with np.errstate(invalid="ignore"):  # series.displacement evaluates both branches of a where
+        U_series = series.displacement(rho_u, n, ser.alpha, ser.gamma, ser.P0)
+    return FigureEquilibrium(
         n, K, V, Q, approach, sol.a, sol.b, sol.p0, sol.fa, True, rho_p, P, P_dry, rho_u, U,
-        P_series=analytic.pressure(rho_p, n, ser.alpha, ser.gamma, ser.P0),
-        P_dry_series=analytic.pressure(rho_p, n, ser.alpha, ser.gamma, 0.0),
+        P_series=series.pressure(rho_p, n, ser.alpha, ser.gamma, ser.P0),
+        P_dry_series=series.pressure(rho_p, n, ser.alpha, ser.gamma, 0.0),
         U_series=U_series, series=ser)
 
 
@@ -200,13 +200,13 @@ def kink_slopes(eq, eps=(1e-2, 1e-3, 1e-4)):
     for e in eps:
         pts = delta * np.array([1 - 2 * e, 1 - e, 1 + e, 1 + 2 * e])
         with np.errstate(invalid="ignore"):
-            u1 = -analytic.displacement(pts, eq.n, eq.series.alpha, g, eq.series.P0)
+            u1 = -series.displacement(pts, eq.n, eq.series.alpha, g, eq.series.P0)
         out.append((e, (u1[1] - u1[0]) / (pts[1] - pts[0]), (u1[3] - u1[2]) / (pts[3] - pts[2])))
     return out
 
 
 def _pair(n, K, V, points):
-    return tuple(load_curve(n, K, V, ap, points) for ap in APPROACHES)
+    return tuple(figure_curve(n, K, V, ap, points) for ap in APPROACHES)
 
 
 def _block(n, V, Ks, qlim, points):
@@ -223,16 +223,16 @@ def figure_data(name, points=POINTS):
     if name == "fig2":
         d = dict(FIG2)
         for n in FIG2["ns"]:
-            d[n] = [equilibrium(n, FIG2["K"], FIG2["V"], FIG2["Q"], ap, points) for ap in APPROACHES]
+            d[n] = [figure_equilibrium(n, FIG2["K"], FIG2["V"], FIG2["Q"], ap, points) for ap in APPROACHES]
         return d
     if name == "fig3":
         n, K = FIG3["n"], FIG3["K"]
         cases = [(f"{'1' if Q == 0 else '2'}: Q = {Q:g}, V = {V:g}",
-                  [equilibrium(n, K, V, Q, ap, points) for ap in APPROACHES]) for Q, V in FIG3["cases"]]
+                  [figure_equilibrium(n, K, V, Q, ap, points) for ap in APPROACHES]) for Q, V in FIG3["cases"]]
         return {"n": n, "K": K, "cases": cases}
     if name == "fig4":
         n = FIG4["n"]
-        curves = [(f"{i + 1}: K = {K:g}, V = {V:g}" + (" (paper: dashed)" if V > 1e-4 else ""), _pair(n, K, V, points))
+        curves = [(f"{i + 1}: K = {K:g}, V = {V:g}" + (" (drawn dashed in the paper)" if V > 1e-4 else ""), _pair(n, K, V, points))
                   for i, K in enumerate(FIG4["Ks"]) for V in FIG4["Vs"]]
         q = np.linspace(0.0, FIG4["qlim"][1], 200)
         alpha = (3 * math.pi * q / 8) ** (1 / 3)

@@ -35,32 +35,28 @@ complete CSV of whole rows.
 """
 
 from collections import Counter
-import concurrent.futures as cf
 import csv
 import dataclasses
 import hashlib
 import io
 import json
 import math
-import multiprocessing
 import os
-import sys
 import time
 
-from capbem.apps.output import write_text
-from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium, SceneError
+from capbem.apps.executors import Progress, results
+from capbem.apps.output import refuse_existing, write_text
+from capbem.errors import ConvergenceError, NoEquilibrium, SceneError
+from capbem.model.units import quantity, scene_key
 
-__all__ = ["MapResult", "run_map", "read_map", "columns", "evaluate_point", "MissingDependency"]
+__all__ = ["MapResult", "run_map", "read_map", "columns", "record_columns", "evaluate_point", "stable_solution",
+           "with_outer_deformation"]
 
-_EXACT = ("alpha", "beta", "gamma", "q", "p0", "fa", "fa_over_rigid", "iterations")
+#: the recorded quantities of the exact solution converted to the scene's units
+_SCALED = ("alpha", "beta", "gamma", "q", "p0", "fa")
+_EXACT = _SCALED + ("fa_over_rigid", "iterations")
 _DIFFS = {"fa_rel_diff": "fa", "p0_rel_diff": "p0", "alpha_rel_diff": "a", "beta_rel_diff": "b"}
 _PULLOFF = ("pulloff", "pulloff_over_2pik")
-
-
-class MissingDependency(CapbemError, ImportError):
-    """An optional extra needed by the request is not installed."""
-
-    exit_code = 1
 
 
 @dataclasses.dataclass(frozen=True)
@@ -79,18 +75,19 @@ def _digest(scene):
     return hashlib.sha256(text.encode()).hexdigest()[:12]
 
 
-def _record_columns(scene):
+def record_columns(scene):
+    """The CSV columns of the recorded quantities (``<name>_solved`` for one that is also an axis)."""
     axes = (scene.map.x.quantity, scene.map.y.quantity)
     return [f"{r}_solved" if r in axes else r for r in scene.map.record]
 
 
 def columns(scene):
     """The CSV header of a map scene."""
-    return ["ix", "iy", scene.map.x.quantity, scene.map.y.quantity] + _record_columns(scene) + [
+    return ["ix", "iy", scene.map.x.quantity, scene.map.y.quantity] + record_columns(scene) + [
         "status", "message", "scene"]
 
 
-def _grid(scene):
+def _points(scene):
     """(ix, iy, x, y) of every point, in file order."""
     xs, ys = scene.map.x.values(), scene.map.y.values()
     return [(i, j, x, y) for j, y in enumerate(ys) for i, x in enumerate(xs)]
@@ -108,18 +105,17 @@ def _scaling(scene, x, y):
 
 
 def _point_problem(scene, x, y):
-    u = scene.units
-    loads = ("Q", "alpha") if u == "paper" else ("force", "contact_radius")
+    loads = tuple(scene_key(scene.units, name) for name in ("Q", "alpha"))
     if scene.load is None and not {scene.map.x.quantity, scene.map.y.quantity} & set(loads):
         return scene.map_problem(x, y, control="Q", value=0.0)
     return scene.map_problem(x, y)
 
 
-def _stable(problem):
+def stable_solution(problem):
     """The BEM equilibrium of a problem; under a load control the stable one (the larger radius of several)."""
-    from capbem.api.run import _bem
+    from capbem.api.run import bem_solutions
 
-    sols = _bem(problem)
+    sols = bem_solutions(problem)
     if problem.control != "Q":
         return sols[0]
     stable = [s for s in sols if s.stable is not False]
@@ -142,8 +138,15 @@ def _pulloff(problem):
     return curve.pulloff.q
 
 
-def _with_outer(problem, on):
+def with_outer_deformation(problem, on):
+    """The problem with the outer deformation switched on (the exact approach) or off (the simplified one)."""
     return problem.replace(effects=dataclasses.replace(problem.effects, outer_deformation=on))
+
+
+def _in_scene_units(scaling, name, sol):
+    """The recorded quantity ``name`` (alpha, q, ...) of a solution in the scene's units."""
+    qty = quantity(name)
+    return scaling.from_paper(qty.kind, getattr(sol, qty.attr))
 
 
 def _message(exc):
@@ -169,14 +172,13 @@ def evaluate_point(scene, x, y):
     meniscus = problem.effects.meniscus
     exact = simple = None
     if any(r in _EXACT or r in _DIFFS for r in record):
-        exact = attempt("exact", lambda: _stable(_with_outer(problem, True) if meniscus else problem))
+        exact = attempt("exact", lambda: stable_solution(with_outer_deformation(problem, True) if meniscus
+                                                         else problem))
     if any(r in _DIFFS for r in record):
-        simple = attempt("simplified", lambda: _stable(_with_outer(problem, False)))
+        simple = attempt("simplified", lambda: stable_solution(with_outer_deformation(problem, False)))
     if exact is not None:
-        values = {"alpha": sc.length_from_paper(exact.a), "beta": sc.length_from_paper(exact.b),
-                  "gamma": exact.gamma, "q": sc.force_from_paper(exact.q),
-                  "p0": sc.pressure_from_paper(exact.p0), "fa": sc.force_from_paper(exact.fa),
-                  "iterations": exact.iterations}
+        values = {name: _in_scene_units(sc, name, exact) for name in _SCALED}
+        values["iterations"] = exact.iterations
         if meniscus:
             values["fa_over_rigid"] = exact.fa / (2 * math.pi * problem.K * (1 + exact.gamma ** 2))
         out.update({k: v for k, v in values.items() if k in record})
@@ -186,7 +188,7 @@ def evaluate_point(scene, x, y):
                     e, s = getattr(exact, attr), getattr(simple, attr)
                     out[name] = abs(s - e) / abs(e) if e != 0 else math.inf
     if any(r in _PULLOFF for r in record):
-        q = attempt("pull-off", lambda: _pulloff(_with_outer(problem, True)))
+        q = attempt("pull-off", lambda: _pulloff(with_outer_deformation(problem, True)))
         if q is not None:
             if "pulloff" in record:
                 out["pulloff"] = sc.force_from_paper(q)
@@ -243,7 +245,7 @@ def _resumed(scene, path, header):
     if old_header != header:
         raise SceneError(f"{where}: its columns {old_header} differ from this map's {header}; "
                          "pass --force to start over", key="map", source=scene.source)
-    grid = {(ix, iy): (x, y) for ix, iy, x, y in _grid(scene)}
+    grid = {(ix, iy): (x, y) for ix, iy, x, y in _points(scene)}
     digest, xq, yq = _digest(scene), header[2], header[3]
     done = {}
     for n, row in enumerate(rows, start=2):
@@ -258,74 +260,6 @@ def _resumed(scene, path, header):
                              key="map", source=scene.source)
         done[key] = [row[h] for h in header]
     return done
-
-
-def _serial(scene, points):
-    for p in points:
-        yield _task(scene, *p)
-
-
-def _pool(scene, points, workers):
-    ctx = multiprocessing.get_context("spawn")
-    with cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as ex:
-        futures = [ex.submit(_task, scene, *p) for p in points]
-        try:
-            for f in cf.as_completed(futures):
-                yield f.result()
-        finally:
-            for f in futures:
-                f.cancel()
-
-
-def _dask(scene, points, address):
-    try:
-        from distributed import Client, as_completed
-    except ImportError:
-        raise MissingDependency("--scheduler needs Dask distributed: pip install 'capbem[cluster]'") from None
-    try:
-        client = Client(address, timeout="20s")
-    except (OSError, TimeoutError) as exc:
-        raise CapbemError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
-
-    def results():
-        try:
-            remote = client.scatter(scene, broadcast=True)
-            futures = [client.submit(_task, remote, *p, pure=False) for p in points]
-            try:
-                for f in as_completed(futures):
-                    yield f.result()
-            finally:
-                client.cancel(futures)
-        finally:
-            client.close()
-
-    return results()
-
-
-class _Progress:
-    """A one-line progress report on stderr, only when it is a terminal."""
-
-    def __init__(self, total, done):
-        self.total, self.done, self.failed, self.t0 = total, done, 0, time.monotonic()
-        self.start = done
-        self.on = sys.stderr.isatty()
-
-    def point(self, ok):
-        self.done += 1
-        self.failed += not ok
-        if self.on:
-            el = time.monotonic() - self.t0
-            rate = (self.done - self.start) / el if el > 0 else 0.0
-            left = (self.total - self.done) / rate if rate > 0 else math.inf
-            eta = f", ~{left:.0f} s left" if math.isfinite(left) else ""
-            sys.stderr.write(f"\rcapbem map: {self.done}/{self.total} points, {self.failed} failed, "
-                             f"{el:.0f} s{eta}   ")
-            sys.stderr.flush()
-
-    def close(self):
-        if self.on:
-            sys.stderr.write("\n")
-            sys.stderr.flush()
 
 
 def run_map(scene, output, workers=None, scheduler=None, resume=False, force=False, chunk=None, on_chunk=None):
@@ -355,41 +289,36 @@ def run_map(scene, output, workers=None, scheduler=None, resume=False, force=Fal
     -------
     MapResult
     """
-    from capbem.api.run import _as_scene
+    from capbem.api.run import as_scene
 
-    scene = _as_scene(scene)
+    scene = as_scene(scene)
     if scene.map is None:
         raise SceneError("this scene has no [map] table; see capbem.scene for its format", key="map",
                          source=scene.source)
     path = os.path.abspath(output)
     header = columns(scene)
-    done = {}
-    if os.path.exists(path):
-        if resume:
-            done = _resumed(scene, path, header)
-        elif not force:
-            raise FileExistsError(f"{path} exists; pass --resume to continue it or --force to overwrite it")
-    grid = _grid(scene)
-    todo = [p for p in grid if (p[0], p[1]) not in done]
-    chunk = chunk or max(1, min(64, len(grid) // 20))
+    refuse_existing(path, force=force or resume, hint="pass --resume to continue it or --force to overwrite it")
+    done = _resumed(scene, path, header) if resume and os.path.exists(path) else {}
+    points = _points(scene)
+    todo = [p for p in points if (p[0], p[1]) not in done]
     failed = Counter(r[-3] for r in done.values() if r[-3] != "ok")
     t0 = time.perf_counter()
-    if not todo:
-        _write(path, header, done)
-        return MapResult(path, len(grid), 0, failed, 0.0)
-    if workers is None:
-        workers = os.cpu_count() or 1
-    if scheduler:
-        results = _dask(scene, todo, scheduler)
-    elif workers > 1 and len(todo) > 1:
-        results = _pool(scene, todo, min(workers, len(todo)))
+    if todo:
+        chunk = chunk or max(1, min(64, len(points) // 20))
+        _collect(results(_task, scene, todo, workers, scheduler), path, header, done, failed, len(points),
+                 chunk, on_chunk)
     else:
-        results = _serial(scene, todo)
-    progress = _Progress(len(grid), len(done))
+        _write(path, header, done)
+    return MapResult(path, len(points), len(todo), failed, time.perf_counter() - t0 if todo else 0.0)
+
+
+def _collect(finished, path, header, done, failed, total, chunk, on_chunk):
+    """Add the ``finished`` rows to ``done`` and ``failed``, writing the file every ``chunk`` rows or 30 s."""
+    progress = Progress(total, len(done))
     pending, last = 0, time.monotonic()
     _write(path, header, done)
     try:
-        for ix, iy, row in results:
+        for ix, iy, row in finished:
             done[(ix, iy)] = row
             status = row[-3]
             if status != "ok":
@@ -400,12 +329,11 @@ def run_map(scene, output, workers=None, scheduler=None, resume=False, force=Fal
                 _write(path, header, done)
                 pending, last = 0, time.monotonic()
                 if on_chunk is not None:
-                    on_chunk(len(done), len(grid))
+                    on_chunk(len(done), total)
     finally:
         progress.close()
         if pending:
             _write(path, header, done)
-        results.close()
+        finished.close()
     if on_chunk is not None and pending:
-        on_chunk(len(done), len(grid))
-    return MapResult(path, len(grid), len(todo), failed, time.perf_counter() - t0)
+        on_chunk(len(done), total)

@@ -1,9 +1,43 @@
-"""Output files: each is written to a temporary file beside it and renamed, so it is complete or absent."""
+"""Output files: the one refusal of an existing file and the one atomic write.
+
+Each file is written to a temporary file beside it and renamed, so it is
+complete or absent. An existing file is refused (:class:`OutputExists`, exit
+code 1) unless the caller passes ``force``; a missing optional extra (the
+guard of :mod:`capbem.apps.plots`, Dask) is a :class:`MissingDependency`
+(exit code 1).
+"""
 
 import os
 import tempfile
 
-__all__ = ["replace_atomically", "write_text", "save_figure"]
+from capbem.errors import CapbemError
+
+__all__ = ["OutputExists", "MissingDependency", "NO_MATPLOTLIB", "refuse_existing",
+           "replace_atomically", "write_text", "save_figure"]
+
+#: the one message for a plot requested without matplotlib
+NO_MATPLOTLIB = "matplotlib is not installed; no plot written (pip install 'capbem[plot]')"
+
+
+class OutputExists(CapbemError, FileExistsError):
+    """An output file exists and the caller did not pass ``--force``."""
+
+    exit_code = 1
+
+
+class MissingDependency(CapbemError, ImportError):
+    """An optional extra needed by the request is not installed."""
+
+    exit_code = 1
+
+
+def refuse_existing(*paths, force=False, hint="pass --force to overwrite it"):
+    """Raise OutputExists for the first of ``paths`` (None entries skipped) that exists, unless ``force``."""
+    if force:
+        return
+    for path in paths:
+        if path and os.path.exists(path):
+            raise OutputExists(f"{path} exists; {hint}")
 
 
 def replace_atomically(path, writer, suffix=".tmp"):
@@ -26,14 +60,9 @@ def replace_atomically(path, writer, suffix=".tmp"):
             os.unlink(tmp)
 
 
-def _refuse(path, force):
-    if os.path.exists(path) and not force:
-        raise FileExistsError(f"{path} exists; pass --force to overwrite it")
-
-
 def write_text(path, text, force=False):
     """Write text atomically (flushed to disk); refuse an existing file unless ``force``."""
-    _refuse(path, force)
+    refuse_existing(path, force=force)
 
     def writer(tmp):
         with open(tmp, "w", encoding="utf-8", newline="") as fh:
@@ -46,5 +75,5 @@ def write_text(path, text, force=False):
 
 def save_figure(fig, path, force=False, dpi=120):
     """Save a matplotlib figure atomically as PNG; refuse an existing file unless ``force``."""
-    _refuse(path, force)
+    refuse_existing(path, force=force)
     replace_atomically(path, lambda tmp: fig.savefig(tmp, dpi=dpi, format="png"), suffix=".png")

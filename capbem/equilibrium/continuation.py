@@ -17,9 +17,10 @@ import numpy as np
 
 from capbem.calculus.roots import find_root, minimise
 from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium
-from capbem.equilibrium.ladder import initial_state, solve_at
+from capbem.equilibrium.ladder import QUANTITIES, initial_state, solve_at
 
-__all__ = ["Trace", "trace", "find_pulloff", "load_curve", "equilibria_at_load", "default_range"]
+__all__ = ["Trace", "trace", "find_pulloff", "bracketing_curve", "refine_pulloff", "equilibria_at_load",
+           "default_range"]
 
 
 @dataclass(frozen=True)
@@ -45,10 +46,6 @@ def _at(problem, a, start=None, stability=False):
     else:
         start = (a, start[1], start[2])
     return solve_at(prob, start, check=False, stability=stability)
-
-
-def _start(sol):
-    return (sol.a, sol.b / sol.a - 1.0 if sol.b > sol.a else 0.0, sol.p0)
 
 
 def default_range(problem):
@@ -93,7 +90,7 @@ def trace(problem, lo=None, hi=None, points=60, stability=True, grid=None):
         a = alphas[i]
         i += 1
         try:
-            sol = _at(problem, float(a), prev and _start(prev), stability=stability)
+            sol = _at(problem, float(a), prev and prev.start(), stability=stability)
         except CapbemError as exc:
             return _broken(problem, sols, a, exc)
         sols.append(sol)
@@ -130,7 +127,7 @@ def _pulloff_from(problem, sols):
     if i == len(sols) - 1:
         return sols[-1], False
     lo, hi = sols[i - 1].a, sols[i + 1].a
-    seed = _start(sols[i])
+    seed = sols[i].start()
 
     def load(log_a):
         return _at(problem, math.exp(log_a), seed).q
@@ -149,7 +146,7 @@ def find_pulloff(problem, lo=None, hi=None, points=40):
     return curve
 
 
-def load_curve(problem, points=24):
+def bracketing_curve(problem, points=24):
     """The curve that brackets the equilibria at loads up to ``problem.value``.
 
     Traced at a looser tolerance (max(tol, 1e-6)): it only brackets the roots;
@@ -186,13 +183,13 @@ def refine_pulloff(problem, curve):
 def equilibria_at_load(problem, curve=None, points=24):
     """Every equilibrium at the load ``problem.value``, ascending in a.
 
-    ``curve`` (from :func:`load_curve`) can be shared by several loads.
+    ``curve`` (from :func:`bracketing_curve`) can be shared by several loads.
     Raises NoEquilibrium with the pull-off force when the load is more
     tensile than pull-off.
     """
     Q = problem.value
     if curve is None:
-        curve = load_curve(problem, points)
+        curve = bracketing_curve(problem, points)
     pull = curve.pulloff
     if pull is not None and Q < pull.q + 1e-3 * abs(pull.q):
         # near the pull-off its coarse value decides: refine it at the full tolerance
@@ -223,13 +220,7 @@ def equilibria_at_load(problem, curve=None, points=24):
             continue
         if f0 * f1 > 0:
             continue
-        seed = _start(s0)
-
-        def g(log_a):
-            return _at(problem, math.exp(log_a), seed).q - Q
-
-        la = find_root(g, math.log(s0.a), math.log(s1.a), xtol=1e-14)
-        found.append((_at(problem, math.exp(la), seed), s1.q > s0.q))
+        found.append((_root_between(problem, s0, s1, Q), s1.q > s0.q))
     if nodes[-1].q == Q:
         found.append((nodes[-1], True))
     if not found:
@@ -242,6 +233,23 @@ def equilibria_at_load(problem, curve=None, points=24):
     return sorted(out, key=lambda s: s.a)
 
 
+def _root_between(problem, s0, s1, Q):
+    """The solve at load Q between two points of the curve whose loads straddle it (Brent on log a)."""
+    seed = s0.start()
+
+    def g(log_a):
+        return _at(problem, math.exp(log_a), seed).q - Q
+
+    try:
+        la = find_root(g, math.log(s0.a), math.log(s1.a), xtol=1e-14)
+    except CapbemError:
+        raise
+    except (RuntimeError, ValueError) as exc:  # the solves lost the sign change of the curve, or Brent stalled
+        raise ConvergenceError(f"the equilibrium at Q = {Q:.6g} between a = {s0.a:.6g} and {s1.a:.6g}: "
+                               f"{exc}") from None
+    return _at(problem, math.exp(la), seed)
+
+
 def _load_solution(problem, sol, stable):
     """The final solve at a load root, with the error of a propagated from that of q.
 
@@ -251,7 +259,7 @@ def _load_solution(problem, sol, stable):
     """
 
     prob = problem.replace(control="alpha", value=sol.a)
-    full = solve_at(prob, _start(sol), check=True, stability=False)
+    full = solve_at(prob, sol.start(), check=True, stability=False)
     est = _propagate(prob, full)
     tol = problem.numerics.tol
     for _ in range(3):
@@ -260,17 +268,16 @@ def _load_solution(problem, sol, stable):
         # a flat load curve amplifies the load error into the radius: tighten
         tighter = max(prob.numerics.tol * 0.5 * tol / max(est.values()), 1e-13)
         prob = prob.replace(numerics=dataclasses.replace(prob.numerics, tol=tighter))
-        full = solve_at(prob, _start(full), check=True, stability=False)
+        full = solve_at(prob, full.start(), check=True, stability=False)
         est = _propagate(prob, full)
     return dataclasses.replace(full, stable=stable, error_estimate=est)
 
 
 def _propagate(prob, full):
     h = 1e-5 * full.a
-    lo = solve_at(prob.replace(value=full.a - h), _start(full), check=False, stability=False)
-    hi = solve_at(prob.replace(value=full.a + h), _start(full), check=False, stability=False)
-    r = full.state.response
-    dq = full.error_estimate["q"] * (abs(r.q_dry) + abs(full.p0 * r.q_p))
+    lo = solve_at(prob.replace(value=full.a - h), full.start(), check=False, stability=False)
+    hi = solve_at(prob.replace(value=full.a + h), full.start(), check=False, stability=False)
+    dq = full.error_estimate["q"] * full.error_scales()[QUANTITIES.index("q")]
     slope = (hi.q - lo.q) / (2 * h)
     da = dq / abs(slope) if slope != 0 else math.inf
     est = dict(full.error_estimate)

@@ -2,7 +2,7 @@
 
 The unknowns are the contact radius a, the meniscus radius b = a (1 + delta)
 and the Laplace pressure p0; the penetration c and the pressure p(r) follow
-from the linear contact step (:mod:`capbem.contact`). The equations are
+from the linear contact step (:mod:`capbem.bem.operator`). The equations are
 
 * Laplace (1.2):  p0 h(b) = 2 K cos(theta)   [+ K/b with the azimuthal term]
 * volume  (1.6):  2 pi int_a^b r h(r) dr = V
@@ -12,7 +12,7 @@ with the gap h(r) = f(r) - f(a) + u(r) - u(a) (1.1). The control fixes some
 of (a, delta or gamma, p0, V, Q); Newton runs on the rest, in logarithms so
 that a, b - a and p0 stay positive. At fixed (a, b) every quantity is affine
 in p0, which gives the p0 column of the Jacobian exactly; the a and b columns
-are central differences. The step is damped by backtracking on the residual.
+are forward differences. The step is damped by backtracking on the residual.
 """
 
 from dataclasses import dataclass, field
@@ -20,15 +20,14 @@ import math
 
 import numpy as np
 
-from capbem.calculus.roots import find_root
-from capbem.bem.operator import ContactOperator
-from capbem.errors import ConvergenceError, NoEquilibrium
-from capbem.bem.mesh import contact_mesh
 from capbem.bem.basis import RingBasis
+from capbem.bem.mesh import contact_mesh
+from capbem.bem.operator import ContactOperator
 from capbem.calculus.quadrature import tanh_sinh
+from capbem.errors import ConvergenceError, NoEquilibrium
+from capbem.model.meniscus import gap, laplace_ratio, rigid_volume
 
-__all__ = ["Affine", "Discretisation", "State", "Evaluator", "solve_state", "simplified_geometry",
-           "rigid_volume", "rigid_laplace_pressure"]
+__all__ = ["Affine", "Discretisation", "State", "Evaluator", "solve_state"]
 
 
 @dataclass(frozen=True)
@@ -96,56 +95,6 @@ class State:
         return self.q_dry - self.q
 
 
-def _profile_integral(profile, a, b, rule):
-    """int_a^b r (f(r) - f(a)) dr by tanh-sinh (f may be singular at r = b only mildly)."""
-    x, w = rule
-    r = a + (b - a) * x
-    return (b - a) * float(np.sum(w * r * (profile(r) - profile(a))))
-
-
-def rigid_volume(problem, a, b, rule=None):
-    """Meniscus volume 2 pi int_a^b r (f(r) - f(a)) dr with the rigid gap (1.6)."""
-    return 2.0 * math.pi * _profile_integral(problem.profile, a, b, rule or tanh_sinh())
-
-
-def rigid_laplace_pressure(problem, a, b):
-    """Laplace pressure (1.2) with the rigid gap h(b) = f(b) - f(a) (and the azimuthal term if on)."""
-    p0 = 2.0 * problem.K * problem.cos_theta / float(problem.profile(b) - problem.profile(a))
-    return p0 - problem.K / b if problem.effects.azimuthal_curvature else p0
-
-
-def simplified_geometry(problem, a):
-    """Meniscus radius and Laplace pressure with the outer deformation ignored.
-
-    The rigid gap h = f(r) - f(a) in (1.2) and (1.6); this is the paper's
-    simplified approach (2.21)-(2.22) for any profile, computed by quadrature.
-    Returns (b, p0).
-    """
-    rule = tanh_sinh()
-    rmax = problem.profile.r_max
-
-    if problem.P0 is not None:
-        # h(b) = 2 K cos / (P0 [+ K/b]) fixes b
-        def g(b):
-            return rigid_laplace_pressure(problem, a, b) - problem.P0
-    else:
-        def g(b):
-            return rigid_volume(problem, a, b, rule) - problem.V
-
-    lo = a * (1.0 + 1e-14)
-    hi = min(a * 2.0, rmax * (1.0 - 1e-12))
-    while g(hi) * g(lo) > 0:
-        if hi >= rmax * (1.0 - 1e-12) or hi > 1e12 * max(a, 1e-300):
-            raise NoEquilibrium(
-                f"no meniscus radius fits the liquid at a = {a:.6g} with the rigid gap"
-                + (f" within the profile (r_max = {rmax:.6g})" if math.isfinite(rmax) else "")
-            )
-        hi = min(a + 2.0 * (hi - a), rmax * (1.0 - 1e-12))
-    b = find_root(g, lo, hi, xtol=1e-15 * a)
-    p0 = problem.P0 if problem.P0 is not None else rigid_laplace_pressure(problem, a, b)
-    return b, p0
-
-
 class Evaluator:
     """Residuals of (1.2), (1.6), (1.7) on one ring basis, with its factorised operator."""
 
@@ -172,8 +121,8 @@ class Evaluator:
                 f"the meniscus (b = {b:.6g}) reaches the edge of the punch profile (r_max = {prof.r_max:.6g})"
             )
         resp = self.op.solve(prof, a, gamma)
-        df = float(prof(b) - prof(a))
-        vf = 2.0 * math.pi * _profile_integral(prof, a, b, self._rule)
+        df = float(gap(prof, a, b))
+        vf = rigid_volume(prob, a, b, self._rule)
         if not prob.effects.outer_deformation:
             return Affine(df, 0.0, vf, 0.0, resp)
         row = self.basis.displacement_matrix(np.array([beta]))[0] - self.op.edge_row
@@ -204,10 +153,7 @@ class Evaluator:
         aff = aff or self.affine(a, delta)
         res = []
         if prob.effects.meniscus:
-            h = aff.h0 + p0 * aff.h1
-            k2 = 2.0 * prob.K * prob.cos_theta
-            lap = p0 + (prob.K / (a * (1.0 + delta)) if prob.effects.azimuthal_curvature else 0.0)
-            res.append(lap * h / k2 - 1.0)
+            res.append(laplace_ratio(prob, a * (1.0 + delta), p0, aff.h0 + p0 * aff.h1) - 1.0)
             if prob.V is not None:
                 res.append((aff.v0 + p0 * aff.v1) / prob.V - 1.0)
         if prob.control == "Q":
@@ -239,6 +185,92 @@ def _free_names(problem):
     return names
 
 
+def _log_start(problem, names, a0, delta0, p00):
+    """The fixed unknowns and the logarithms of the free ones at the start."""
+    if problem.control == "alpha":
+        a0 = problem.value
+    elif problem.control == "gamma":
+        delta0 = 1.0 / problem.value - 1.0
+    start = {"a": a0, "delta": delta0, "p0": p00 if problem.P0 is None else problem.P0}
+    bad = [k for k in names if not 0.0 < start[k] < math.inf]
+    if bad:
+        raise ConvergenceError(f"the Newton start has no positive finite {', '.join(bad)}: the liquid or the "
+                               "load is beyond what double precision resolves")
+    fixed = {k: v for k, v in start.items() if k not in names}
+    return fixed, np.array([math.log(start[k]) for k in names])
+
+
+def _evaluate(evaluator, unknowns, tol, aff=None):
+    """Residuals, affine data and the rounding floor of the residuals at (a, delta, p0).
+
+    Extreme inputs can overflow here; the caller tests the result for
+    finiteness and turns a non-finite one into a named error.
+    """
+    a, d, p0 = unknowns
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        r, aff = evaluator.residuals(a, d, p0, aff)
+        # rounding in the residuals scales with the cancellation in h(b) and V
+        floor = tol * aff.conditioning(p0)
+    return r, aff, floor
+
+
+def _norm(r):
+    """The Euclidean norm, scaled first when the squares of finite residuals overflow."""
+    with np.errstate(over="ignore"):
+        n = np.linalg.norm(r)
+    if math.isinf(n) and np.all(np.isfinite(r)):
+        m = np.max(np.abs(r))
+        n = m * np.linalg.norm(r / m)
+    return n
+
+
+def _finite(r, floor):
+    return bool(np.all(np.isfinite(r))) and math.isfinite(floor)
+
+
+def _jacobian(evaluate, x, r, aff, names):
+    """Forward differences; the p0 column reuses the solve (everything is affine in p0)."""
+    J = np.empty((len(r), len(names)))
+    with np.errstate(over="ignore", invalid="ignore"):
+        for j, name in enumerate(names):
+            h = 1e-7
+            xp = x.copy()
+            xp[j] += h
+            J[:, j] = (evaluate(xp, aff if name == "p0" else None)[0] - r) / h
+    return J
+
+
+def _step(J, r):
+    """The Newton step, each log-component at most 1; None when J is singular."""
+    if not np.all(np.isfinite(J)):
+        return None
+    try:
+        step = np.linalg.solve(J, -r)
+    except np.linalg.LinAlgError:
+        step = np.linalg.lstsq(J, -r, rcond=None)[0]
+    if not np.all(np.isfinite(step)):
+        return None
+    big = np.max(np.abs(step))
+    return step / big if big > 1.0 else step
+
+
+def _line_search(evaluate, x, step, norm0):
+    """Backtrack on the residual norm: (accepted, x, residuals, affine data, floor)."""
+    lam = 1.0
+    while True:
+        xn = x + lam * step
+        try:
+            rn, affn, floor = evaluate(xn)
+            ok = _finite(rn, floor) and _norm(rn) < (1 - 1e-4 * lam) * norm0
+        except NoEquilibrium:
+            ok = False
+        if ok:
+            return True, xn, rn, affn, floor
+        if lam < 1e-4:
+            return False, None, None, None, None
+        lam *= 0.5
+
+
 def solve_state(problem, evaluator, a0, delta0, p00, tol=1e-13, max_iter=60, jacobian=None):
     """Damped Newton from (a0, delta0, p00) on the free unknowns of ``problem``.
 
@@ -246,104 +278,82 @@ def solve_state(problem, evaluator, a0, delta0, p00, tol=1e-13, max_iter=60, jac
     history and the last iterate) or NoEquilibrium.
     """
     names = _free_names(problem)
-    if problem.control == "alpha":
-        a0 = problem.value
-    elif problem.control == "gamma":
-        delta0 = 1.0 / problem.value - 1.0
-    start = {"a": a0, "delta": delta0, "p0": p00 if problem.P0 is None else problem.P0}
-    fixed = {k: v for k, v in start.items() if k not in names}
-    x = np.array([math.log(start[k]) for k in names])
+    fixed, x = _log_start(problem, names, a0, delta0, p00)
     history = []
 
     def evaluate(xv, aff=None):
-        a, d, p0 = _unpack(problem, xv, fixed)
-        return evaluator.residuals(a, d, p0, aff)
+        try:
+            return _evaluate(evaluator, _unpack(problem, xv, fixed), tol, aff)
+        except ArithmeticError:  # Python floats overflow with an exception rather than to inf
+            return np.full(len(names), math.inf), aff, math.inf
 
-    r, aff = evaluate(x)
+    def failure(message):
+        a, d, p0 = _unpack(problem, x, fixed)
+        last = {"a": a, "b": a * (1 + d), "p0": p0}
+        return ConvergenceError(message, history, {k: v for k, v in last.items() if math.isfinite(v)})
+
+    r, aff, floor = evaluate(x)
+    if not _finite(r, floor):
+        raise failure("the residuals at the start are not finite: the liquid or the load is beyond what "
+                      "double precision resolves")
     history.append(tuple(float(v) for v in r))
     it = 0
     # a Jacobian from a nearby solve (the previous degree) starts the chord iteration
     J = jacobian if jacobian is not None and np.shape(jacobian) == (len(r), len(names)) else None
     last_J = J
-    def floor(aff_, xv):
-        # rounding in the residuals scales with the cancellation in h(b) and V
-        return tol * aff_.conditioning(_unpack(problem, xv, fixed)[2])
-
-    while names and np.max(np.abs(r)) > floor(aff, x):
+    while names and np.max(np.abs(r)) > floor:
         if it >= max_iter:
-            a, d, p0 = _unpack(problem, x, fixed)
-            raise ConvergenceError(
-                f"Newton did not converge in {max_iter} iterations; try more rings, "
-                "a continuation start from a nearby state, or the contact-radius control",
-                history,
-                {"a": a, "b": a * (1 + d), "p0": p0},
-            )
+            raise failure(f"Newton did not converge in {max_iter} iterations; try more rings, "
+                          "a continuation start from a nearby state, or the contact-radius control")
         it += 1
         fresh = J is None
         if fresh:
-            # forward differences; the p0 column reuses the solve (everything is affine in p0)
-            J = np.empty((len(r), len(names)))
-            for j, name in enumerate(names):
-                h = 1e-7
-                xp = x.copy()
-                xp[j] += h
-                J[:, j] = (evaluate(xp, aff if name == "p0" else None)[0] - r) / h
-        try:
-            step = np.linalg.solve(J, -r)
-        except np.linalg.LinAlgError:
-            step = np.linalg.lstsq(J, -r, rcond=None)[0]
-        if not np.all(np.isfinite(step)):
-            a, d, p0 = _unpack(problem, x, fixed)
-            raise ConvergenceError("singular Newton Jacobian", history, {"a": a, "b": a * (1 + d), "p0": p0})
-        # keep each log-step modest, then backtrack on the residual norm
-        big = np.max(np.abs(step))
-        if big > 1.0:
-            step = step / big
-        lam = 1.0
-        norm0 = np.linalg.norm(r)
-        while True:
-            xn = x + lam * step
-            try:
-                rn, affn = evaluate(xn)
-                ok = np.all(np.isfinite(rn)) and np.linalg.norm(rn) < (1 - 1e-4 * lam) * norm0
-            except NoEquilibrium:
-                ok = False
-            if ok or lam < 1e-4:
-                break
-            lam *= 0.5
+            J = _jacobian(evaluate, x, r, aff, names)
+        step = _step(J, r)
+        if step is None:
+            raise failure("singular Newton Jacobian")
+        norm0 = _norm(r)
+        ok, xn, rn, affn, floor_n = _line_search(evaluate, x, step, norm0)
         if not ok and not fresh:
             J = None  # a stale Jacobian misled the step: retry with a fresh one
             continue
         if not ok:
-            a, d, p0 = _unpack(problem, x, fixed)
-            if np.linalg.norm(r) < 1e3 * floor(aff, x):
+            if norm0 < 1e3 * floor:
                 break  # stalled at the rounding floor of the residuals
-            raise ConvergenceError(
-                "Newton line search failed; the state may be beyond a turning point: "
-                "trace the curve with sweep or solve at a given contact radius",
-                history,
-                {"a": a, "b": a * (1 + d), "p0": p0},
-            )
+            raise failure("Newton line search failed; the state may be beyond a turning point: "
+                          "trace the curve with sweep or solve at a given contact radius")
         last_J = J
-        if np.linalg.norm(rn) > 0.1 * norm0:
+        if _norm(rn) > 0.1 * norm0:
             J = None  # slow contraction: refresh the Jacobian (chord steps otherwise)
-        x, r, aff = xn, rn, affn
+        x, r, aff, floor = xn, rn, affn, floor_n
         history.append(tuple(float(v) for v in r))
-    a, d, p0 = _unpack(problem, x, fixed)
+    state = _state(problem, evaluator, _unpack(problem, x, fixed), aff, it, history, last_J)
+    if state is None:
+        raise failure("the converged state is not finite: the liquid or the load is beyond what "
+                      "double precision resolves")
+    return state
+
+
+def _state(problem, evaluator, unknowns, aff, iterations, history, jacobian):
+    """The State at converged unknowns; None when one of its values overflows."""
+    a, d, p0 = unknowns
     resp = aff.response
-    b = a * (1.0 + d) if problem.effects.meniscus else a
+    with np.errstate(over="ignore", invalid="ignore"):
+        c, q, volume, h_b = resp.c(p0), resp.q(p0), aff.v0 + p0 * aff.v1, aff.h0 + p0 * aff.h1
+    if not all(math.isfinite(v) for v in (c, q, resp.q_dry, volume, h_b)):
+        return None
     return State(
         a=a,
-        b=b,
+        b=a * (1.0 + d) if problem.effects.meniscus else a,
         p0=p0,
-        c=resp.c(p0),
-        q=resp.q(p0),
+        c=c,
+        q=q,
         q_dry=resp.q_dry,
-        volume=aff.v0 + p0 * aff.v1,
-        h_b=aff.h0 + p0 * aff.h1,
-        iterations=it,
+        volume=volume,
+        h_b=h_b,
+        iterations=iterations,
         history=tuple(history),
         response=resp,
         operator=evaluator.op,
-        jacobian=last_J,
+        jacobian=jacobian,
     )

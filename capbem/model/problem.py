@@ -10,12 +10,10 @@ variables are exactly the paper's (rho, P, Q, K, U, V, C, alpha, beta, gamma).
 from dataclasses import dataclass, field
 import math
 
-__all__ = ["Effects", "Numerics", "Problem", "CONTROLS", "MENISCUS_CONTROLS"]
+__all__ = ["Effects", "Numerics", "Problem", "CONTROLS"]
 
 #: Load-type controls: the contact radius, the ratio a/b, or the load.
 CONTROLS = ("alpha", "gamma", "Q")
-#: Meniscus controls: fixed volume V, or fixed Laplace pressure P0 (Maugis-Dugdale).
-MENISCUS_CONTROLS = ("V", "P0")
 
 
 @dataclass(frozen=True)
@@ -65,7 +63,7 @@ class Problem:
     Parameters
     ----------
     profile : profile object
-        The punch in units of L (see :mod:`capbem.profiles`).
+        The punch in units of L (see :mod:`capbem.model.profiles`).
     control : {"alpha", "gamma", "Q"}
         What fixes the state: the contact radius alpha = a/L, the ratio
         gamma = a/b, or the load Q = q/(p* L**2).
@@ -113,10 +111,6 @@ class Problem:
                 raise ValueError(f"K must be positive, got {self.K}")
             if not 0 < self.cos_theta <= 1:
                 raise ValueError(f"cos(contact angle) must lie in (0, 1], got {self.cos_theta}")
-
-    @property
-    def meniscus_control(self):
-        return "V" if self.V is not None else "P0"
 
     def replace(self, **changes):
         """A copy with some fields changed (dataclasses.replace)."""

@@ -10,6 +10,8 @@ import math
 
 import numpy as np
 
+from capbem.calculus.roots import find_root
+
 __all__ = [
     "PowerProfile",
     "SphereProfile",
@@ -127,18 +129,46 @@ class PolynomialProfile:
         return math.inf
 
     def length_scale(self):
-        """Length L with f(L) = L, found by bisection on log L."""
-        g = lambda L: math.log(float(self(L)) / L)
-        lo, hi = 1e-30, 1e30
-        if g(lo) > 0 or g(hi) < 0:
-            return 1.0
-        for _ in range(200):
-            mid = math.sqrt(lo * hi)
-            if g(mid) < 0:
-                lo = mid
-            else:
-                hi = mid
-        return math.sqrt(lo * hi)
+        """Length L with f(L) = L, searched in [1e-30, 1e30] (the profile's units) on log L.
+
+        Raises
+        ------
+        ValueError
+            When f(L) - L keeps one sign over the whole range: the coefficients
+            give no usable length scale.
+        """
+
+        def excess(t):
+            L = math.exp(t)
+            with np.errstate(over="ignore", under="ignore"):
+                f = float(self(L))
+            # clamped: an f that overflows or underflows keeps its sign and Brent stays finite
+            return max(-1e3, min(1e3, math.log(f / L) if f > 0 else -1e3))
+
+        # one decade per step, so that the first crossing (the smallest L) is bracketed
+        grid = np.linspace(math.log(1e-30), math.log(1e30), 61)
+        values = [excess(t) for t in grid]
+        for i in range(len(grid) - 1):
+            if values[i] < 0 <= values[i + 1]:
+                return self._float_root(math.exp(find_root(excess, float(grid[i]), float(grid[i + 1]))))
+        raise ValueError(f"the polynomial punch f = {self._formula()} has f(L) = L at no L in [1e-30, 1e30], "
+                         "so it has no length scale; check the coefficients and powers")
+
+    def _float_root(self, L):
+        """The geometric midpoint of the adjacent floats lo < hi near L with f(lo)/lo < 1 <= f(hi)/hi.
+
+        This has always been the length scale's last bit (it is where a bisection on
+        log L ends), so that every scene's numbers stay the same to the bit.
+        """
+        below = lambda x: float(self(x)) / x < 1.0
+        for _ in range(64):  # Brent's root is within a few ulps: the cap only guards a noisy f
+            if below(L) and not below(math.nextafter(L, math.inf)):
+                break
+            L = math.nextafter(L, math.inf if below(L) else 0.0)
+        return math.sqrt(L * math.nextafter(L, math.inf))
+
+    def _formula(self):
+        return " + ".join(f"{c:g} r**{p:g}" for c, p in self.terms)
 
     def scaled(self, L):
         return PolynomialProfile(tuple((c * L ** (p - 1.0), p) for c, p in self.terms))

@@ -11,6 +11,10 @@ section 2 of Goryacheva & Makhovskaya (1999):
 
 A scene in paper units is already dimensionless; its scaling is
 ``Scaling(1.0, 1.0)`` and every conversion is the identity.
+
+This module is the one SI <-> paper boundary: :data:`QUANTITIES` is the key
+map (SI name, paper name, kind), and :meth:`Scaling.to_paper` /
+:meth:`Scaling.from_paper` the one pair of conversions, by kind or by name.
 """
 
 from dataclasses import dataclass
@@ -18,6 +22,13 @@ import math
 
 __all__ = [
     "R_GAS",
+    "KINDS",
+    "Quantity",
+    "QUANTITIES",
+    "SOLUTION_QUANTITIES",
+    "quantity",
+    "scene_key",
+    "paper_name",
     "Scaling",
     "reduced_modulus",
     "pressure_scale",
@@ -26,6 +37,72 @@ __all__ = [
 
 #: Molar gas constant R, J/(mol K) (exact since the 2019 SI redefinition).
 R_GAS = 8.314462618
+
+
+#: The kinds of quantity, each with its unit: a Scaling attribute ("ratio" is dimensionless).
+KINDS = ("length", "pressure", "force", "volume", "surface_tension", "ratio")
+
+
+@dataclass(frozen=True)
+class Quantity:
+    """One quantity that crosses the SI <-> paper boundary.
+
+    attr : the attribute holding its dimensionless value (Solution, Problem)
+        and its key in the JSON "si" block.
+    paper : its name in paper units (scene key and JSON "paper" block).
+    kind : one of KINDS, which fixes its unit.
+    si : its scene key in SI units (defaults to ``attr``).
+    """
+
+    attr: str
+    paper: str
+    kind: str
+    si: str = None
+
+    def __post_init__(self):
+        if self.si is None:
+            object.__setattr__(self, "si", self.attr)
+
+    def name(self, units):
+        """Its scene key in ``units`` ("si" or "paper")."""
+        return self.si if units == "si" else self.paper
+
+
+#: The key map, in the order of the JSON output blocks.
+QUANTITIES = (
+    Quantity("a", "alpha", "length", si="contact_radius"),
+    Quantity("b", "beta", "length"),
+    Quantity("gamma", "gamma", "ratio"),
+    Quantity("p0", "P0", "pressure", si="laplace_pressure"),
+    Quantity("q", "Q", "force", si="force"),
+    Quantity("c", "C", "length"),
+    Quantity("fa", "Fa", "force"),
+    Quantity("volume", "V", "volume"),
+    Quantity("K", "K", "surface_tension", si="surface_tension"),
+)
+#: The quantities of one equilibrium (a Solution's attributes), in output order.
+SOLUTION_QUANTITIES = QUANTITIES[:8]
+_BY_NAME = {name: q for q in QUANTITIES for name in (q.attr, q.paper, q.si)}
+
+
+def quantity(name):
+    """The Quantity called ``name`` (its attr, paper name or SI key); KeyError if none."""
+    try:
+        return _BY_NAME[name]
+    except KeyError:
+        raise KeyError(f"{name!r} is no quantity of the SI <-> paper key map") from None
+
+
+def scene_key(units, name):
+    """The scene key in ``units`` of the quantity ``name`` ("Q" -> "force" in SI); other names unchanged."""
+    q = _BY_NAME.get(name)
+    return name if q is None else q.name(units)
+
+
+def paper_name(key):
+    """The paper name of a scene key of either unit system ("force" -> "Q"); other keys unchanged."""
+    q = _BY_NAME.get(key)
+    return key if q is None else q.paper
 
 
 def reduced_modulus(E, nu):
@@ -95,6 +172,15 @@ class Scaling:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ValueError(f"Scaling.{name} must be a finite positive number, got {value!r}")
+        # the derived units too, so that no conversion divides by 0 or by infinity
+        for kind in ("force", "volume", "surface_tension"):
+            try:
+                unit = getattr(self, kind)
+            except OverflowError:
+                unit = math.inf
+            if not (math.isfinite(unit) and unit > 0):
+                raise ValueError(f"the {kind} unit {unit!r} of L = {self.length!r}, p* = {self.pressure!r} "
+                                 "is out of floating-point range")
 
     @classmethod
     def paper(cls):
@@ -121,42 +207,49 @@ class Scaling:
         """Surface-tension unit p* L, N/m."""
         return self.pressure * self.length
 
+    def unit(self, kind):
+        """The unit of a kind of quantity (one of KINDS), in SI."""
+        if kind == "ratio":
+            return 1.0
+        if kind not in KINDS:
+            raise KeyError(f"{kind!r} is not a kind of quantity; kinds are: {', '.join(KINDS)}")
+        return getattr(self, kind)
+
+    def to_paper(self, name, x):
+        """SI value -> dimensionless; ``name`` is a kind (KINDS) or a quantity's name."""
+        return x / self.unit(name if name in KINDS else quantity(name).kind)
+
+    def from_paper(self, name, x):
+        """Dimensionless value -> SI; ``name`` is a kind (KINDS) or a quantity's name."""
+        return x * self.unit(name if name in KINDS else quantity(name).kind)
+
+    # one pair per kind, for readability at call sites that know the kind
     def length_to_paper(self, x):
-        """Length x (m) -> x / L (alpha, beta, C, U, H)."""
-        return x / self.length
+        return self.to_paper("length", x)
 
     def length_from_paper(self, x):
-        """Dimensionless length -> m."""
-        return x * self.length
+        return self.from_paper("length", x)
 
     def pressure_to_paper(self, p):
-        """Pressure p (Pa) -> p / p* (P, P0)."""
-        return p / self.pressure
+        return self.to_paper("pressure", p)
 
     def pressure_from_paper(self, p):
-        """Dimensionless pressure -> Pa."""
-        return p * self.pressure
+        return self.from_paper("pressure", p)
 
     def force_to_paper(self, q):
-        """Force q (N) -> q / (p* L**2) (Q, F_a)."""
-        return q / self.force
+        return self.to_paper("force", q)
 
     def force_from_paper(self, q):
-        """Dimensionless force -> N."""
-        return q * self.force
+        return self.from_paper("force", q)
 
     def volume_to_paper(self, v):
-        """Volume v (m**3) -> v / L**3 (V)."""
-        return v / self.volume
+        return self.to_paper("volume", v)
 
     def volume_from_paper(self, v):
-        """Dimensionless volume -> m**3."""
-        return v * self.volume
+        return self.from_paper("volume", v)
 
     def surface_tension_to_paper(self, sigma):
-        """Surface tension sigma (N/m) -> K = sigma / (p* L)."""
-        return sigma / self.surface_tension
+        return self.to_paper("surface_tension", sigma)
 
     def surface_tension_from_paper(self, K):
-        """K -> surface tension, N/m."""
-        return K * self.surface_tension
+        return self.from_paper("surface_tension", K)

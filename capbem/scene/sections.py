@@ -1,20 +1,25 @@
 """Scene sections: the part dataclasses and the readers of each table.
 
-:mod:`capbem.scene` assembles these into a :class:`~capbem.scene.Scene` and
-re-exports the public names. Each ``_read_*`` takes a
-:class:`capbem._validate.Section` and returns frozen values in the scene's
-units; cross-section rules (a load needs a liquid, a map its axes' physics)
-stay in :mod:`capbem.scene`.
+:mod:`capbem.scene.scene` assembles these into a :class:`~capbem.scene.scene.Scene`.
+Each ``read_*`` takes a :class:`capbem.scene.validate.Section` and returns
+frozen values in the scene's units, and each part's ``to_dict`` gives back its
+table as the scene's echo prints it; cross-section rules (a load needs a
+liquid, a map its axes' physics) stay in :mod:`capbem.scene.scene`.
 """
 
 from dataclasses import dataclass
 import math
 
+from capbem.scene.punch import N_MAX
 from capbem.scene.validate import Section, show
 from capbem.model.problem import Effects, Numerics
-from capbem.model.units import kelvin_pressure, reduced_modulus
+from capbem.model.units import kelvin_pressure, paper_name, reduced_modulus, scene_key
 
-__all__ = ["Solid", "Liquid", "Load", "Sweep", "MapAxis", "MapSpec", "RECORD_QUANTITIES"]
+__all__ = [
+    "Solid", "Liquid", "Load", "Sweep", "MapAxis", "MapSpec", "RECORD_QUANTITIES", "DRY_RECORDS",
+    "LOADLESS_RECORDS", "read_solid", "read_liquid", "read_load", "read_sweep", "read_effects", "read_numerics",
+    "read_map", "effects_dict", "numerics_dict",
+]
 
 #: The quantities a ``[map]`` may record, with their meaning.
 RECORD_QUANTITIES = {
@@ -33,22 +38,12 @@ RECORD_QUANTITIES = {
     "pulloff_over_2pik": "|pull-off force| / (2 pi K), dimensionless in either unit system",
     "iterations": "Newton iterations of the exact solve",
 }
-_DRY_RECORDS = ("alpha", "q", "iterations")
-_LOADLESS_RECORDS = ("pulloff", "pulloff_over_2pik")
-
-# Scene-unit key -> dimensionless name, per unit system.
-_NAMES = {
-    "si": {"surface_tension": "K", "volume": "V", "laplace_pressure": "P0", "force": "Q", "contact_radius": "alpha"},
-    "paper": {"K": "K", "V": "V", "P0": "P0", "Q": "Q", "alpha": "alpha"},
-}
+#: What a dry map may record, and what a map may record without a load.
+DRY_RECORDS = ("alpha", "q", "iterations")
+LOADLESS_RECORDS = ("pulloff", "pulloff_over_2pik")
 _KELVIN = ("relative_humidity", "temperature", "molar_volume")
 # Cap on sweep points and map axis counts: far beyond any useful curve, far below a memory blow-up.
 _MAX_POINTS = 100_000
-
-
-def _key(units, dimensionless):
-    """The scene-unit key of a dimensionless quantity ("Q" -> "force" in SI)."""
-    return next((k for k, v in _NAMES[units].items() if v == dimensionless), dimensionless)
 
 
 def _misplaced(units, keys):
@@ -56,10 +51,10 @@ def _misplaced(units, keys):
     other = "paper" if units == "si" else "si"
     hints = {}
     for k in keys:
+        mine = scene_key(units, paper_name(k))
         if k in _KELVIN and units == "paper":
             hints[k] = 'the Kelvin control is SI only; with units = "paper" give P0'
-        elif k in _NAMES[other]:
-            mine = _key(units, _NAMES[other][k])
+        elif mine != k and scene_key(other, paper_name(k)) == k:
             hints[k] = f'{k} belongs to units = "{other}"; with units = "{units}" give {mine}'
     return hints
 
@@ -75,6 +70,9 @@ class Solid:
     reduced_modulus: float
     E: float | None = None
     nu: float | None = None
+
+    def to_dict(self):
+        return {"reduced_modulus": self.reduced_modulus} if self.E is None else {"E": self.E, "nu": self.nu}
 
 
 @dataclass(frozen=True)
@@ -102,6 +100,16 @@ class Liquid:
     def cos_theta(self):
         return math.cos(math.radians(self.contact_angle))
 
+    def to_dict(self, units):
+        out = {scene_key(units, "K"): self.surface_tension, "contact_angle": self.contact_angle}
+        if self.control == "volume":
+            out[scene_key(units, "V")] = self.volume
+        elif self.control == "laplace_pressure":
+            out[scene_key(units, "P0")] = self.laplace_pressure
+        else:
+            out.update({k: getattr(self, k) for k in _KELVIN})
+        return out
+
 
 @dataclass(frozen=True)
 class Load:
@@ -113,16 +121,26 @@ class Load:
     key: str
     given: float
 
+    def to_dict(self):
+        return {self.key: self.given}
+
 
 @dataclass(frozen=True)
 class Sweep:
-    """A [sweep]: ``points`` dimensionless values of ``control`` ("alpha" or "Q") from lo to hi."""
+    """A [sweep]: ``points`` dimensionless values of ``control`` ("alpha" or "Q") from lo to hi.
+
+    ``key`` and ``given`` are the input key and its (lo, hi), in the scene's units.
+    """
 
     control: str
     lo: float
     hi: float
     points: int
     key: str
+    given: tuple = ()
+
+    def to_dict(self):
+        return {self.key: list(self.given), "points": self.points}
 
     def values(self):
         import numpy as np
@@ -149,6 +167,9 @@ class MapAxis:
         space = np.geomspace if self.spacing == "log" else np.linspace
         return tuple(float(v) for v in space(self.lo, self.hi, self.count))
 
+    def to_dict(self):
+        return {"quantity": self.quantity, "range": [self.lo, self.hi], "count": self.count, "spacing": self.spacing}
+
 
 @dataclass(frozen=True)
 class MapSpec:
@@ -158,8 +179,24 @@ class MapSpec:
     y: MapAxis
     record: tuple
 
+    def to_dict(self):
+        return {"x": self.x.to_dict(), "y": self.y.to_dict(), "record": list(self.record)}
 
-def _read_solid(sec):
+
+def effects_dict(effects):
+    """The [effects] table of the echo: every switch, defaults filled in."""
+    return {"meniscus": effects.meniscus, "outer_deformation": effects.outer_deformation,
+            "azimuthal_curvature": effects.azimuthal_curvature}
+
+
+def numerics_dict(method, numerics):
+    """The [numerics] table of the echo: method and tol always, rings and degree when given."""
+    out = {"method": method, "tol": numerics.tol}
+    out.update({k: getattr(numerics, k) for k in ("rings", "degree") if getattr(numerics, k) is not None})
+    return out
+
+
+def read_solid(sec):
     sec.only(("E", "nu", "reduced_modulus"))
     if sec.one_of(("E", "reduced_modulus"), "elastic modulus") == "reduced_modulus":
         if sec.has("nu"):
@@ -173,7 +210,7 @@ def _read_solid(sec):
     return Solid(modulus, E, nu)
 
 
-def _read_liquid(sec, units):
+def read_liquid(sec, units):
     si = units == "si"
     names = ("surface_tension", "volume", "laplace_pressure") + _KELVIN if si else ("K", "V", "P0")
     sec.only(names + ("contact_angle",), _misplaced(units, ("K", "V", "P0", "surface_tension", "volume",
@@ -205,8 +242,14 @@ def _read_liquid(sec, units):
                   temperature=temperature, molar_volume=molar_volume)
 
 
-def _read_load(sec, units, meniscus):
-    keys = (_key(units, "Q"), _key(units, "alpha"), "gamma")
+def read_load(sec, units, meniscus, scaling):
+    """The Load of a [load] table; ``scaling`` makes its value dimensionless."""
+    key, given = _load_value(sec, units, meniscus)
+    return Load(paper_name(key), scaling.to_paper(key, given), key, given)
+
+
+def _load_value(sec, units, meniscus):
+    keys = (scene_key(units, "Q"), scene_key(units, "alpha"), "gamma")
     sec.only(keys, _misplaced(units, ("Q", "alpha", "force", "contact_radius")))
     k = sec.one_of(keys, "load control")
     if k == "gamma":
@@ -219,8 +262,9 @@ def _read_load(sec, units, meniscus):
     return k, sec.number(k, what="a finite load (negative is tensile)")
 
 
-def _read_sweep(sec, units):
-    keys = (_key(units, "alpha"), _key(units, "Q"))
+def read_sweep(sec, units, scaling):
+    """The Sweep of a [sweep] table; ``scaling`` makes its range dimensionless."""
+    keys = (scene_key(units, "alpha"), scene_key(units, "Q"))
     sec.only(keys + ("points",), _misplaced(units, ("Q", "alpha", "force", "contact_radius")))
     k = sec.one_of(keys, "swept control")
     lo, hi = sec.pair(k)
@@ -228,16 +272,17 @@ def _read_sweep(sec, units):
         raise sec.error(k, f"sweep.{k} = [{lo!r}, {hi!r}] is invalid: it needs lo < hi")
     if k == keys[0] and not lo > 0:
         raise sec.error(k, f"sweep.{k} = [{lo!r}, {hi!r}] is invalid: contact radii must be positive")
-    return k, lo, hi, sec.integer("points", lo=2, hi=_MAX_POINTS)
+    points = sec.integer("points", lo=2, hi=_MAX_POINTS)
+    return Sweep(paper_name(k), scaling.to_paper(k, lo), scaling.to_paper(k, hi), points, k, (lo, hi))
 
 
-def _read_effects(sec):
+def read_effects(sec):
     sec.only(("meniscus", "outer_deformation", "azimuthal_curvature"))
     return Effects(sec.boolean("meniscus", True), sec.boolean("outer_deformation", True),
                    sec.boolean("azimuthal_curvature", False))
 
 
-def _read_numerics(sec):
+def read_numerics(sec):
     sec.only(("method", "tol", "rings", "degree"))
     method = sec.choice("method", ("bem", "analytic"), "bem")
     numerics = Numerics(tol=sec.number("tol", 1e-8, lo=0.0, hi=1.0, what="a relative tolerance in (0, 1)"),
@@ -246,7 +291,7 @@ def _read_numerics(sec):
 
 
 def _read_axis(sec, units):
-    quantities = tuple(_key(units, q) for q in ("K", "V", "Q", "alpha")) + ("n",)
+    quantities = tuple(scene_key(units, q) for q in ("K", "V", "Q", "alpha")) + ("n",)
     sec.only(("quantity", "range", "count", "spacing"))
     misplaced = _misplaced(units, ("K", "V", "Q", "alpha", "surface_tension", "volume", "force", "contact_radius"))
     if sec.data.get("quantity") in misplaced:
@@ -262,13 +307,15 @@ def _read_axis(sec, units):
     if spacing == "log" and not lo * hi > 0:
         raise sec.error("range", f"{rng} includes or crosses 0, so spacing = \"log\" is impossible; "
                                  "use spacing = \"linear\" or a range of one sign")
-    floor = 0.5 if quantity == "n" else (None if quantity == _key(units, "Q") else 0.0)
+    floor = 0.5 if quantity == "n" else (None if quantity == scene_key(units, "Q") else 0.0)
     if floor is not None and not lo > floor:
         raise sec.error("range", f"{rng} is invalid: {quantity} must stay > {floor:g}")
+    if quantity == "n" and not hi <= N_MAX:
+        raise sec.error("range", f"{rng} is invalid: n must stay <= {N_MAX:g}")
     return MapAxis(quantity, lo, hi, count, spacing)
 
 
-def _read_map(sec, units):
+def read_map(sec, units):
     sec.only(("x", "y", "record"))
     axes = []
     for name in ("x", "y"):
@@ -276,9 +323,8 @@ def _read_map(sec, units):
             raise sec.error(name, f"map.{name} is required: a table with quantity, range, count and spacing")
         axis_sec = Section(sec.data[name], f"map.{name}", sec.source)
         axes.append(_read_axis(axis_sec, units))
-        sec.out[name] = axis_sec.out
     x, y = axes
-    loads = (_key(units, "Q"), _key(units, "alpha"))
+    loads = (scene_key(units, "Q"), scene_key(units, "alpha"))
     if x.quantity == y.quantity or (x.quantity in loads and y.quantity in loads):
         raise sec.error("y", f"map.x.quantity = {show(x.quantity)} and map.y.quantity = {show(y.quantity)} "
                              "conflict: the axes must be two different controls, at most one of them a load")
@@ -292,5 +338,4 @@ def _read_map(sec, units):
             raise sec.error("record", f"map.record holds {show(name)}, not a known quantity; valid names are: {valid}")
     if len(set(record)) != len(record):
         raise sec.error("record", f"map.record = {show(record)} names a quantity twice")
-    sec.out["record"] = list(record)
     return MapSpec(x, y, tuple(record))

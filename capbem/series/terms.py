@@ -1,5 +1,4 @@
-"""Helpers of :mod:`capbem.analytic`: series coefficients and cancellation-free
-evaluations of the gamma-functions of (2.19)-(2.20) near gamma = 1.
+"""The series' coefficients, argument checks and cancellation-free gamma-functions of (2.19)-(2.22).
 
 As gamma = a/b -> 1 the annulus is thin and the bracketed functions of
 (2.19)-(2.20) vanish like powers of theta = arccos(gamma) while their printed
@@ -31,6 +30,14 @@ def check_n(n):
     if not (math.isfinite(value) and value.is_integer() and value >= 1):
         raise ValueError(f"the series solution needs an integer n >= 1, got {n!r}")
     return int(value)
+
+
+def check_gamma(gamma):
+    """gamma as a float array; ValueError unless 0 <= gamma < 1."""
+    g = np.asarray(gamma, dtype=float)
+    if np.any(~(g >= 0.0) | ~(g < 1.0)):
+        raise ValueError(f"gamma = a/b must lie in [0, 1), got {gamma}")
+    return g
 
 
 @lru_cache(maxsize=None)
@@ -77,10 +84,10 @@ def even_poly(coef, x2):
 
 
 @lru_cache(maxsize=None)
-def _jacobi(alpha_exp, npts):
-    s, w = special.roots_jacobi(npts, alpha_exp, 0.0)
-    # map s in [-1, 1] to tau in [0, 1]; weight (1 - tau)**alpha_exp
-    return (1.0 + s) / 2.0, w / 2.0 ** (alpha_exp + 1.0)
+def _gauss_jacobi(power, npts):
+    """Nodes and weights on [0, 1] for the weight (1 - tau)**power."""
+    s, w = special.roots_jacobi(npts, power, 0.0)
+    return (1.0 + s) / 2.0, w / 2.0 ** (power + 1.0)
 
 
 def _annulus_integral(n, gamma, power):
@@ -91,15 +98,15 @@ def _annulus_integral(n, gamma, power):
     exact and the rest is analytic on [0, 1], with no cancellation.
     """
     g = np.asarray(gamma, dtype=float)[..., None]
-    tau, w = _jacobi(power, n + 24)
+    tau, w = _gauss_jacobi(power, n + 24)
     x = g + (1.0 - g) * tau
-    geo = sum(x**j * g ** (2 * n - 1 - j) for j in range(2 * n))
-    f = tau * geo * (1.0 + x) ** power
-    return (1.0 - g[..., 0]) ** (power + 2.0) * np.sum(w * f, axis=-1)
+    geometric_sum = sum(x**j * g ** (2 * n - 1 - j) for j in range(2 * n))
+    integrand = tau * geometric_sum * (1.0 + x) ** power
+    return (1.0 - g[..., 0]) ** (power + 2.0) * np.sum(w * integrand, axis=-1)
 
 
 def volume_shape(n, gamma):
-    """W(gamma) of the corrected (2.20): V = 2 beta**(2n+2) W - (4 pi / 3) P0 beta**3 G.
+    """W(gamma) of (2.20) corrected (docs/errata.md E8): V = 2 beta**(2n+2) W - (4 pi / 3) P0 beta**3 G.
 
     W = 2 kappa int_gamma^1 (x**2n - gamma**2n) sqrt(1 - x**2) dx.
     """
@@ -112,9 +119,9 @@ def volume_shape(n, gamma):
     closed = (lam * (2 * n - 1) * g ** (2 * n + 1) * s + s * csum / (n + 1)
               - (kappa * g ** (2 * n) - 1.0 / (n + 1)) * theta)
     far = g > GAMMA_SWITCH
-    if np.any(far):
-        closed = np.where(far, 2.0 * kappa * _annulus_integral(n, np.where(far, g, 1.0), 0.5), closed)
-    return closed
+    if not np.any(far):
+        return closed
+    return np.where(far, 2.0 * kappa * _annulus_integral(n, np.where(far, g, 1.0), 0.5), closed)
 
 
 def gap_shape(n, gamma):
@@ -123,11 +130,12 @@ def gap_shape(n, gamma):
     g = np.asarray(gamma, dtype=float)
     s = np.sqrt((1.0 - g) * (1.0 + g))
     theta = np.arccos(g)
-    closed = (theta * (1.0 - kappa * g ** (2 * n)) + s * sum(ck * g ** (2 * k - 1) for k, ck in enumerate(c, 1))) / np.pi
+    csum = sum(ck * g ** (2 * k - 1) for k, ck in enumerate(c, 1))
+    closed = (theta * (1.0 - kappa * g ** (2 * n)) + s * csum) / np.pi
     far = g > GAMMA_SWITCH
-    if np.any(far):
-        closed = np.where(far, kappa / np.pi * _annulus_integral(n, np.where(far, g, 1.0), -0.5), closed)
-    return closed
+    if not np.any(far):
+        return closed
+    return np.where(far, kappa / np.pi * _annulus_integral(n, np.where(far, g, 1.0), -0.5), closed)
 
 
 def gap_pressure(gamma):
@@ -138,8 +146,8 @@ def gap_pressure(gamma):
     return 2.0 * (2.0 * np.sin(theta / 2.0) ** 2 - theta * np.sin(theta))
 
 
-def _two_t_minus_sin(u):
-    """u - sin(u) without cancellation for small u."""
+def _u_minus_sin(u):
+    """u - sin(u), by its Taylor series for |u| < 1 where the difference cancels."""
     u = np.asarray(u, dtype=float)
     small = np.abs(u) < 1.0
     us = np.where(small, u, 0.0)
@@ -152,7 +160,8 @@ def _two_t_minus_sin(u):
 
 
 @lru_cache(maxsize=None)
-def _legendre(npts):
+def _gauss_legendre(npts):
+    """Gauss-Legendre nodes and weights on [0, 1]."""
     s, w = np.polynomial.legendre.leggauss(npts)
     return (1.0 + s) / 2.0, w / 2.0
 
@@ -164,16 +173,16 @@ def volume_pressure(gamma):
     entire positive integrand: Gauss-Legendre is exact to rounding for all gamma.
     """
     theta = np.arccos(np.asarray(gamma, dtype=float))[..., None]
-    x, w = _legendre(24)
+    x, w = _gauss_legendre(24)
     t = theta * x
-    return -1.5 * theta[..., 0] * np.sum(w * np.cos(t) * _two_t_minus_sin(2.0 * t), axis=-1)
+    return -1.5 * theta[..., 0] * np.sum(w * np.cos(t) * _u_minus_sin(2.0 * t), axis=-1)
 
 
 def simplified_shape(n, gamma):
     """1 - (n+1) gamma**2n + n gamma**(2n+2) of (2.22) = (1 - g2)**2 sum_{j<n} (j+1) g2**j, g2 = gamma**2."""
     g2 = np.asarray(gamma, dtype=float) ** 2
-    one_minus = (1.0 - np.sqrt(g2)) * (1.0 + np.sqrt(g2))
-    return one_minus**2 * sum((j + 1) * g2**j for j in range(n))
+    one_minus_g2 = (1.0 - np.sqrt(g2)) * (1.0 + np.sqrt(g2))
+    return one_minus_g2**2 * sum((j + 1) * g2**j for j in range(n))
 
 
 def one_minus_power(n, gamma):

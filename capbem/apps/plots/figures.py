@@ -1,72 +1,48 @@
-"""Plots (matplotlib is an optional extra: ``pip install 'capbem[plot]'``).
+"""The paper's figures and the pressure plot of ``capbem demo`` (matplotlib: ``pip install 'capbem[plot]'``).
 
 ``pressure_plot`` draws the pressure of a scene (``capbem demo``);
 ``render`` draws the paper's Figs 2-6 (``capbem figures``) from the data of
-:mod:`capbem._figdata`. Line code of Figs 4-6: colour = curve of the paper;
-thick = BEM exact approach (solid stable, dashed unstable), thin coloured =
-BEM simplified approach (dotted stable, faint dashed unstable), thin black =
-the corrected series over each (solid stable, dashed unstable); filled dot =
-BEM pull-off (exact), open dot = BEM pull-off (simplified), plus = series.
+:mod:`capbem.apps.figdata`. One line style per approach in every figure
+(:data:`STYLES`): thick solid = BEM exact, dashed = BEM simplified, thin black
+solid = series exact, thin black dotted = series simplified (the corrected
+series (2.12)-(2.22)); colour = the paper's curve or case; a faint line is the
+unstable branch. Pull-off: filled dot = BEM exact, open dot = BEM simplified,
+plus = series exact, cross = series simplified.
 """
 
 import os
-import sys
 
 import numpy as np
 
-from capbem.apps.output import save_figure
+from capbem.apps.output import refuse_existing, save_figure
+from capbem.apps.plots import pyplot
 
-__all__ = ["pressure_plot", "FIGURES", "render"]
-
-
-def _pyplot():
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        return None
-    return plt
-
-
-def _save(fig, path, force):
-    if os.path.exists(path) and not force:
-        print(f"capbem: {os.path.abspath(path)} exists; plot not written (pass --force to overwrite)",
-              file=sys.stderr)
-        return False
-    save_figure(fig, path, force=True)
-    return True
+__all__ = ["pressure_plot", "FIGURES", "STYLES", "render"]
 
 
 def pressure_plot(scene, path, force=False):
-    """P(rho) of the scene's equilibria with the dry pressure at the same contact radius.
+    """Draw P(rho) of the scene's equilibria with the dry pressure at the same contact radius to ``path``.
 
-    Returns True when the file was written, False when matplotlib is missing
-    or the file exists and ``force`` is off.
+    OutputExists when ``path`` exists and ``force`` is off; MissingDependency without matplotlib.
     """
-    plt = _pyplot()
-    if plt is None:
-        print("capbem: matplotlib is not installed; no plot written (pip install 'capbem[plot]')", file=sys.stderr)
-        return False
+    plt = pyplot()
+    refuse_existing(path, force=force)
     from capbem.api.run import solve
 
     result = solve(scene)
     fig, ax = plt.subplots(figsize=(6, 4))
     for i, sol in enumerate(result.solutions):
-        st = sol.state
         rho = np.linspace(0.0, 1.0, 201)
-        p = st.operator.pressure(st.response, sol.p0, rho * sol.a)
-        dry = st.operator.basis.pressure(st.response.coef_dry, rho)
-        ax.plot(rho, p, "-", label=f"meniscus, delta = b/a = {sol.b / sol.a:.3g}")
-        ax.plot(rho, dry, "--", label="dry, same contact radius")
+        p, dry = sol.pressure(rho * sol.a), sol.dry_pressure(rho * sol.a)
+        ax.plot(rho, p, "-", color=f"C{i}", label=f"meniscus, $\\delta = b/a$ = {sol.b / sol.a:.3g}")
+        ax.plot(rho, dry, "--", color=f"C{i}", label="dry, same contact radius")
     ax.axhline(0.0, color="0.6", lw=0.5)
     ax.set_xlabel(r"$\rho = r/a$")
     ax.set_ylabel(r"$P = p/p^*$")
     ax.legend()
     fig.tight_layout()
     try:
-        return _save(fig, path, force)
+        save_figure(fig, path, force=True)
     finally:
         plt.close(fig)
 
@@ -76,7 +52,42 @@ def pressure_plot(scene, path, force=False):
 
 FIGURES = ("fig2", "fig3", "fig4", "fig5", "fig6")
 _Q = r"$Q = A^{2/(2n-1)}\,q/p^*$"
-_SERIES = {"color": "k", "lw": 0.7}
+#: the line style of each (method, approach); colour is the curve's unless given
+STYLES = {
+    ("BEM", "exact"): {"ls": "-", "lw": 2.2},
+    ("BEM", "simplified"): {"ls": (0, (5, 2)), "lw": 1.4},
+    ("series", "exact"): {"ls": "-", "lw": 0.8, "color": "k"},
+    ("series", "simplified"): {"ls": (0, (1, 1.5)), "lw": 1.1, "color": "k"},
+}
+#: the dry pressure at the same contact radius (Fig. 2)
+_DRY = {"BEM": {"ls": "-.", "lw": 1.4}, "series": {"ls": "-.", "lw": 0.8, "color": "k"}}
+_UNSTABLE_ALPHA = 0.35
+_PULL = {("BEM", "exact"): {"marker": "o", "ms": 6, "mec": "k"},
+         ("BEM", "simplified"): {"marker": "o", "ms": 6, "mfc": "w"},
+         ("series", "exact"): {"marker": "+", "ms": 8, "color": "k"},
+         ("series", "simplified"): {"marker": "x", "ms": 5, "color": "k"}}
+
+
+def _style(method, approach, color, stable=True):
+    """The line keywords of one approach (STYLES), in ``color`` unless black, faint when unstable."""
+    return {"color": color, **STYLES[(method, approach)], "alpha": 1.0 if stable else _UNSTABLE_ALPHA}
+
+
+def _label(method, approach):
+    return f"{method} {approach}" if method == "BEM" else f"series (2.12)-(2.22) corrected, {approach}"
+
+
+def _approach_handles(unstable=False, pulloff=False, color="0.3"):
+    """Legend entries for the four approaches (and the faint unstable branch, the pull-off markers)."""
+    from matplotlib.lines import Line2D
+
+    handles = [Line2D([], [], label=_label(*key), **_style(*key, color)) for key in STYLES]
+    if unstable:
+        handles.append(Line2D([], [], label="faint: unstable branch", **_style("BEM", "exact", color, False)))
+    if pulloff:
+        handles += [Line2D([], [], ls="", label=f"pull-off, {_label(*key)}", **{"color": color, **_PULL[key]})
+                    for key in _PULL]
+    return handles
 
 
 def _runs(stable):
@@ -92,28 +103,29 @@ def _clip(q, y, qlim):
     return np.where(keep, y, np.nan)
 
 
+def _y(values, yname):
+    """The plotted quantity of a curve, its series dict or its pull-off: alpha, the width beta - alpha, or a field."""
+    get = values.__getitem__ if isinstance(values, dict) else lambda k: getattr(values, k)
+    if yname == "width":
+        return get("beta") - get("alpha")
+    return get(yname)
+
+
 def _curve(ax, curve, yname, color, qlim, mark=True):
-    """One load curve (BEM and series) of quantity yname against Q."""
-    exact = curve.approach == "exact"
-    y = curve.alpha if yname == "alpha" else curve.beta - curve.alpha if yname == "width" else getattr(curve, yname)
-    y = _clip(curve.Q, y, qlim)
+    """One load curve (BEM and series, one approach) of quantity yname against Q."""
+    ap = curve.approach
+    y = _clip(curve.Q, _y(curve, yname), qlim)
     for lo, hi, flag in _runs(curve.stable):
-        if exact:
-            ax.plot(curve.Q[lo:hi], y[lo:hi], "-" if flag else "--", color=color, lw=2.0)
-        else:
-            ax.plot(curve.Q[lo:hi], y[lo:hi], ls=":" if flag else (0, (3, 3)), color=color, lw=1.3,
-                    alpha=1.0 if flag else 0.5)
+        ax.plot(curve.Q[lo:hi], y[lo:hi], **_style("BEM", ap, color, flag))
     s = curve.series
-    ys = s["alpha"] if yname == "alpha" else s["beta"] - s["alpha"] if yname == "width" else s[yname]
-    ys = _clip(s["Q"], ys, qlim)
+    ys = _clip(s["Q"], _y(s, yname), qlim)
     for lo, hi, flag in _runs(s["stable"]):
-        ax.plot(s["Q"][lo:hi], ys[lo:hi], "-" if flag else "--", **_SERIES)
+        ax.plot(s["Q"][lo:hi], ys[lo:hi], **_style("series", ap, color, flag))
     if mark:
         i = curve.ipull
-        ax.plot(curve.Q[i], y[i], "o", ms=6, color=color if exact else "w", mec=color if not exact else "k")
+        ax.plot(curve.Q[i], y[i], ls="", color=color, **_PULL[("BEM", ap)])
         p = curve.series_pull
-        yp = p.alpha if yname == "alpha" else p.beta - p.alpha if yname == "width" else getattr(p, yname)
-        ax.plot(p.Q, yp, "+", color="k", ms=8)
+        ax.plot(p.Q, _y(p, yname), ls="", **{"color": color, **_PULL[("series", ap)]})
     ax.set_xlim(*qlim)
 
 
@@ -133,69 +145,72 @@ def _fit_y(ax, qlim, bottom=None):
 
 def _key(ax, extra=(), loc="upper left"):
     """The line-code legend shared by the load-curve figures."""
-    from matplotlib.lines import Line2D
-
-    handles = [Line2D([], [], color="0.3", lw=2.0, label="BEM exact, stable"),
-               Line2D([], [], color="0.3", lw=2.0, ls="--", label="BEM exact, unstable"),
-               Line2D([], [], color="0.3", lw=1.3, ls=":", label="BEM simplified (faint dashed: unstable)"),
-               Line2D([], [], label="series (2.12)-(2.22), corrected", **_SERIES),
-               Line2D([], [], color="0.3", marker="o", ls="", label="pull-off, exact (open: simplified)"),
-               Line2D([], [], color="k", marker="+", ls="", label="pull-off, series")]
-    handles += list(extra)
-    ax.legend(handles=handles, fontsize=7, loc=loc)
+    ax.legend(handles=_approach_handles(unstable=True, pulloff=True) + list(extra), fontsize=7, loc=loc)
 
 
-def _curves_legend(ax, labels, loc="lower right"):
+def _curves_legend(ax, labels, loc="lower right", **where):
     from matplotlib.lines import Line2D
 
     leg = ax.legend(handles=[Line2D([], [], color=f"C{i}", lw=2.0, label=t) for i, t in enumerate(labels)],
-                    fontsize=7, loc=loc)
+                    fontsize=7, loc=loc, title="colour: curve of the paper", title_fontsize=7, **where)
     ax.add_artist(leg)
 
 
 def _fig2(plt, data):
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    from matplotlib.lines import Line2D
+
+    fig, ax = plt.subplots(figsize=(7, 5.6))
+    fig.subplots_adjust(bottom=0.3)
+    cases = []
     for i, n in enumerate(data["ns"]):
+        c = f"C{i}"
         for eq in data[n]:
-            c = f"C{i}"
-            d = eq.beta / eq.alpha
-            if eq.approach == "exact":
-                ax.plot(eq.rho_p, eq.P, "-", color=c, lw=2.0,
-                        label=f"{i + 1}: n = {n}, meniscus, BEM exact: $\\delta$ = {d:.3f}, $P_0$ = {eq.P0:.4f}")
-                ax.plot(eq.rho_p, eq.P_dry, "--", color=c, lw=1.5, label=f"{i + 1}: n = {n}, dry, same $\\alpha$ = {eq.alpha:.4f}")
-                ax.plot(eq.rho_p, eq.P_dry_series, "--", **_SERIES)
-            else:
-                ax.plot(eq.rho_p, eq.P, ":", color=c, lw=1.3,
-                        label=f"{i + 1}: n = {n}, BEM simplified: $\\delta$ = {d:.3f}, $P_0$ = {eq.P0:.4f}")
-            ax.plot(eq.rho_p, eq.P_series, "-", **_SERIES)
-    ax.plot([], [], "-", label="series, corrected (thin black)", **_SERIES)
+            ap = eq.approach
+            ax.plot(eq.rho_p, eq.P, **_style("BEM", ap, c))
+            ax.plot(eq.rho_p, eq.P_series, **_style("series", ap, c))
+            if ap == "exact":
+                ax.plot(eq.rho_p, eq.P_dry, color=c, **_DRY["BEM"])
+                ax.plot(eq.rho_p, eq.P_dry_series, **_DRY["series"])
+        exact, simple = data[n]
+        cases.append(f"{i + 1}: n = {n}, exact: $\\alpha$ = {exact.alpha:.4f}, $\\delta$ = "
+                     f"{exact.beta / exact.alpha:.3f}, $P_0$ = {exact.P0:.4f}\nsimplified: $\\alpha$ = {simple.alpha:.4f}, "
+                     f"$\\delta$ = {simple.beta / simple.alpha:.3f}, $P_0$ = {simple.P0:.4f}")
     ax.axhline(0.0, color="0.6", lw=0.5)
     ax.set_xlabel(r"$\rho = r/a$")
-    ax.set_ylabel(r"$P = p/p^*$")
+    ax.set_ylabel(r"contact pressure $P = p/p^*$")
     ax.set_title(f"Fig. 2: contact pressure, Q = {data['Q']:g}, K = {data['K']:g}, V = {data['V']:g}")
-    ax.legend(fontsize=7)
+    handles = _approach_handles() + [
+        Line2D([], [], color="0.3", label="BEM dry, same contact radius as exact", **_DRY["BEM"]),
+        Line2D([], [], label="series dry, same contact radius", **_DRY["series"])]
+    _curves_legend(ax, cases, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2)
+    ax.legend(handles=handles, fontsize=7, loc="upper right")
     return fig
 
 
 def _fig3(plt, data):
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    from matplotlib.lines import Line2D
+
+    fig, ax = plt.subplots(figsize=(7, 4.8))
+    cases = []
     for i, (label, eqs) in enumerate(data["cases"]):
+        c = f"C{i}"
         for eq in eqs:
-            d = eq.beta / eq.alpha
-            u1 = -eq.U
-            if eq.approach == "exact":
-                ax.plot(eq.rho_u, u1, "--" if eq.V > 1e-4 else "-", color=f"C{i}", lw=2.0,
-                        label=f"{label}: $\\delta$ = {d:.3f}")
-                ax.plot(d, float(np.interp(d, eq.rho_u, u1)), "v", color=f"C{i}", ms=7)
-            else:
-                ax.plot(eq.rho_u, u1, ":", color=f"C{i}", lw=1.3, label=f"{label}, BEM simplified")
-            ax.plot(eq.rho_u, -eq.U_series, "-", **_SERIES)
-    ax.plot([], [], "-", label="series, corrected (thin black)", **_SERIES)
-    ax.plot([], [], "v", color="0.3", label=r"meniscus edge $\rho = \delta = b/a$")
+            ap = eq.approach
+            ax.plot(eq.rho_u, -eq.U, **_style("BEM", ap, c))
+            ax.plot(eq.rho_u, -eq.U_series, **_style("series", ap, c))
+            if ap == "exact":
+                d = eq.beta / eq.alpha
+                ax.plot(d, float(np.interp(d, eq.rho_u, -eq.U)), "v", color=c, ms=7)
+        exact, simple = eqs
+        cases.append(f"{label}: $\\delta$ = {exact.beta / exact.alpha:.3f} exact, "
+                     f"{simple.beta / simple.alpha:.3f} simplified")
     ax.set_xlabel(r"$\rho = r/a$")
-    ax.set_ylabel(r"$U_1 = -U = -A^{1/(2n-1)}\,u$")
+    ax.set_ylabel(r"surface $U_1 = -U = -A^{1/(2n-1)}\,u$")
     ax.set_title(f"Fig. 3: surface outside the contact, n = {data['n']}, K = {data['K']:g}")
-    ax.legend(fontsize=7)
+    handles = _approach_handles() + [
+        Line2D([], [], ls="", marker="v", color="0.3", label=r"meniscus edge $\rho = \delta = b/a$ (BEM exact)")]
+    _curves_legend(ax, cases, loc="lower right")
+    ax.legend(handles=handles, fontsize=7, loc="upper right")
     return fig
 
 
@@ -204,18 +219,20 @@ def _fig4(plt, data):
 
     fig, axes = plt.subplots(3, 1, figsize=(7, 10), sharex=True)
     qlim = data["qlim"]
-    for ax, name, label in zip(axes, ("alpha", "width", "C"), (r"$\alpha$", r"$\beta - \alpha$", r"$C$")):
+    labels = (r"contact radius $\alpha = A^{1/(2n-1)}\,a$", r"meniscus width $\beta - \alpha$",
+              r"indentation $C = A^{1/(2n-1)}\,c$")
+    for ax, name, label in zip(axes, ("alpha", "width", "C"), labels):
         for i, (_, pair) in enumerate(data["curves"]):
             for curve in pair:
                 _curve(ax, curve, name, f"C{i}", qlim)
         if name != "width":
-            ax.plot(data["hertz"]["Q"], data["hertz"][name], "-.", color="k", lw=1.2)
+            ax.plot(data["hertz"]["Q"], data["hertz"][name], "-.", color="0.45", lw=1.2)
         _fit_y(ax, qlim)
         ax.set_ylabel(label)
         ax.axvline(0.0, color="0.6", lw=0.5)
     _curves_legend(axes[0], [t for t, _ in data["curves"]])
-    _key(axes[1], [Line2D([], [], color="k", ls="-.", label="Hertz (dry)")], loc="upper right")
-    axes[-1].set_xlabel(_Q)
+    _key(axes[1], [Line2D([], [], color="0.45", ls="-.", lw=1.2, label="Hertz (dry)")], loc="upper right")
+    axes[-1].set_xlabel("load " + _Q)
     axes[0].set_title(f"Fig. 4: contact radius, meniscus width and indentation, n = {data['n']}")
     return fig
 
@@ -225,8 +242,8 @@ def _p0_panel(ax, block, title):
         for curve in pair:
             _curve(ax, curve, "P0", f"C{i}", block["qlim"])
     _fit_y(ax, block["qlim"])
-    ax.set_xlabel(_Q)
-    ax.set_ylabel(r"$P_0 = p_0/p^*$")
+    ax.set_xlabel("load " + _Q)
+    ax.set_ylabel(r"Laplace pressure $P_0 = p_0/p^*$")
     ax.set_title(title, fontsize=9)
     ax.axvline(0.0, color="0.6", lw=0.5)
     _curves_legend(ax, [t for t, _ in block["curves"]])
@@ -251,8 +268,8 @@ def _fig6(plt, data):
         q = np.linspace(*block["qlim"], 3)
         ax.plot(q, -q, color="0.6", lw=0.8)
         _fit_y(ax, block["qlim"], bottom=0.0)
-        ax.set_xlabel(_Q)
-        ax.set_ylabel(r"$F_a = A^{2/(2n-1)}\,f_a/p^*$")
+        ax.set_xlabel("load " + _Q)
+        ax.set_ylabel(r"adhesion force $F_a = A^{2/(2n-1)}\,f_a/p^*$")
         ax.set_title(f"Fig. 6{key}: adhesion force, n = {n} (grey: $F_a = -Q$, the $\\gamma = 0$ line)", fontsize=9)
         _curves_legend(ax, [t for t, _ in block["curves"]])
     _key(axes[0])
@@ -267,24 +284,22 @@ _DRAW = {"fig2": _fig2, "fig3": _fig3, "fig4": _fig4, "fig5": _fig5, "fig6": _fi
 def render(out, points=None, force=False, progress=None):
     """Compute and write fig2.png ... fig6.png into ``out``; returns the paths written.
 
-    Refuses (FileExistsError) before computing anything when a target exists
-    and ``force`` is off. ``progress`` is called with a short message per step.
+    Refuses (OutputExists) before computing anything when a target exists
+    and ``force`` is off; MissingDependency without matplotlib. ``progress``
+    is called with a short message per step.
     """
     from capbem.apps import figdata as fd
-    plt = _pyplot()
-    if plt is None:
-        raise ImportError("matplotlib is not installed (pip install 'capbem[plot]')")
-    os.makedirs(out, exist_ok=True)
+
+    plt = pyplot()
     paths = [os.path.join(out, f"{name}.png") for name in FIGURES]
-    existing = [p for p in paths if os.path.exists(p)]
-    if existing and not force:
-        raise FileExistsError(f"{existing[0]} exists; pass --force to overwrite it")
+    refuse_existing(*paths, force=force)
+    os.makedirs(out, exist_ok=True)
     for name, path in zip(FIGURES, paths):
         if progress:
             progress(f"computing {name}")
         fig = _DRAW[name](plt, fd.figure_data(name, points or fd.POINTS))
         try:
-            _save(fig, path, True)
+            save_figure(fig, path, force=True)
         finally:
             plt.close(fig)
         if progress:

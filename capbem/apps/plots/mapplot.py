@@ -8,9 +8,12 @@ other axis, with the 1 % and 10 % levels.
 """
 
 import math
+
 import numpy as np
 
+from capbem.apps.maps import record_columns
 from capbem.apps.output import save_figure
+from capbem.apps.plots import pyplot
 
 __all__ = ["plot_map"]
 
@@ -34,7 +37,8 @@ def _edges(values, log):
     return 10.0 ** e if log else e
 
 
-def _grid(rows, name, nx, ny):
+def _value_array(rows, name, nx, ny):
+    """The column ``name`` of the map rows as an (ny, nx) array, masked where a point has no value."""
     z = np.full((ny, nx), np.nan)
     for r in rows:
         if r.get(name, ""):
@@ -57,24 +61,17 @@ def _line(ax, axis, values, z, rec):
 
 
 def plot_map(scene, rows, path, title=None):
-    """Draw the map ``rows`` (dicts from :func:`capbem.maps.read_map`) of ``scene`` to the PNG ``path``.
+    """Draw the map ``rows`` (dicts from :func:`capbem.apps.maps.read_map`) of ``scene`` to the PNG ``path``.
 
-    Returns False (and writes nothing) when matplotlib is not installed.
+    Overwrites ``path`` (the caller refuses first); MissingDependency without matplotlib.
     """
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-        from matplotlib.colors import LogNorm
-    except ImportError:
-        return False
-    from capbem.apps.maps import _record_columns
+    plt = pyplot()
+    from matplotlib.colors import LogNorm
 
     mx, my = scene.map.x, scene.map.y
     xs, ys = np.array(mx.values()), np.array(my.values())
     xlog, ylog = mx.spacing == "log", my.spacing == "log"
-    names = _record_columns(scene)
+    names = record_columns(scene)
     ncol = min(2, len(names))
     nrow = math.ceil(len(names) / ncol)
     fig, axes = plt.subplots(nrow, ncol, figsize=(5.6 * ncol, 4.4 * nrow), squeeze=False)
@@ -82,7 +79,7 @@ def plot_map(scene, rows, path, title=None):
         ax.set_visible(False)
     X, Y = np.meshgrid(xs, ys)
     for ax, name, rec in zip(axes.flat, names, scene.map.record):
-        z = _grid(rows, name, xs.size, ys.size)
+        z = _value_array(rows, name, xs.size, ys.size)
         if min(xs.size, ys.size) == 1:
             _line(ax, mx if ys.size == 1 else my, xs if ys.size == 1 else ys, z.ravel(), rec)
             continue
@@ -120,4 +117,3 @@ def plot_map(scene, rows, path, title=None):
         save_figure(fig, path, force=True, dpi=110)
     finally:
         plt.close(fig)
-    return True

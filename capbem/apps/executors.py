@@ -1,0 +1,101 @@
+"""Where the points of a regime map run: in this process, in a local process pool, or on a Dask cluster.
+
+Each executor takes a module-level ``task(scene, *point)`` (picklable by
+reference) and yields its results as they finish; :class:`Progress` is the
+one-line report on a terminal.
+"""
+
+import concurrent.futures as cf
+import math
+import multiprocessing
+import os
+import sys
+import time
+
+from capbem.apps.output import MissingDependency
+from capbem.errors import CapbemError
+
+__all__ = ["results", "Progress"]
+
+
+def _serial(task, scene, points):
+    for p in points:
+        yield task(scene, *p)
+
+
+def _pool(task, scene, points, workers):
+    ctx = multiprocessing.get_context("spawn")
+    with cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as ex:
+        futures = [ex.submit(task, scene, *p) for p in points]
+        try:
+            for f in cf.as_completed(futures):
+                yield f.result()
+        finally:
+            for f in futures:
+                f.cancel()
+
+
+def _dask(task, scene, points, address):
+    try:
+        from distributed import Client, as_completed
+    except ImportError:
+        raise MissingDependency("--scheduler needs Dask distributed: pip install 'capbem[cluster]'") from None
+    try:
+        client = Client(address, timeout="20s")
+    except (OSError, TimeoutError) as exc:
+        raise CapbemError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
+
+    def finished():
+        try:
+            remote = client.scatter(scene, broadcast=True)
+            futures = [client.submit(task, remote, *p, pure=False) for p in points]
+            try:
+                for f in as_completed(futures):
+                    yield f.result()
+            finally:
+                client.cancel(futures)
+        finally:
+            client.close()
+
+    return finished()
+
+
+def results(task, scene, points, workers=None, scheduler=None):
+    """A generator of ``task(scene, *p)`` for every p in ``points``, in the order they finish.
+
+    ``scheduler`` (a Dask address) wins over ``workers`` (local processes,
+    default ``os.cpu_count()``; 1, or a single point, runs in this process).
+    """
+    if workers is None:
+        workers = os.cpu_count() or 1
+    if scheduler:
+        return _dask(task, scene, points, scheduler)
+    if workers > 1 and len(points) > 1:
+        return _pool(task, scene, points, min(workers, len(points)))
+    return _serial(task, scene, points)
+
+
+class Progress:
+    """A one-line progress report on stderr, only when it is a terminal."""
+
+    def __init__(self, total, done):
+        self.total, self.done, self.failed, self.t0 = total, done, 0, time.monotonic()
+        self.start = done
+        self.on = sys.stderr.isatty()
+
+    def point(self, ok):
+        self.done += 1
+        self.failed += not ok
+        if self.on:
+            el = time.monotonic() - self.t0
+            rate = (self.done - self.start) / el if el > 0 else 0.0
+            left = (self.total - self.done) / rate if rate > 0 else math.inf
+            eta = f", ~{left:.0f} s left" if math.isfinite(left) else ""
+            sys.stderr.write(f"\rcapbem map: {self.done}/{self.total} points, {self.failed} failed, "
+                             f"{el:.0f} s{eta}   ")
+            sys.stderr.flush()
+
+    def close(self):
+        if self.on:
+            sys.stderr.write("\n")
+            sys.stderr.flush()

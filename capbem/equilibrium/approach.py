@@ -1,0 +1,223 @@
+"""The force-approach curve: the separated bridge and the contact branch as one curve.
+
+One parameter s runs along the whole curve: s = b - b_touch <= 0 on the
+bridge (a = 0, traced in the meniscus radius b) and s = a >= 0 on the contact
+branch (traced in the contact radius, as every load curve is). Both meet at
+s = 0, the touch-down, where the lifted surface touches the apex; there the
+contact branch starts at a = 0+ with the same c, q, b and p0.
+
+A control is a function Z(s) along the curve: the approach Z = c, or, for a
+punch on a spring of dimensionless stiffness k whose base is at Z, Z = c + q/k
+(the spring force k (Z - c) balances the load q). The equilibria at a given
+Z are the roots of Z(s) = Z, and with the energy E = W(a, c) + k (Z - c)**2 / 2
+an equilibrium is stable where dZ/ds > 0: its Hessian determinant is
+-W_ac (dq/ds + k dc/ds), and -W_ac > 0 on both branches (a deep contact and a
+long bridge are stable under approach control). Stability therefore changes
+only at the extrema of Z(s), the folds, where the punch jumps. k -> infinity
+is approach control (dc/ds > 0), k -> 0 load control (dq/ds > 0, the sign
+the load curves of :mod:`capbem.equilibrium.continuation` use).
+"""
+
+from dataclasses import dataclass, field
+import math
+
+import numpy as np
+
+from capbem.calculus.roots import find_root, minimise
+from capbem.errors import CapbemError, NoEquilibrium
+from capbem.equilibrium.bridge import bridge_at_radius, touchdown
+from capbem.equilibrium.continuation import solve_at_radius
+
+__all__ = ["CurvePoint", "ApproachCurve", "trace_approach", "equilibria_at_position", "rupture_distance"]
+
+
+@dataclass(frozen=True)
+class CurvePoint:
+    """One equilibrium on the force-approach curve, dimensionless."""
+
+    s: float
+    branch: str  # "bridge" or "contact"
+    a: float
+    b: float
+    p0: float
+    c: float
+    q: float
+    volume: float
+    h_b: float
+    error_estimate: dict = field(default_factory=dict, compare=False)
+    solution: object = field(default=None, repr=False, compare=False)
+
+    @property
+    def thin_gap_ratio(self):
+        """h(b)/b, which the thin-gap Laplace law (1.2) assumes small."""
+        return self.h_b / self.b if self.b > 0 else 0.0
+
+    def position(self, stiffness=None):
+        """The control Z: the approach c, or the spring's base position c + q/k."""
+        return self.c if stiffness is None else self.c + self.q / stiffness
+
+
+def rupture_distance(problem):
+    """The separation at which a pendular bridge of volume V breaks, Lian, Thornton & Adams (1993).
+
+    D_rup = (1 + theta/2) V**(1/3), theta in radians; None for a fixed Laplace
+    pressure, whose bridge ends where its meniscus radius vanishes.
+    """
+    if problem.V is None:
+        return None
+    theta = math.acos(min(1.0, max(-1.0, problem.cos_theta)))
+    return (1.0 + 0.5 * theta) * problem.V ** (1.0 / 3.0)
+
+
+def _bridge_point(problem, b, b_touch):
+    st = bridge_at_radius(problem, b)
+    return CurvePoint(s=b - b_touch, branch="bridge", a=0.0, b=st.b, p0=st.p0, c=st.c, q=st.q,
+                      volume=st.volume, h_b=st.h_b, error_estimate={}, solution=st)
+
+
+def _contact_point(problem, a, seed=None):
+    sol = solve_at_radius(problem, a, seed)
+    return CurvePoint(s=a, branch="contact", a=sol.a, b=sol.b, p0=sol.p0, c=sol.c, q=sol.q,
+                      volume=sol.volume, h_b=sol.state.h_b, error_estimate=sol.error_estimate, solution=sol)
+
+
+@dataclass(frozen=True)
+class ApproachCurve:
+    """The traced curve, ascending in s, with its folds for one control.
+
+    ``points`` are CurvePoints ascending in s; ``folds`` the refined extrema of
+    Z(s) (ascending in s); ``touch`` the touch-down point; ``s_min`` the start
+    of the curve (the rupture of a fixed-volume bridge, or b -> 0 at a fixed
+    Laplace pressure); ``stiffness`` the spring (None: approach control).
+    """
+
+    problem: object
+    points: tuple
+    folds: tuple
+    touch: object
+    stiffness: object = None
+    ruptured_at: object = None
+
+    def position(self, pt):
+        return pt.position(self.stiffness)
+
+    def nodes(self):
+        """Points and folds together, ascending in s: the ends of the monotone pieces of Z."""
+        return sorted(self.points + self.folds, key=lambda p: p.s)
+
+    def point_at(self, s, seed=None):
+        """A fresh solve at the curve parameter s."""
+        if s <= 0:
+            return _bridge_point(self.problem, self.touch.b + s, self.touch.b)
+        return _contact_point(self.problem, s, seed)
+
+    def stable_between(self, p, q):
+        """Whether the monotone piece between nodes p and q (p.s < q.s) is stable: Z rises along s."""
+        return self.position(q) > self.position(p)
+
+
+def _bridge_points(problem, touch, z_lo, stiffness, samples=400):
+    """Bridge points from the far end of the range (or the rupture) to the touch-down."""
+    d_rup = rupture_distance(problem)
+    b_t = touch.b
+    grid = b_t * (1.0 - np.geomspace(1.0, 1e-9, samples))
+    grid = grid[grid > 0]
+    pts = []
+    for b in grid[::-1]:
+        try:
+            pt = _bridge_point(problem, float(b), b_t)
+        except NoEquilibrium:
+            break
+        pts.append(pt)
+        if d_rup is not None and pt.c < -d_rup:
+            break
+        if pt.position(stiffness) < z_lo and pt.c < touch.c - 0.0:
+            if d_rup is None or len(pts) > 2:
+                break
+    pts = pts[::-1]
+    ruptured = None
+    if d_rup is not None and pts and pts[0].c < -d_rup:
+        ruptured = _rupture_point(problem, pts[0], pts[1], d_rup, b_t)
+        pts = [ruptured] + pts[1:]
+    return pts, ruptured
+
+
+def _rupture_point(problem, outer, inner, d_rup, b_t):
+    b = find_root(lambda x: bridge_at_radius(problem, x).c + d_rup, outer.b, inner.b, xtol=1e-15 * inner.b)
+    return _bridge_point(problem, b, b_t)
+
+
+def _contact_points(problem, touch, z_hi, stiffness, samples):
+    """Contact points from a vanishing contact until the control passes z_hi."""
+    a = 1e-4 * touch.b
+    ratio = 10.0 ** (1.0 / max(4, samples // 6))
+    pts, seed = [], None
+    rmax = problem.profile.r_max
+    while True:
+        pt = _contact_point(problem, a, seed)
+        seed = pt.solution
+        pts.append(pt)
+        if pt.position(stiffness) > z_hi and len(pts) > 3:
+            return pts
+        a *= ratio
+        if a >= 0.5 * rmax or len(pts) > 40 * samples:
+            raise NoEquilibrium(f"the approach {z_hi:.6g} is not reached before the contact radius "
+                                f"reaches {a:.6g} (profile r_max = {rmax:.6g})")
+
+
+def _fold(curve, left, mid, right, maximum):
+    """Refine an extremum of Z(s) bracketed by three neighbouring points."""
+    sign = -1.0 if maximum else 1.0
+    seed = mid.solution if mid.branch == "contact" else None
+
+    def z(s):
+        return sign * curve.position(curve.point_at(s, seed))
+
+    s, _ = minimise(z, left.s, right.s, xatol=1e-9 * max(abs(right.s), abs(left.s)))
+    return curve.point_at(s, seed)
+
+
+def trace_approach(problem, z_lo, z_hi, stiffness=None, samples=60):
+    """The force-approach curve covering the control range [z_lo, z_hi], with its folds refined."""
+    touch_state = touchdown(problem)
+    touch = _bridge_point(problem, touch_state.b, touch_state.b)
+    bridge, ruptured = _bridge_points(problem, touch, z_lo, stiffness)
+    contact = _contact_points(problem, touch, z_hi, stiffness, samples)
+    pts = tuple(bridge[:-1]) + (touch,) + tuple(contact) if bridge else (touch,) + tuple(contact)
+    curve = ApproachCurve(problem, pts, (), touch, stiffness, ruptured)
+    z = np.array([curve.position(p) for p in pts])
+    folds = []
+    for i in range(1, len(pts) - 1):
+        if (z[i] - z[i - 1]) * (z[i + 1] - z[i]) < 0:
+            folds.append(_fold(curve, pts[i - 1], pts[i], pts[i + 1], maximum=z[i] > z[i - 1]))
+    return ApproachCurve(problem, pts, tuple(folds), touch, stiffness, ruptured)
+
+
+def _root_on_piece(curve, p, q, target):
+    seed = p.solution if p.branch == "contact" else None
+    if p.s < 0 < q.s:
+        raise ValueError("a monotone piece never straddles the touch-down")
+
+    def g(s):
+        return curve.position(curve.point_at(s, seed)) - target
+
+    s = find_root(g, p.s, q.s, xtol=1e-14 * max(abs(p.s), abs(q.s), 1e-300))
+    return curve.point_at(s, seed)
+
+
+def equilibria_at_position(curve, target):
+    """Every equilibrium at control value ``target``, ascending in s, each as (CurvePoint, stable)."""
+    nodes = curve.nodes()
+    found = []
+    for p, q in zip(nodes[:-1], nodes[1:]):
+        zp, zq = curve.position(p) - target, curve.position(q) - target
+        if zp == 0.0:
+            found.append((p, curve.stable_between(p, q)))
+        elif zp * zq < 0:
+            found.append((_root_on_piece(curve, p, q, target), curve.stable_between(p, q)))
+    if nodes and curve.position(nodes[-1]) == target:
+        found.append((nodes[-1], curve.stable_between(nodes[-2], nodes[-1])))
+    if not found:
+        raise NoEquilibrium(f"no equilibrium at position {target:.6g} on the traced curve "
+                            f"[{curve.position(nodes[0]):.6g}, {curve.position(nodes[-1]):.6g}]")
+    return found

@@ -1,0 +1,153 @@
+"""The separated liquid bridge: no contact (a = 0), a meniscus of radius b at approach c < c_touch.
+
+The punch apex is at the approach c (c < 0 is a separation D = -c). The
+liquid wets r < b and pulls with the Laplace pressure p0, a uniform suction on
+the disk of radius b, which lifts the surface by p0 U(r) with U the disk
+displacement of the BEM operator (2.3), U(r) = 4 b E(r/b) in units of p*. The
+gap, Laplace's law (1.2) and the volume (1.6) read
+
+    h(r) = f(r) - c - p0 U(r),       (p0 [+ K/b]) h(b) = 2 K cos(theta),
+    V    = 2 pi int_0^b r f dr - pi c b**2 - p0 L_V b**3,    L_V = 2 pi int_0^1 rho U_1 d rho,
+
+and the load is q = -p0 pi b**2. At a given meniscus radius b these are
+explicit: under a fixed p0 Laplace gives c; under a fixed volume the volume
+gives c as affine in p0 and Laplace becomes a quadratic in p0, of which the
+root continuous with the rigid one is taken. So the branch is traced in b
+without any iteration. The lifted surface touches the apex when
+h(0) = -c - p0 U(0) = 0: there the contact branch starts at a = 0+
+(:func:`touchdown`). With ``effects.outer_deformation`` off the surface is
+rigid (U = 0), which is the rigid thin-gap bridge.
+"""
+
+from dataclasses import dataclass
+from functools import lru_cache
+import math
+
+import numpy as np
+
+from capbem.bem.basis import disk_displacement
+from capbem.calculus.quadrature import tanh_sinh
+from capbem.calculus.roots import find_root
+from capbem.errors import NoEquilibrium
+from capbem.model.meniscus import laplace_gap, rigid_volume
+
+__all__ = ["BridgeState", "bridge_at_radius", "touchdown", "lift_coefficients"]
+
+
+@dataclass(frozen=True)
+class BridgeState:
+    """One separated-bridge equilibrium, dimensionless (lengths in L, pressures in p*, forces in p* L**2)."""
+
+    b: float
+    p0: float
+    c: float
+    q: float
+    volume: float
+    h_b: float
+    h_axis: float
+
+    a = 0.0
+
+    @property
+    def thin_gap_ratio(self):
+        """h(b)/b: the thin-gap Laplace law (1.2) assumes it small."""
+        return self.h_b / self.b
+
+
+@lru_cache(maxsize=None)
+def lift_coefficients():
+    """(U(0), U(b), L_V) of the unit suction on the unit disk, from the BEM disk displacement.
+
+    Closed forms (tests/test_bridge.py checks them): U(0) = 2 pi, U(1) = 4,
+    L_V = 2 pi * 4 * int_0^1 rho E(rho) d rho = 16 pi / 3.
+    """
+    u0, u1 = disk_displacement(np.array([0.0, 1.0]), 1.0)
+    x, w = tanh_sinh()
+    lift_volume = 2.0 * math.pi * float(np.sum(w * x * disk_displacement(x, 1.0)))
+    return float(u0), float(u1), lift_volume
+
+
+def _lifts(problem):
+    if not problem.effects.outer_deformation:
+        return 0.0, 0.0, 0.0
+    return lift_coefficients()
+
+
+def bridge_at_radius(problem, b):
+    """The bridge equilibrium whose meniscus radius is b (fixed V or fixed P0 as the problem says).
+
+    Raises NoEquilibrium when no bridge of this radius holds the liquid (the
+    quadratic for p0 has no positive root, or the gap at b would close).
+    """
+    if not b > 0 or b >= problem.profile.r_max:
+        raise NoEquilibrium(f"a bridge radius must lie in (0, r_max = {problem.profile.r_max:.6g}), got {b:.6g}")
+    u_axis, u_edge, l_vol = _lifts(problem)
+    f_b = float(problem.profile(b))
+    v_rigid = rigid_volume(problem, 0.0, b)
+    if problem.P0 is not None:
+        p0 = problem.P0
+        c = f_b - u_edge * b * p0 - laplace_gap(problem, p0, b)
+        volume = v_rigid - math.pi * c * b * b - l_vol * p0 * b ** 3
+    else:
+        p0 = _volume_pressure(problem, b, f_b, v_rigid, u_edge, l_vol)
+        c = (v_rigid - l_vol * p0 * b ** 3 - problem.V) / (math.pi * b * b)
+        volume = problem.V
+    h_b = f_b - c - u_edge * b * p0
+    if not (h_b > 0 and math.isfinite(c)):
+        raise NoEquilibrium(f"no liquid bridge of radius b = {b:.6g}: the gap at b would close")
+    return BridgeState(b=b, p0=p0, c=c, q=-p0 * math.pi * b * b, volume=volume, h_b=h_b,
+                       h_axis=-c - u_axis * b * p0)
+
+
+def _volume_pressure(problem, b, f_b, v_rigid, u_edge, l_vol):
+    """p0 at fixed volume and radius b: the positive root of (p0 + az)(G + beta p0) = 2 K cos(theta).
+
+    G is the gap at b with the lift removed, beta = b (L_V/pi - U(b)) its
+    growth per unit p0 (the volume constraint lowers c as p0 lifts the surface).
+    The root is written without cancellation; beta = 0 is the rigid case.
+    """
+    k2 = 2.0 * problem.K * problem.cos_theta
+    az = problem.K / b if problem.effects.azimuthal_curvature else 0.0
+    G = f_b - (v_rigid - problem.V) / (math.pi * b * b)
+    beta = b * (l_vol / math.pi - u_edge)
+    lin = G + beta * az
+    free = k2 - az * G
+    disc = lin * lin + 4.0 * beta * free
+    if not (free > 0 and disc >= 0):
+        raise NoEquilibrium(f"no liquid bridge of radius b = {b:.6g} holds the volume V = {problem.V:.6g}")
+    den = lin + math.sqrt(disc)
+    if not den > 0:
+        raise NoEquilibrium(f"no liquid bridge of radius b = {b:.6g} holds the volume V = {problem.V:.6g}")
+    return 2.0 * free / den
+
+
+def _axis_gap(problem, b):
+    try:
+        return bridge_at_radius(problem, b).h_axis
+    except NoEquilibrium:
+        return -math.inf
+
+
+def touchdown(problem):
+    """The bridge whose lifted surface just touches the apex (h(0) = 0): where contact begins.
+
+    h(0) falls monotonically with b from +inf (fixed V: an infinitely long
+    bridge) or from the Kelvin gap (fixed P0) to negative values, so the
+    root is bracketed by doubling b from a small start.
+    """
+    rmax = problem.profile.r_max
+    scale = (problem.V ** (1.0 / 3.0)) if problem.V is not None else 1.0
+    lo = 1e-6 * scale
+    while _axis_gap(problem, lo) <= 0:
+        lo *= 0.01
+        if lo < 1e-300:
+            raise NoEquilibrium("no separated bridge exists for this liquid: the surface touches at once")
+    hi = 2.0 * lo
+    while _axis_gap(problem, hi) > 0:
+        lo, hi = hi, 2.0 * hi
+        if hi >= rmax:
+            raise NoEquilibrium(f"the bridge reaches the edge of the punch profile (r_max = {rmax:.6g}) "
+                                "before the surface touches it")
+    b = find_root(lambda x: _axis_gap(problem, x) if math.isfinite(_axis_gap(problem, x)) else -1.0,
+                  lo, hi, xtol=1e-15 * hi)
+    return bridge_at_radius(problem, b)

@@ -1,0 +1,206 @@
+"""Approach and retract: the quasi-static path of a punch along the force-approach curve.
+
+The control Z (the approach, or the spring's base position) runs up from
+z_lo to z_hi and back. The punch follows a stable piece of the curve
+(dZ/ds > 0, :mod:`capbem.equilibrium.approach`) until the piece ends at a
+fold; there it jumps, at the same Z, to the nearest stable equilibrium
+further along the direction of travel, or, when none exists, the liquid
+bridge fails and the punch is free (no liquid, no contact: q = 0).
+
+Where the liquid comes from is the scene's choice:
+
+* ``"bridge"`` (fixed volume): the bridge is there from the start and keeps its
+  volume both ways; it breaks at the rupture distance of Lian, Thornton &
+  Adams (1993), after which the punch is free;
+* ``"contact"`` (fixed volume): nothing acts until the punch touches the
+  surface (c = 0); the meniscus of the given volume forms there at once;
+* ``"kelvin"`` (fixed Laplace pressure): liquid condenses once the gap at the
+  axis falls below the Kelvin gap h_K (c > -h_K with the surface still flat)
+  and keeps that pressure both ways; it evaporates where the bridge folds.
+
+The dissipated work is the loop integral of q dZ (trapezoidal over the rows;
+jumps at constant Z add nothing), which is the area between approach and
+retract.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from capbem.errors import NoEquilibrium
+from capbem.equilibrium.approach import CurvePoint, equilibria_at_position, trace_approach
+from capbem.model.meniscus import laplace_gap
+
+__all__ = ["PathRow", "Jump", "ForceDistance", "approach_retract", "FORMATIONS"]
+
+FORMATIONS = ("bridge", "contact", "kelvin")
+
+
+@dataclass(frozen=True)
+class PathRow:
+    """One row of the force-distance curve: the control Z, the state, its branch, the direction."""
+
+    position: float
+    point: object  # CurvePoint, or None when the punch is free
+    direction: str
+    stable: bool
+
+    @property
+    def branch(self):
+        return self.point.branch if self.point is not None else "none"
+
+    @property
+    def c(self):
+        return self.point.c if self.point is not None else self.position
+
+    @property
+    def q(self):
+        return self.point.q if self.point is not None else 0.0
+
+
+@dataclass(frozen=True)
+class Jump:
+    """A jump at constant control: from one state to another (None: the free punch)."""
+
+    direction: str
+    position: float
+    start: object
+    end: object
+    kind: str  # "fold", "condensation", "formation", "rupture"
+
+
+@dataclass(frozen=True)
+class ForceDistance:
+    """An approach-retract curve: rows in travel order, the jumps, the pull-off and the dissipated work."""
+
+    rows: tuple
+    jumps: tuple
+    pulloff: object
+    dissipated_work: float
+    curve: object
+
+
+def _free_until(formation, problem):
+    """The control at which liquid first acts on approach (None: from the start)."""
+    if formation == "contact":
+        return 0.0
+    if formation == "kelvin":
+        return -laplace_gap(problem, problem.P0, None)
+    return None
+
+
+def _stable_pieces(curve):
+    """Monotone pieces (start node, end node) with Z rising along s, ascending in s."""
+    nodes = curve.nodes()
+    return [(p, q) for p, q in zip(nodes[:-1], nodes[1:]) if curve.stable_between(p, q)]
+
+
+def _landing(curve, target, after=None, before=None):
+    """The stable equilibrium at ``target`` nearest in s beyond ``after`` (or below ``before``)."""
+    roots = [pt for pt, stable in _roots(curve, target) if stable]
+    if after is not None:
+        roots = [p for p in roots if p.s > after]
+        return min(roots, key=lambda p: p.s) if roots else None
+    roots = [p for p in roots if before is None or p.s < before]
+    return max(roots, key=lambda p: p.s) if roots else None
+
+
+def _roots(curve, target):
+    try:
+        return equilibria_at_position(curve, target)
+    except NoEquilibrium:
+        return []
+
+
+def _piece_of(pieces, pt):
+    for k, (p, q) in enumerate(pieces):
+        if p.s - 1e-14 * abs(p.s) <= pt.s <= q.s + 1e-14 * abs(q.s):
+            return k
+    raise NoEquilibrium(f"the state at s = {pt.s:.6g} lies on no stable piece of the curve")
+
+
+def _sweep(curve, pieces, start, z_end, direction):
+    """Rows and jumps from the stable state ``start`` while Z runs to z_end (up or down)."""
+    up = direction == "approach"
+    rows, jumps, pt = [], [], start
+    while pt is not None:
+        k = _piece_of(pieces, pt)
+        lo, hi = pieces[k]
+        inner = [p for p in curve.points if lo.s < p.s < hi.s]
+        path = [p for p in inner if (p.s > pt.s if up else p.s < pt.s)]
+        path = path if up else path[::-1]
+        rows.append(PathRow(curve.position(pt), pt, direction, True))
+        end = hi if up else lo
+        for p in path + [end]:
+            z = curve.position(p)
+            if (z >= z_end) if up else (z <= z_end):
+                last = _landing_on_piece(curve, lo, hi, z_end)
+                rows.append(PathRow(z_end, last, direction, True))
+                return rows, jumps
+            if p is not end:
+                rows.append(PathRow(z, p, direction, True))
+        z_fold = curve.position(end)
+        rows.append(PathRow(z_fold, end, direction, True))
+        nxt = _landing(curve, z_fold, after=end.s) if up else _landing(curve, z_fold, before=end.s)
+        kind = "fold" if nxt is not None else "rupture"
+        jumps.append(Jump(direction, z_fold, end, nxt, kind))
+        if nxt is None:
+            rows.append(PathRow(z_fold, None, direction, True))
+            rows.append(PathRow(z_end, None, direction, True))
+            return rows, jumps
+        pt = nxt
+    return rows, jumps
+
+
+def _landing_on_piece(curve, lo, hi, target):
+    roots = [p for p, _ in _roots(curve, target) if lo.s <= p.s <= hi.s]
+    if not roots:
+        raise NoEquilibrium(f"no equilibrium at the range end {target:.6g} on its piece of the curve")
+    return roots[0]
+
+
+def approach_retract(problem, z_lo, z_hi, stiffness=None, formation="bridge", samples=60):
+    """The approach from z_lo to z_hi and the retract back, with every jump.
+
+    Returns a :class:`ForceDistance`. Raises NoEquilibrium when the range
+    never reaches the state where the liquid acts, or when a fixed-volume
+    bridge would start beyond its rupture distance.
+    """
+    if formation not in FORMATIONS:
+        raise ValueError(f"formation must be one of {FORMATIONS}, got {formation!r}")
+    curve = trace_approach(problem, z_lo, z_hi, stiffness, samples)
+    pieces = _stable_pieces(curve)
+    z_free = _free_until(formation, problem)
+    rows, jumps = [], []
+    if z_free is None:
+        start = _landing(curve, z_lo, before=np.inf)
+        if start is None or (curve.ruptured_at is not None and curve.position(curve.ruptured_at) > z_lo):
+            raise NoEquilibrium(f"no bridge at the start of the approach {z_lo:.6g}: it lies beyond "
+                                "the rupture distance; start closer or let the meniscus form at contact")
+    else:
+        if not z_lo < z_free < z_hi:
+            raise NoEquilibrium(f"the approach range [{z_lo:.6g}, {z_hi:.6g}] never reaches the position "
+                                f"{z_free:.6g} where the liquid forms")
+        rows += [PathRow(z_lo, None, "approach", True), PathRow(z_free, None, "approach", True)]
+        start = _landing(curve, z_free, after=0.0 if formation == "contact" else -np.inf)
+        if start is None:
+            raise NoEquilibrium(f"no stable state for the liquid to form into at {z_free:.6g}")
+        jumps.append(Jump("approach", z_free, None, start, formation if formation == "contact" else "condensation"))
+    up, j_up = _sweep(curve, pieces, start, z_hi, "approach")
+    down, j_down = _sweep(curve, pieces, up[-1].point, z_lo, "retract")
+    rows += up + down
+    jumps += j_up + j_down
+    return ForceDistance(tuple(rows), tuple(jumps), _pulloff(rows), _work(rows), curve)
+
+
+def _pulloff(rows):
+    """The most tensile load on the retract, the pull-off an AFM reads off its curve."""
+    back = [r for r in rows if r.direction == "retract" and r.point is not None]
+    return min(back, key=lambda r: r.q) if back else None
+
+
+def _work(rows):
+    """Loop integral of q dZ over the rows in travel order (trapezoidal)."""
+    z = np.array([r.position for r in rows])
+    q = np.array([r.q for r in rows])
+    return float(np.sum(0.5 * (q[1:] + q[:-1]) * np.diff(z)))

@@ -1,0 +1,70 @@
+"""The independent re-check of a converged state: residuals of (1.2)-(1.7) at new points."""
+
+import math
+
+import numpy as np
+
+from capbem.calculus.quadrature import tanh_sinh
+from capbem.errors import ConvergenceError
+from capbem.model.meniscus import gap, laplace_ratio
+
+__all__ = ["check_residuals"]
+
+
+def check_residuals(problem, state):
+    """Relative residuals re-evaluated independently of the solve, keyed by equation.
+
+    contact (1.3), edge (1.4), load (1.7) and, with the meniscus, laplace (1.2)
+    and volume (1.6). The displacement is evaluated at new points (midway
+    between the collocation points, and tanh-sinh nodes on the annulus), the
+    volume and the load by direct quadrature of the gap and of the pressure
+    instead of the reciprocity and moment identities the solve uses.
+    """
+    try:
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            out = _residuals(problem, state)
+    except ArithmeticError:
+        out = {"overflow": math.inf}
+    if not all(math.isfinite(v) for v in out.values()):
+        raise ConvergenceError("the residual re-check is not finite: the state is beyond what double "
+                               "precision resolves")
+    return out
+
+
+def _residuals(problem, state):
+    op = state.operator
+    resp = state.response
+    a, b, p0 = state.a, state.b, state.p0
+    prof = problem.profile
+    out = {}
+    # midway between consecutive collocation points, where the residual is largest
+    pts = op.points
+    rho = 0.5 * (pts[:-1] + pts[1:])
+    u = op.displacement(resp, p0, a * rho)
+    target = state.c - prof(a * rho)
+    out["contact"] = float(np.max(np.abs(u - target)) / max(abs(state.c), np.max(np.abs(target)), 1e-300))
+    out["edge"] = float(abs(op.pressure(resp, p0, np.array([a]))[0] + p0) / max(p0, abs(resp.q_dry) / (a * a), 1e-300))
+    x, w = tanh_sinh(1.0 / 6.0, 3.2)
+    # ring by ring: the expansion is discontinuous across ring edges
+    edges = a * op.basis.mesh.array()
+    q_contact = 0.0
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        r = lo + (hi - lo) * x
+        q_contact += 2 * math.pi * (hi - lo) * float(np.sum(w * r * op.pressure(resp, p0, r)))
+    q = q_contact - p0 * math.pi * (b * b - a * a) if problem.effects.meniscus else q_contact
+    out["load"] = float(abs(q - state.q) / max(abs(state.q), abs(state.q_dry), 1e-300))
+    if problem.effects.meniscus:
+        rr = a + (b - a) * x
+        if problem.effects.outer_deformation:
+            u_a = op.displacement(resp, p0, np.array([a]))[0]
+            u_b = op.displacement(resp, p0, np.array([b]))[0]
+            h = gap(prof, a, rr, op.displacement(resp, p0, rr), u_a)
+            # u(b) - u(a) differenced first: this rounding is the one the residual was always reported with
+            hb = float(gap(prof, a, b, float(u_b - u_a)))
+        else:
+            h, hb = gap(prof, a, rr), float(gap(prof, a, b))
+        out["laplace"] = float(abs(laplace_ratio(problem, b, p0, hb) - 1.0))
+        vol = 2 * math.pi * (b - a) * float(np.sum(w * rr * h))
+        ref = problem.V if problem.V is not None else state.volume
+        out["volume"] = float(abs(vol / ref - 1.0))
+    return out

@@ -1,0 +1,135 @@
+"""The meniscus relations, written once: Laplace's law (1.2), the gap (1.1), the rigid-gap volume (1.6).
+
+With the rigid gap h = f(r) - f(a) they give the paper's simplified approach
+(2.21)-(2.22) for any profile, computed by quadrature; the BEM solve starts
+from it. A start is the tuple (a, delta, p0) with b = a (1 + delta).
+"""
+
+import math
+
+import numpy as np
+
+from capbem.calculus.quadrature import tanh_sinh
+from capbem.calculus.roots import find_root
+from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium
+
+__all__ = ["gap", "laplace_ratio", "laplace_pressure", "rigid_volume", "rigid_laplace_pressure",
+           "simplified_geometry", "simplified_contact_radius", "start"]
+
+
+def gap(profile, a, r, u=None, u_a=0.0):
+    """The gap h(r) = f(r) - f(a) (1.1), plus u(r) - u(a) when the displacement u = u(r) is given."""
+    h = profile(r) - profile(a)
+    return h if u is None else h + u - u_a
+
+
+def _azimuthal(problem, b):
+    """The second meniscus curvature K/b of (1.2), when it is switched on."""
+    return problem.K / b if problem.effects.azimuthal_curvature else 0.0
+
+
+def laplace_ratio(problem, b, p0, h_b):
+    """(p0 [+ K/b]) h(b) / (2 K cos theta): 1 where Laplace's law (1.2) holds."""
+    return (p0 + _azimuthal(problem, b)) * h_b / (2.0 * problem.K * problem.cos_theta)
+
+
+def laplace_pressure(problem, b, h_b):
+    """The Laplace pressure p0 = 2 K cos(theta) / h(b) [- K/b] of (1.2); infinite for a closed gap."""
+    if h_b == 0.0:  # f(b) = f(a) in floating point: a contact radius too small to resolve the gap
+        return math.inf
+    return 2.0 * problem.K * problem.cos_theta / h_b - _azimuthal(problem, b)
+
+
+def rigid_volume(problem, a, b, rule=None):
+    """Meniscus volume 2 pi int_a^b r (f(r) - f(a)) dr with the rigid gap (1.6), by tanh-sinh."""
+    x, w = rule or tanh_sinh()
+    r = a + (b - a) * x
+    return 2.0 * math.pi * ((b - a) * float(np.sum(w * r * gap(problem.profile, a, r))))
+
+
+def rigid_laplace_pressure(problem, a, b):
+    """Laplace pressure (1.2) with the rigid gap h(b) = f(b) - f(a)."""
+    return laplace_pressure(problem, b, float(gap(problem.profile, a, b)))
+
+
+def start(a, b, p0):
+    """The Newton start (a, delta, p0) of a state with contact radius a and meniscus radius b."""
+    return a, b / a - 1.0 if b > a else 0.0, p0
+
+
+def _root(f, lo, hi, xtol, what):
+    """find_root, with its own failures (no sign change, no convergence) as a ConvergenceError."""
+    try:
+        return find_root(f, lo, hi, xtol=xtol)
+    except CapbemError:
+        raise
+    except (RuntimeError, ValueError) as exc:
+        raise ConvergenceError(f"{what}: {exc}") from None
+
+
+def _checked(f, what):
+    """f with floating-point warnings off; a NaN, which no bracket can use, is a ConvergenceError."""
+    def checked(x):
+        with np.errstate(all="ignore"):
+            v = f(x)
+        if math.isnan(v):
+            raise ConvergenceError(f"{what} is not finite: the profile or the liquid is beyond what double "
+                                   "precision resolves")
+        return v
+    return checked
+
+
+def _log(v):
+    return math.log(v) if v > 0 else (-math.inf if v == 0 else math.nan)
+
+
+def simplified_geometry(problem, a):
+    """Meniscus radius and Laplace pressure with the outer deformation ignored: (b, p0).
+
+    The rigid gap h = f(r) - f(a) in (1.2) and (1.6): the paper's simplified
+    approach (2.21)-(2.22) for any profile.
+    """
+    rule = tanh_sinh()
+    rmax = problem.profile.r_max
+
+    if problem.P0 is not None:
+        def g(b):
+            return rigid_laplace_pressure(problem, a, b) - problem.P0
+    else:
+        def g(b):
+            return rigid_volume(problem, a, b, rule) - problem.V
+    g = _checked(g, f"the rigid-gap meniscus at a = {a:.6g}")
+
+    lo = a * (1.0 + 1e-14)
+    hi = min(a * 2.0, rmax * (1.0 - 1e-12))
+    while g(hi) * g(lo) > 0:
+        if hi >= rmax * (1.0 - 1e-12) or hi > 1e12 * max(a, 1e-300):
+            raise NoEquilibrium(
+                f"no meniscus radius fits the liquid at a = {a:.6g} with the rigid gap"
+                + (f" within the profile (r_max = {rmax:.6g})" if math.isfinite(rmax) else "")
+            )
+        hi = min(a + 2.0 * (hi - a), rmax * (1.0 - 1e-12))
+    b = _root(g, lo, hi, 1e-15 * a, f"the rigid-gap meniscus radius at a = {a:.6g}")
+    p0 = problem.P0 if problem.P0 is not None else rigid_laplace_pressure(problem, a, b)
+    return b, p0
+
+
+def simplified_contact_radius(problem, g):
+    """Contact radius and Laplace pressure of the simplified approach at fixed gamma = a/b: (a, p0)."""
+    prof = problem.profile
+
+    def resid(log_a):
+        a = math.exp(log_a)
+        b = a / g
+        if problem.P0 is not None:
+            return _log(laplace_ratio(problem, b, problem.P0, float(gap(prof, a, b))))
+        return _log(rigid_volume(problem, a, b) / problem.V)
+
+    resid = _checked(resid, f"the rigid-gap meniscus at gamma = {g}")
+
+    lo, hi = math.log(1e-12), math.log(min(1e6, prof.r_max * g * 0.999))
+    if resid(lo) * resid(hi) > 0:
+        raise NoEquilibrium(f"no contact radius fits gamma = {g} with the rigid gap")
+    a = math.exp(_root(resid, lo, hi, 1e-14, f"the rigid-gap contact radius at gamma = {g}"))
+    p0 = problem.P0 if problem.P0 is not None else rigid_laplace_pressure(problem, a, a / g)
+    return a, p0

@@ -1,0 +1,140 @@
+"""The [punch] table: the profile kinds, their keys, and the profile table files.
+
+:func:`read_punch` returns a :class:`Punch`, the profile in the scene's units
+with what the profile itself does not keep (the radius that set a power law's
+A, a table's path), so that the scene's echo is built from it.
+"""
+
+import csv
+from dataclasses import dataclass
+from pathlib import Path
+
+from capbem.scene.validate import show
+from capbem.model.profiles import PolynomialProfile, PowerProfile, SphereProfile, TableProfile
+
+__all__ = ["PROFILE_KEYS", "N_MAX", "Punch", "read_punch", "read_table"]
+
+#: The keys of each punch profile kind (besides ``profile``).
+PROFILE_KEYS = {
+    "power": ("n", "A", "radius"),
+    "sphere": ("radius",),
+    "polynomial": ("terms",),
+    "table": ("file",),
+}
+
+
+#: Largest power-law exponent n: beyond it f = r**(2n) is a flat punch with a sharp edge at r = L,
+#: which a smooth-profile solve does not resolve (and r**(2n) leaves the floating-point range).
+N_MAX = 100.0
+
+
+@dataclass(frozen=True)
+class Punch:
+    """A [punch] as given.
+
+    profile : the profile in the scene's units (SI: metres).
+    radius : R of a power law given as radius (A = 1/(2R)), else None.
+    file : the resolved path of a table profile, else None.
+    """
+
+    profile: object
+    radius: float | None = None
+    file: str | None = None
+
+    def to_dict(self, units):
+        """The [punch] table as the echo prints it."""
+        p = self.profile
+        if isinstance(p, PowerProfile):
+            scale = {} if units == "paper" else {"A": p.A} if self.radius is None else {"radius": self.radius}
+            return {"profile": "power", "n": p.n, **scale}
+        if isinstance(p, SphereProfile):
+            return {"profile": "sphere", "radius": p.radius}
+        if isinstance(p, TableProfile):
+            return {"profile": "table", "file": self.file}
+        return {"profile": "polynomial", "terms": [list(t) for t in p.terms]}
+
+
+def _resolve(file, source):
+    path = Path(file).expanduser()
+    if not path.is_absolute():
+        base = Path(source).parent if source else Path.cwd()
+        path = base / path
+    return path.resolve()
+
+
+def read_table(sec, k, file):
+    """Read a profile CSV (header ``r,f``; '#' lines are comments) into a Punch holding a TableProfile."""
+    path = _resolve(file, sec.source)
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+        rows = [
+            (i, row)
+            for i, row in enumerate(csv.reader(lines), start=1)
+            if row and not row[0].lstrip().startswith("#") and any(c.strip() for c in row)
+        ]
+    except (OSError, ValueError, csv.Error) as exc:
+        raise sec.error(k, f"{sec.key(k)} = {show(file)}: cannot read the profile table {path}: {exc}") from None
+    if not rows or [c.strip().lower() for c in rows[0][1]] != ["r", "f"]:
+        raise sec.error(k, f"{sec.key(k)} = {show(file)}: the table {path} must start with the header row 'r,f'")
+    r, f = [], []
+    for i, row in rows[1:]:
+        try:
+            if len(row) != 2:
+                raise ValueError
+            r.append(float(row[0]))
+            f.append(float(row[1]))
+        except ValueError:
+            raise sec.error(
+                k, f"{sec.key(k)} = {show(file)}: line {i} of {path} must hold two numbers r,f, got {show(','.join(row))}"
+            ) from None
+    try:
+        return Punch(TableProfile(tuple(r), tuple(f)), file=str(path))
+    except ValueError as exc:
+        raise sec.error(k, f"{sec.key(k)} = {show(file)}: {exc}") from None
+
+
+def read_punch(sec, units):
+    """The Punch of a [punch] section, its profile in the scene's units."""
+    kind = sec.choice("profile", PROFILE_KEYS)
+    allowed = ("profile",) + PROFILE_KEYS[kind]
+    elsewhere = {
+        k: f'it belongs to another profile; profile = "{kind}" takes {", ".join(allowed)}'
+        for keys in PROFILE_KEYS.values()
+        for k in keys
+        if k not in allowed
+    }
+    if kind == "power" and units == "paper":
+        hint = "in paper units A = 1 (lengths are in units of L = A**(-1/(2n-1))); give A or radius only with units = \"si\""
+        elsewhere.update(A=hint, radius=hint)
+        allowed = ("profile", "n")
+    sec.only(allowed, elsewhere)
+    if kind == "power":
+        n = sec.number("n", lo=0.5, hi=N_MAX, hi_open=False,
+                       what=f"a real number > 0.5 and <= {N_MAX:g} (f = A r**(2n))")
+        if units == "paper":
+            return Punch(PowerProfile(n, 1.0))
+        which = sec.one_of(("A", "radius"), "scale of the power law")
+        if which == "A":
+            return Punch(PowerProfile(n, sec.positive("A", what="a positive number (m**(1-2n))")))
+        radius = sec.positive("radius", what="a positive radius (m)")
+        if n != 1.0:
+            raise sec.error("radius", f"punch.radius (A = 1/(2R)) applies only to n = 1; for n = {n:g} give A")
+        return Punch(PowerProfile(1.0, 1.0 / (2.0 * radius)), radius=radius)
+    if kind == "sphere":
+        return Punch(SphereProfile(sec.positive("radius", what="a positive radius")))
+    if kind == "table":
+        return read_table(sec, "file", sec.string("file"))
+    terms = sec.data.get("terms")
+    if terms is None:
+        raise sec.error("terms", "punch.terms is required for profile = \"polynomial\": terms = [[coefficient, power], ...]")
+    if not isinstance(terms, (list, tuple)) or not terms:
+        raise sec.error("terms", f"punch.terms must be a non-empty array of [coefficient, power] pairs, got {show(terms)}")
+    pairs = []
+    for term in terms:
+        if not isinstance(term, (list, tuple)) or len(term) != 2:
+            raise sec.error("terms", f"each entry of punch.terms must be a pair [coefficient, power], got {show(term)}")
+        pairs.append(tuple(sec.real_value("terms", t, "a pair of finite numbers [coefficient, power]") for t in term))
+    try:
+        return Punch(PolynomialProfile(tuple(pairs)))
+    except ValueError as exc:
+        raise sec.error("terms", f"punch.terms = {show(terms)}: {exc}") from None
