@@ -17,7 +17,7 @@ from capbem.model.profiles import PowerProfile
 from capbem.model.units import SOLUTION_QUANTITIES
 from capbem.scene.sections import effects_dict
 
-__all__ = ["Result", "Curve", "solution_dict"]
+__all__ = ["Result", "Curve", "ForceCurve", "solution_dict"]
 
 
 def _finite(x):
@@ -106,3 +106,80 @@ class Curve:
         data = np.array([[r[block][k] for k in names] for r in rows]) if names else np.empty((0, 0))
         stable = [r["stable"] for r in rows]
         return names, data, stable
+
+
+#: Columns of a force-distance CSV, with the kind of quantity that sets their unit.
+FORCE_COLUMNS = (("position", "length"), ("c", "length"), ("q", "force"), ("a", "length"), ("b", "length"),
+                 ("p0", "pressure"), ("volume", "volume"))
+#: Above this h(b)/b the thin-gap Laplace law (1.2) is flagged as stretched (docs/force_distance.md).
+THIN_GAP_LIMIT = 0.2
+
+
+def _row_values(row):
+    pt = row.point
+    if pt is None:
+        return {"position": row.position, "c": row.c, "q": 0.0, "a": 0.0, "b": 0.0, "p0": 0.0, "volume": 0.0}
+    return {"position": row.position, "c": pt.c, "q": pt.q, "a": pt.a, "b": pt.b, "p0": pt.p0,
+            "volume": pt.volume}
+
+
+@dataclass(frozen=True)
+class ForceCurve:
+    """An approach-retract force-distance curve (equilibrium.path.ForceDistance) of one scene.
+
+    Positions, forces and the dissipated work convert to SI for SI scenes; q
+    is compressive positive, c the approach (c < 0 a separation), position the
+    control (the approach, or the spring's base position).
+    """
+
+    scene: object
+    curve: object
+    elapsed_s: float
+
+    def _convert(self, kind, x):
+        return _finite(self.scene.scaling.from_paper(kind, x))
+
+    def rows(self):
+        """The rows as dicts in the scene's units, with branch, stability, direction and validity flags."""
+        out = []
+        for row in self.curve.rows:
+            vals = {name: self._convert(kind, v) for (name, kind), v in
+                    zip(FORCE_COLUMNS, _row_values(row).values())}
+            ratio = row.point.thin_gap_ratio if row.point is not None else 0.0
+            vals.update(branch=row.branch, stable=row.stable, direction=row.direction,
+                        thin_gap_ratio=float(ratio), thin_gap_ok=bool(ratio <= THIN_GAP_LIMIT))
+            out.append(vals)
+        return out
+
+    def _state(self, pt, position):
+        if pt is None:
+            return {"branch": "none", "position": self._convert("length", position), "q": 0.0}
+        return {"branch": pt.branch, "position": self._convert("length", position),
+                "c": self._convert("length", pt.c), "q": self._convert("force", pt.q),
+                "a": self._convert("length", pt.a), "b": self._convert("length", pt.b)}
+
+    def jumps(self):
+        return [{"direction": j.direction, "kind": j.kind, "position": self._convert("length", j.position),
+                 "from": self._state(j.start, j.position), "to": self._state(j.end, j.position)}
+                for j in self.curve.jumps]
+
+    def dissipated_work(self):
+        """The hysteresis work, the loop integral of q dZ: J in SI, p* L**3 in paper units."""
+        sc = self.scene.scaling
+        return _finite(self.curve.dissipated_work * sc.unit("force") * sc.unit("length"))
+
+    def to_dict(self):
+        fd = self.curve
+        pull = fd.pulloff
+        return {
+            "capbem_version": __version__,
+            "method": "bem",
+            "effects": effects_dict(self.scene.effects),
+            "elapsed_s": float(self.elapsed_s),
+            "pulloff": None if pull is None else self._state(pull.point, pull.position),
+            "dissipated_work": self.dissipated_work(),
+            "jumps": self.jumps(),
+            "thin_gap_limit": THIN_GAP_LIMIT,
+            "curve": self.rows(),
+            "scene": self.scene.to_dict(),
+        }

@@ -14,7 +14,9 @@ import numpy as np
 from capbem.equilibrium.continuation import bracketing_curve, equilibria_at_load, refine_pulloff, trace
 from capbem.errors import NoEquilibrium, SceneError
 from capbem.model.profiles import PowerProfile
-from capbem.api.result import Curve, Result
+from capbem.api.result import Curve, ForceCurve, Result
+from capbem.equilibrium.approach import equilibria_at_approach
+from capbem.equilibrium.path import approach_retract
 from capbem.equilibrium.ladder import QUANTITIES, Solution, gamma_start, initial_state, solve_at
 
 __all__ = ["solve", "sweep", "compare", "analytic_solutions", "bem_solutions", "as_scene"]
@@ -31,6 +33,8 @@ def as_scene(scene):
 
 def bem_solutions(problem):
     """All BEM equilibria of one dimensionless problem, ascending in a."""
+    if problem.control == "C":
+        return equilibria_at_approach(problem)
     if problem.control == "Q" and problem.effects.meniscus:
         return equilibria_at_load(problem)
     if problem.control == "gamma":
@@ -141,6 +145,10 @@ def sweep(scene):
                          key="sweep", source=scene.source)
     t0 = time.perf_counter()
     sw = scene.sweep
+    if sw.control == "C":
+        base = scene.problem(control="C", value=sw.lo)
+        fd = approach_retract(base, sw.lo, sw.hi, base.stiffness, sw.formation, samples=sw.points)
+        return ForceCurve(scene, fd, time.perf_counter() - t0)
     base = scene.problem(control="alpha", value=max(sw.lo, 1e-300) if sw.control == "alpha" else 1.0)
     if sw.control == "alpha":
         if not (sw.lo > 0):

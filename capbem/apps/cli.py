@@ -78,12 +78,54 @@ def _plot_or_say(draw):
     return True
 
 
+def _force_csv(result):
+    rows = result.rows()
+    names = list(rows[0].keys())
+    lines = [",".join(names)]
+    for r in rows:
+        lines.append(",".join(f"{v:.17g}" if isinstance(v, float) else str(int(v)) if isinstance(v, bool)
+                              else str(v) for v in r.values()))
+    return "\n".join(lines) + "\n"
+
+
+def _force_summary(result, path):
+    d = result.to_dict()
+    unit = "SI (m, N, J)" if result.scene.units == "si" else "paper units"
+    lines = [f"{len(d['curve'])} rows written to {path} ({unit})"]
+    for j in d["jumps"]:
+        lines.append(f"  jump on {j['direction']} ({j['kind']}) at position {_fmt(j['position'])}: "
+                     f"{j['from']['branch']} q = {_fmt(j['from']['q'])} -> {j['to']['branch']} "
+                     f"q = {_fmt(j['to']['q'])}" + (f", c = {_fmt(j['to']['c'])}" if "c" in j["to"] else ""))
+    if d["pulloff"] is not None:
+        p = d["pulloff"]
+        lines.append(f"pull-off (most tensile load on retract): q = {_fmt(p['q'])} at position {_fmt(p['position'])}")
+    lines.append(f"dissipated work (approach-retract hysteresis): {_fmt(d['dissipated_work'])}")
+    stretched = sum(not r["thin_gap_ok"] for r in d["curve"])
+    if stretched:
+        lines.append(f"note: {stretched} rows have h(b)/b > {d['thin_gap_limit']}: the thin-gap Laplace law is "
+                     "stretched there (column thin_gap_ok = 0)")
+    return "\n".join(lines)
+
+
+def _cmd_force_sweep(args, result):
+    from capbem.apps.plots.forceplot import plot_force_distance
+
+    write_text(args.output, _force_csv(result), args.force)
+    if args.plot:
+        _plot_or_say(lambda: plot_force_distance(result, args.plot, args.force))
+    print(json.dumps(result.to_dict(), indent=2) if args.json else _force_summary(result, args.output))
+    return 0
+
+
 def _cmd_sweep(args):
+    from capbem.api.result import ForceCurve
     from capbem.api.run import sweep
     from capbem.apps.plots.curveplot import plot_curve
 
     refuse_existing(args.output, args.plot, force=args.force)
     result = sweep(args.scene)
+    if isinstance(result, ForceCurve):
+        return _cmd_force_sweep(args, result)
     write_text(args.output, _curve_csv(result), args.force)
     pulloff = None if result.pulloff is None else _pulloff_block(result)
     if args.plot:

@@ -18,6 +18,7 @@ is approach control (dc/ds > 0), k -> 0 load control (dq/ds > 0, the sign
 the load curves of :mod:`capbem.equilibrium.continuation` use).
 """
 
+import dataclasses
 from dataclasses import dataclass, field
 import math
 
@@ -27,8 +28,10 @@ from capbem.calculus.roots import find_root, minimise
 from capbem.errors import CapbemError, NoEquilibrium
 from capbem.equilibrium.bridge import bridge_at_radius, touchdown
 from capbem.equilibrium.continuation import solve_at_radius
+from capbem.equilibrium.ladder import Solution
 
-__all__ = ["CurvePoint", "ApproachCurve", "trace_approach", "equilibria_at_position", "rupture_distance"]
+__all__ = ["CurvePoint", "ApproachCurve", "trace_approach", "equilibria_at_position", "equilibria_at_approach",
+           "as_solution", "rupture_distance"]
 
 
 @dataclass(frozen=True)
@@ -76,7 +79,7 @@ def _bridge_point(problem, b, b_touch):
 
 
 def _contact_point(problem, a, seed=None):
-    sol = solve_at_radius(problem, a, seed)
+    sol = solve_at_radius(problem, a, seed.start() if seed is not None else None)
     return CurvePoint(s=a, branch="contact", a=sol.a, b=sol.b, p0=sol.p0, c=sol.c, q=sol.q,
                       volume=sol.volume, h_b=sol.state.h_b, error_estimate=sol.error_estimate, solution=sol)
 
@@ -115,15 +118,25 @@ class ApproachCurve:
         """Whether the monotone piece between nodes p and q (p.s < q.s) is stable: Z rises along s."""
         return self.position(q) > self.position(p)
 
+    def pieces(self):
+        """The monotone pieces of Z(s): (nodes, stable), split at the folds, ascending in s."""
+        nodes = self.nodes()
+        cuts = [0] + [i for i, p in enumerate(nodes) if any(p is f for f in self.folds)] + [len(nodes) - 1]
+        out = []
+        for i, j in zip(cuts[:-1], cuts[1:]):
+            if j > i:
+                out.append((tuple(nodes[i:j + 1]), self.stable_between(nodes[i], nodes[j])))
+        return out
 
-def _bridge_points(problem, touch, z_lo, stiffness, samples=400):
-    """Bridge points from the far end of the range (or the rupture) to the touch-down."""
+
+def _bridge_points(problem, touch, samples=400):
+    """Bridge points from the rupture (fixed V) or a vanishing meniscus (fixed P0) to the touch-down."""
     d_rup = rupture_distance(problem)
     b_t = touch.b
-    grid = b_t * (1.0 - np.geomspace(1.0, 1e-9, samples))
-    grid = grid[grid > 0]
+    # dense near the touch-down, where c and q change fastest with b
+    grid = b_t * (1.0 - np.geomspace(1e-7, 1.0, samples)[:-1])
     pts = []
-    for b in grid[::-1]:
+    for b in grid:
         try:
             pt = _bridge_point(problem, float(b), b_t)
         except NoEquilibrium:
@@ -131,15 +144,24 @@ def _bridge_points(problem, touch, z_lo, stiffness, samples=400):
         pts.append(pt)
         if d_rup is not None and pt.c < -d_rup:
             break
-        if pt.position(stiffness) < z_lo and pt.c < touch.c - 0.0:
-            if d_rup is None or len(pts) > 2:
-                break
     pts = pts[::-1]
     ruptured = None
-    if d_rup is not None and pts and pts[0].c < -d_rup:
+    if d_rup is not None and len(pts) > 1 and pts[0].c < -d_rup:
         ruptured = _rupture_point(problem, pts[0], pts[1], d_rup, b_t)
         pts = [ruptured] + pts[1:]
     return pts, ruptured
+
+
+def _thinned(points, count):
+    """About ``count`` of the points, evenly spaced in arc length of the normalised (c, q) curve."""
+    if len(points) <= count:
+        return list(points)
+    c = np.array([p.c for p in points])
+    q = np.array([p.q for p in points])
+    span = lambda x: (x - x.min()) / max(np.ptp(x), 1e-300)
+    arc = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(span(c)), np.diff(span(q))))])
+    keep = sorted({int(np.searchsorted(arc, t)) for t in np.linspace(0.0, arc[-1], count)} | {0, len(points) - 1})
+    return [points[i] for i in keep if i < len(points)]
 
 
 def _rupture_point(problem, outer, inner, d_rup, b_t):
@@ -148,7 +170,7 @@ def _rupture_point(problem, outer, inner, d_rup, b_t):
 
 
 def _contact_points(problem, touch, z_hi, stiffness, samples):
-    """Contact points from a vanishing contact until the control passes z_hi."""
+    """Contact points from a vanishing contact until the control rises past z_hi beyond its minimum."""
     a = 1e-4 * touch.b
     ratio = 10.0 ** (1.0 / max(4, samples // 6))
     pts, seed = [], None
@@ -157,12 +179,28 @@ def _contact_points(problem, touch, z_hi, stiffness, samples):
         pt = _contact_point(problem, a, seed)
         seed = pt.solution
         pts.append(pt)
-        if pt.position(stiffness) > z_hi and len(pts) > 3:
+        z = [p.position(stiffness) for p in pts]
+        # a deep contact is stable: Z(a) has at most one minimum, and past it only rises
+        if len(pts) > 3 and z[-1] > z_hi and z[-1] > z[-2] and len(pts) - 1 > int(np.argmin(z)) + 1:
             return pts
         a *= ratio
         if a >= 0.5 * rmax or len(pts) > 40 * samples:
-            raise NoEquilibrium(f"the approach {z_hi:.6g} is not reached before the contact radius "
+            raise NoEquilibrium(f"the position {z_hi:.6g} is not reached before the contact radius "
                                 f"reaches {a:.6g} (profile r_max = {rmax:.6g})")
+
+
+def _refined(problem, pts, stiffness, samples):
+    """The contact points with more inserted where Z or q moves by more than 1/samples of its span."""
+    z = np.array([p.position(stiffness) for p in pts])
+    q = np.array([p.q for p in pts])
+    steps = np.maximum(np.abs(np.diff(z)) / max(np.ptp(z), 1e-300), np.abs(np.diff(q)) / max(np.ptp(q), 1e-300))
+    out = [pts[0]]
+    for k, step in enumerate(steps):
+        extra = min(int(step * samples), 8)
+        for a in np.geomspace(pts[k].a, pts[k + 1].a, extra + 2)[1:-1]:
+            out.append(_contact_point(problem, float(a), out[-1].solution))
+        out.append(pts[k + 1])
+    return out
 
 
 def _fold(curve, left, mid, right, maximum):
@@ -177,20 +215,51 @@ def _fold(curve, left, mid, right, maximum):
     return curve.point_at(s, seed)
 
 
-def trace_approach(problem, z_lo, z_hi, stiffness=None, samples=60):
-    """The force-approach curve covering the control range [z_lo, z_hi], with its folds refined."""
-    touch_state = touchdown(problem)
-    touch = _bridge_point(problem, touch_state.b, touch_state.b)
-    bridge, ruptured = _bridge_points(problem, touch, z_lo, stiffness)
-    contact = _contact_points(problem, touch, z_hi, stiffness, samples)
-    pts = tuple(bridge[:-1]) + (touch,) + tuple(contact) if bridge else (touch,) + tuple(contact)
-    curve = ApproachCurve(problem, pts, (), touch, stiffness, ruptured)
+def _folds(curve, pts):
+    """The refined extrema of Z(s) over the sampled points."""
     z = np.array([curve.position(p) for p in pts])
     folds = []
     for i in range(1, len(pts) - 1):
         if (z[i] - z[i - 1]) * (z[i + 1] - z[i]) < 0:
             folds.append(_fold(curve, pts[i - 1], pts[i], pts[i + 1], maximum=z[i] > z[i - 1]))
-    return ApproachCurve(problem, pts, tuple(folds), touch, stiffness, ruptured)
+    return tuple(folds)
+
+
+def trace_approach(problem, z_hi, stiffness=None, samples=60):
+    """The force-approach curve from its far end up to where the control Z passes z_hi, folds refined.
+
+    The bridge is walked densely in b (it is explicit) and thinned to about
+    ``samples`` points after its folds are found; the contact branch is
+    traced in a, ``samples // 6`` points per decade.
+    """
+    touch_state = touchdown(problem)
+    touch = _bridge_point(problem, touch_state.b, touch_state.b)
+    bridge, ruptured = _bridge_points(problem, touch)
+    contact = _refined(problem, _contact_points(problem, touch, z_hi, stiffness, samples), stiffness, samples)
+    dense = tuple(bridge[:-1]) + (touch,) + tuple(contact)
+    curve = ApproachCurve(problem, dense, (), touch, stiffness, ruptured)
+    folds = _folds(curve, dense)
+    kept = tuple(_thinned(bridge[:-1], samples)) + (touch,) + tuple(contact)
+    return ApproachCurve(problem, kept, folds, touch, stiffness, ruptured)
+
+
+def equilibria_at_approach(problem, samples=60):
+    """Every equilibrium at the approach (or spring base position) ``problem.value``, ascending in s.
+
+    Returns Solutions: a bridge as a Solution with a = 0 and F_a = -q (its dry
+    load is 0); each flagged stable under the problem's control.
+    """
+    curve = trace_approach(problem, problem.value, problem.stiffness, samples)
+    return [as_solution(problem, pt, stable) for pt, stable in equilibria_at_position(curve, problem.value)]
+
+
+def as_solution(problem, pt, stable):
+    """A CurvePoint as a Solution, flagged with its stability under the approach or spring control."""
+    if pt.branch == "contact":
+        return dataclasses.replace(pt.solution, stable=stable)
+    return Solution(a=0.0, b=pt.b, p0=pt.p0, c=pt.c, q=pt.q, fa=-pt.q, volume=pt.volume, stable=stable,
+                    error_estimate={}, residuals={}, rings=0, degree=0, iterations=0, history=(),
+                    state=pt.solution, problem=problem)
 
 
 def _root_on_piece(curve, p, q, target):

@@ -86,7 +86,7 @@ def bridge_at_radius(problem, b):
     v_rigid = rigid_volume(problem, 0.0, b)
     if problem.P0 is not None:
         p0 = problem.P0
-        c = f_b - u_edge * b * p0 - laplace_gap(problem, p0, b)
+        c = f_b - u_edge * b * p0 - laplace_gap(problem, b, p0)
         volume = v_rigid - math.pi * c * b * b - l_vol * p0 * b ** 3
     else:
         p0 = _volume_pressure(problem, b, f_b, v_rigid, u_edge, l_vol)

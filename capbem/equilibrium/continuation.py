@@ -19,7 +19,7 @@ from capbem.calculus.roots import find_root, minimise
 from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium
 from capbem.equilibrium.ladder import QUANTITIES, initial_state, solve_at
 
-__all__ = ["Trace", "trace", "find_pulloff", "bracketing_curve", "refine_pulloff", "equilibria_at_load",
+__all__ = ["Trace", "trace", "solve_at_radius", "find_pulloff", "bracketing_curve", "refine_pulloff", "equilibria_at_load",
            "default_range"]
 
 
@@ -39,8 +39,9 @@ class Trace:
     error: object = None
 
 
-def _at(problem, a, start=None, stability=False):
-    prob = problem.replace(control="alpha", value=a)
+def solve_at_radius(problem, a, start=None, stability=False):
+    """The equilibrium of ``problem``'s liquid at contact radius a, from ``start`` = (a', delta, p0) if given."""
+    prob = problem.replace(control="alpha", value=a, stiffness=None)
     if start is None:
         start = initial_state(prob, a)
     else:
@@ -90,7 +91,7 @@ def trace(problem, lo=None, hi=None, points=60, stability=True, grid=None):
         a = alphas[i]
         i += 1
         try:
-            sol = _at(problem, float(a), prev and prev.start(), stability=stability)
+            sol = solve_at_radius(problem, float(a), prev and prev.start(), stability=stability)
         except CapbemError as exc:
             return _broken(problem, sols, a, exc)
         sols.append(sol)
@@ -130,10 +131,10 @@ def _pulloff_from(problem, sols):
     seed = sols[i].start()
 
     def load(log_a):
-        return _at(problem, math.exp(log_a), seed).q
+        return solve_at_radius(problem, math.exp(log_a), seed).q
 
     best, _ = minimise(load, math.log(lo), math.log(hi), xatol=1e-7)
-    sol = _at(problem, math.exp(best), seed)
+    sol = solve_at_radius(problem, math.exp(best), seed)
 
     return dataclasses.replace(sol, stable=None), False
 
@@ -238,7 +239,7 @@ def _root_between(problem, s0, s1, Q):
     seed = s0.start()
 
     def g(log_a):
-        return _at(problem, math.exp(log_a), seed).q - Q
+        return solve_at_radius(problem, math.exp(log_a), seed).q - Q
 
     try:
         la = find_root(g, math.log(s0.a), math.log(s1.a), xtol=1e-14)
@@ -247,7 +248,7 @@ def _root_between(problem, s0, s1, Q):
     except (RuntimeError, ValueError) as exc:  # the solves lost the sign change of the curve, or Brent stalled
         raise ConvergenceError(f"the equilibrium at Q = {Q:.6g} between a = {s0.a:.6g} and {s1.a:.6g}: "
                                f"{exc}") from None
-    return _at(problem, math.exp(la), seed)
+    return solve_at_radius(problem, math.exp(la), seed)
 
 
 def _load_solution(problem, sol, stable):

@@ -29,7 +29,7 @@ import numpy as np
 
 from capbem.errors import NoEquilibrium
 from capbem.equilibrium.approach import CurvePoint, equilibria_at_position, trace_approach
-from capbem.model.meniscus import laplace_gap
+from capbem.model.meniscus import kelvin_gap
 
 __all__ = ["PathRow", "Jump", "ForceDistance", "approach_retract", "FORMATIONS"]
 
@@ -66,7 +66,7 @@ class Jump:
     position: float
     start: object
     end: object
-    kind: str  # "fold", "condensation", "formation", "rupture"
+    kind: str  # "fold", "condensation", "contact" (formation), "rupture", "snap-off" (a fold with no state to land on)
 
 
 @dataclass(frozen=True)
@@ -85,14 +85,13 @@ def _free_until(formation, problem):
     if formation == "contact":
         return 0.0
     if formation == "kelvin":
-        return -laplace_gap(problem, problem.P0, None)
+        return -kelvin_gap(problem)
     return None
 
 
 def _stable_pieces(curve):
-    """Monotone pieces (start node, end node) with Z rising along s, ascending in s."""
-    nodes = curve.nodes()
-    return [(p, q) for p, q in zip(nodes[:-1], nodes[1:]) if curve.stable_between(p, q)]
+    """The stable monotone pieces (their nodes, ascending in s): Z rises along s."""
+    return [nodes for nodes, stable in curve.pieces() if stable]
 
 
 def _landing(curve, target, after=None, before=None):
@@ -113,7 +112,8 @@ def _roots(curve, target):
 
 
 def _piece_of(pieces, pt):
-    for k, (p, q) in enumerate(pieces):
+    for k, nodes in enumerate(pieces):
+        p, q = nodes[0], nodes[-1]
         if p.s - 1e-14 * abs(p.s) <= pt.s <= q.s + 1e-14 * abs(q.s):
             return k
     raise NoEquilibrium(f"the state at s = {pt.s:.6g} lies on no stable piece of the curve")
@@ -124,9 +124,9 @@ def _sweep(curve, pieces, start, z_end, direction):
     up = direction == "approach"
     rows, jumps, pt = [], [], start
     while pt is not None:
-        k = _piece_of(pieces, pt)
-        lo, hi = pieces[k]
-        inner = [p for p in curve.points if lo.s < p.s < hi.s]
+        nodes = pieces[_piece_of(pieces, pt)]
+        lo, hi = nodes[0], nodes[-1]
+        inner = list(nodes[1:-1])
         path = [p for p in inner if (p.s > pt.s if up else p.s < pt.s)]
         path = path if up else path[::-1]
         rows.append(PathRow(curve.position(pt), pt, direction, True))
@@ -142,7 +142,7 @@ def _sweep(curve, pieces, start, z_end, direction):
         z_fold = curve.position(end)
         rows.append(PathRow(z_fold, end, direction, True))
         nxt = _landing(curve, z_fold, after=end.s) if up else _landing(curve, z_fold, before=end.s)
-        kind = "fold" if nxt is not None else "rupture"
+        kind = "fold" if nxt is not None else ("rupture" if end is curve.ruptured_at else "snap-off")
         jumps.append(Jump(direction, z_fold, end, nxt, kind))
         if nxt is None:
             rows.append(PathRow(z_fold, None, direction, True))
@@ -168,12 +168,12 @@ def approach_retract(problem, z_lo, z_hi, stiffness=None, formation="bridge", sa
     """
     if formation not in FORMATIONS:
         raise ValueError(f"formation must be one of {FORMATIONS}, got {formation!r}")
-    curve = trace_approach(problem, z_lo, z_hi, stiffness, samples)
+    curve = trace_approach(problem, z_hi, stiffness, samples)
     pieces = _stable_pieces(curve)
     z_free = _free_until(formation, problem)
     rows, jumps = [], []
     if z_free is None:
-        start = _landing(curve, z_lo, before=np.inf)
+        start = _landing(curve, z_lo, after=-np.inf)
         if start is None or (curve.ruptured_at is not None and curve.position(curve.ruptured_at) > z_lo):
             raise NoEquilibrium(f"no bridge at the start of the approach {z_lo:.6g}: it lies beyond "
                                 "the rupture distance; start closer or let the meniscus form at contact")

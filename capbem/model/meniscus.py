@@ -13,8 +13,8 @@ from capbem.calculus.quadrature import tanh_sinh
 from capbem.calculus.roots import find_root
 from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium
 
-__all__ = ["gap", "laplace_ratio", "laplace_pressure", "rigid_volume", "rigid_laplace_pressure",
-           "simplified_geometry", "simplified_contact_radius", "start"]
+__all__ = ["gap", "laplace_ratio", "laplace_pressure", "laplace_gap", "kelvin_gap", "rigid_volume",
+           "rigid_laplace_pressure", "simplified_geometry", "simplified_contact_radius", "start"]
 
 
 def gap(profile, a, r, u=None, u_a=0.0):
@@ -38,6 +38,16 @@ def laplace_pressure(problem, b, h_b):
     if h_b == 0.0:  # f(b) = f(a) in floating point: a contact radius too small to resolve the gap
         return math.inf
     return 2.0 * problem.K * problem.cos_theta / h_b - _azimuthal(problem, b)
+
+
+def laplace_gap(problem, b, p0):
+    """The gap h(b) = 2 K cos(theta) / (p0 [+ K/b]) that Laplace's law (1.2) needs under the pressure p0."""
+    return 2.0 * problem.K * problem.cos_theta / (p0 + _azimuthal(problem, b))
+
+
+def kelvin_gap(problem):
+    """h_K = 2 K cos(theta) / P0: the gap below which vapour at the Laplace pressure P0 condenses."""
+    return 2.0 * problem.K * problem.cos_theta / problem.P0
 
 
 def rigid_volume(problem, a, b, rule=None):

@@ -13,7 +13,7 @@ import math
 __all__ = ["Effects", "Numerics", "Problem", "CONTROLS"]
 
 #: Load-type controls: the contact radius, the ratio a/b, or the load.
-CONTROLS = ("alpha", "gamma", "Q")
+CONTROLS = ("alpha", "gamma", "Q", "C")
 
 
 @dataclass(frozen=True)
@@ -64,9 +64,10 @@ class Problem:
     ----------
     profile : profile object
         The punch in units of L (see :mod:`capbem.model.profiles`).
-    control : {"alpha", "gamma", "Q"}
+    control : {"alpha", "gamma", "Q", "C"}
         What fixes the state: the contact radius alpha = a/L, the ratio
-        gamma = a/b, or the load Q = q/(p* L**2).
+        gamma = a/b, the load Q = q/(p* L**2), or the approach C = c/L
+        (c < 0 a separation; with a spring, the position of its base).
     value : float
         The value of the control.
     K : float
@@ -76,6 +77,9 @@ class Problem:
         Laplace pressure p0/p*.
     cos_theta : float
         Cosine of the contact angle.
+    stiffness : float or None
+        With the approach control only: a spring of stiffness k/(p* L) between
+        the punch and its base at C (None: the punch is held at C).
     """
 
     profile: object
@@ -87,6 +91,7 @@ class Problem:
     cos_theta: float = 1.0
     effects: Effects = field(default_factory=Effects)
     numerics: Numerics = field(default_factory=Numerics)
+    stiffness: float | None = None
 
     def __post_init__(self):
         if self.control not in CONTROLS:
@@ -100,6 +105,10 @@ class Problem:
                 raise ValueError("the gamma control needs the meniscus")
             if not 0 < self.value < 1:
                 raise ValueError(f"gamma = a/b must lie in (0, 1), got {self.value}")
+        if self.control == "C" and not self.effects.meniscus:
+            raise ValueError("the approach control needs the meniscus")
+        if self.stiffness is not None and not (self.control == "C" and self.stiffness > 0):
+            raise ValueError(f"a spring needs the approach control and a positive stiffness, got {self.stiffness}")
         if self.effects.meniscus:
             if (self.V is None) == (self.P0 is None):
                 raise ValueError("a meniscus needs exactly one of V and P0")

@@ -40,7 +40,7 @@ R_GAS = 8.314462618
 
 
 #: The kinds of quantity, each with its unit: a Scaling attribute ("ratio" is dimensionless).
-KINDS = ("length", "pressure", "force", "volume", "surface_tension", "ratio")
+KINDS = ("length", "pressure", "force", "volume", "surface_tension", "stiffness", "ratio")
 
 
 @dataclass(frozen=True)
@@ -75,10 +75,11 @@ QUANTITIES = (
     Quantity("gamma", "gamma", "ratio"),
     Quantity("p0", "P0", "pressure", si="laplace_pressure"),
     Quantity("q", "Q", "force", si="force"),
-    Quantity("c", "C", "length"),
+    Quantity("c", "C", "length", si="approach"),
     Quantity("fa", "Fa", "force"),
     Quantity("volume", "V", "volume"),
     Quantity("K", "K", "surface_tension", si="surface_tension"),
+    Quantity("spring_stiffness", "spring_stiffness", "stiffness"),
 )
 #: The quantities of one equilibrium (a Solution's attributes), in output order.
 SOLUTION_QUANTITIES = QUANTITIES[:8]
@@ -205,6 +206,11 @@ class Scaling:
     @property
     def surface_tension(self):
         """Surface-tension unit p* L, N/m."""
+        return self.pressure * self.length
+
+    @property
+    def stiffness(self):
+        """Spring-stiffness unit p* L (force per length), N/m."""
         return self.pressure * self.length
 
     def unit(self, kind):

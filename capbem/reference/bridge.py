@@ -14,7 +14,7 @@ fixed at the Kelvin value P0 (Kelvin gap h_K = w / P0); q = -pi b**2 p0.
 Rigid (u = 0). Fixed P0: b**(2n) = h_K - D, so for n = 1
 q = -P0 pi (h_K - D), and at D = 0 q = -2 pi K cos(theta), i.e. the classical
 -4 pi R sigma cos(theta) in SI (R = L / 2; Israelachvili, Intermolecular and
-Surface Forces, 3rd ed., eq. 17.24). Fixed V:
+Surface Forces, 3rd ed., ch. 17). Fixed V:
 V = pi b**(2n+2) / (n+1) + pi D b**2, for n = 1 a quadratic in b**2:
 b**2 = sqrt(D**2 + 2 V / pi) - D, h(b) = sqrt(D**2 + 2 V / pi).
 
@@ -35,7 +35,10 @@ fixed P0: db = 4 P0 b0 / f'(b0) = 2 P0 b0**(2-2n) / n, dp0 = 0;
 fixed V: V'(b0) db = 16 pi p0r b0**3 / 3 with V'(b0) = 2 pi b0 h0, so
 db = 8 p0r b0**2 / (3 h0); dh(b) = f'(b0) db - 4 p0r b0, dp0 = -p0r dh / h0;
 q = -pi (p0r b0**2 + dp0 b0**2 + 2 p0r b0 db). The errors are O(eps**2)
-relative (tests/test_reference.py measures the slope).
+relative (tests/test_reference.py measures the slope); for n = 2 at fixed P0
+the eps**2 term of q vanishes (y = b**2: y**2 = b0**4 + 4 P0 sqrt(y)), so q errs
+by O(eps**3). Soft solids (16 p0 b comparable to h(b)) have no bridge: the
+Laplace law's quadratic in p0 has no real root and NoEquilibrium is raised.
 
 Touch-down: h is least on the axis, h(0) = D - 2 pi p0 b (D(0, b) = pi b / 2);
 the surface reaches the punch apex when D = 2 pi p0 b. To first order the rigid
@@ -44,8 +47,9 @@ exact model (fixed P0, n = 1: b = -(pi - 2) P0 + sqrt((pi - 2)**2 P0**2 + h_K)).
 
 Rupture: a pendular bridge of volume V and contact angle theta (radians)
 breaks at the separation D = (1 + theta / 2) V**(1/3) (Lian, Thornton & Adams,
-J. Colloid Interface Sci. 161 (1993) 138, eq. 36, fitted to Young-Laplace
+J. Colloid Interface Sci. 161 (1993) 138-147, fitted to Young-Laplace
 solutions between spheres; used for sphere-plane bridges in wet DEM codes).
+Beyond it, or where h(b) / b is no longer small, the thin-gap model is invalid.
 """
 
 import math

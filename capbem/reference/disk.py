@@ -10,8 +10,8 @@ on r < b moves the surface by u(r) = 4 p D(r, b), with the paper's (2.3)
 with K, E the complete elliptic integrals of modulus k. The values the
 separated bridge needs follow without any elliptic function:
 D(0, b) = pi b / 2 (axis), D(b, b) = b (edge, E(1) = 1) and
-int_0^b r D(r, b) dr = b**3 int_0^1 k E(k) dk = 2 b**3 / 3 (Gradshteyn &
-Ryzhik 5.112). K and E come from the arithmetic-geometric mean (DLMF 19.8.1,
+int_0^b r D(r, b) dr = b**3 int_0^1 k E(k) dk = 2 b**3 / 3 (termwise from
+the series of E; tests/test_reference.py checks it by quadrature). K and E come from the arithmetic-geometric mean (DLMF 19.8.1,
 19.8.6) on plain floats, so this module needs no scipy.
 """
 
@@ -36,8 +36,11 @@ def ellipk_ellipe(k):
     if k == 1.0:
         return math.inf, 1.0
     a, g = 1.0, math.sqrt((1.0 - k) * (1.0 + k))
-    total, weight, c = 0.5 * k * k, 0.5, k
-    while abs(c) > 1e-17 * a:
+    total, weight = 0.5 * k * k, 0.5
+    # quadratic convergence: once a - g is at rounding level the next terms are below 1e-30
+    for _ in range(64):
+        if a - g <= 4e-16 * a:
+            break
         c = 0.5 * (a - g)
         a, g = 0.5 * (a + g), math.sqrt(a * g)
         weight *= 2.0

@@ -7,7 +7,8 @@ a < r < c, m = c / a, w = sigma0 h0 (h0 the range of the stress),
     Delta = delta / (pi**2 w**2 R / K_M**2)**(1/3),
     lambda = 2 sigma0 (R / (pi w K_M**2))**(1/3).
 
-With mu = sqrt(m**2 - 1) his eqs. (6.17), (6.18), (6.19) read
+With mu = sqrt(m**2 - 1) his gap condition (eq. 6.17), load and approach
+(sec. 6) read
 
     lambda A**2 / 2 [mu + (m**2 - 2) atan mu]
         + 4 lambda**2 A / 3 [mu atan mu - m + 1] = 1   (the gap at c is h0),
@@ -61,14 +62,14 @@ def _brackets(mu):
 
 
 def md_gap(A, m, lam):
-    """Left side of Maugis' (6.17), h(c) / h0: equals 1 on the solution."""
+    """Left side of Maugis' gap condition (6.17), h(c) / h0: equals 1 on the solution."""
     mu = math.sqrt(max((m - 1.0) * (m + 1.0), 0.0))
     g1, g2 = _brackets(mu)
     return 0.5 * lam * A * A * g1 + 4.0 / 3.0 * lam * lam * A * g2
 
 
 def md_load_approach(A, m, lam):
-    """(P, Delta) of Maugis' (6.18) and (6.19) at contact radius A and zone ratio m = c / a."""
+    """(P, Delta): Maugis' load and approach at contact radius A and zone ratio m = c / a."""
     mu = math.sqrt(max((m - 1.0) * (m + 1.0), 0.0))
     P = A**3 - lam * A * A * (mu + m * m * math.atan(mu))
     return P, A * A - 4.0 / 3.0 * lam * A * mu

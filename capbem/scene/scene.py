@@ -231,7 +231,7 @@ def _read(d, source):
         if load is not None:
             raise SceneError("[load] and [sweep] conflict: give one equilibrium ([load]) or a curve ([sweep])",
                              key="sweep", source=source)
-        sweep = read_sweep(s, units, scaling)
+        sweep = read_sweep(s, units, scaling, liquid.control if liquid is not None and effects.meniscus else None)
     spec = read_map(s, units) if (s := section("map")) else None
     return dict(units=units, punch=punch, profile=profile, scaling=scaling, solid=solid, liquid=liquid, load=load,
                 sweep=sweep, effects=effects, numerics=numerics, method=method, map=spec, source=source)
@@ -346,8 +346,11 @@ def _assemble(scene, key, given, n=None, surface_tension=None, volume=None, blam
     if control == "gamma" and not (0 < value < 1 and scene.effects.meniscus):
         raise _error(scene, f"gamma = {value!r} needs the meniscus and 0 < gamma < 1", blame or f"{section}.gamma")
     liquid = _liquid_values(scene, scaling, surface_tension, volume, blame)
+    spring = scene.sweep if scene.sweep is not None else scene.load
+    stiffness = spring.stiffness if control == "C" and spring is not None else None
     try:
-        return Problem(profile, control, value, effects=scene.effects, numerics=scene.numerics, **liquid)
+        return Problem(profile, control, value, effects=scene.effects, numerics=scene.numerics,
+                       stiffness=stiffness, **liquid)
     except ValueError as exc:
         raise _error(scene, str(exc), blame or f"{section}.{key}") from None
 

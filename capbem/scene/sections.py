@@ -114,22 +114,34 @@ class Liquid:
 @dataclass(frozen=True)
 class Load:
     """The [load] control: ``control`` in CONTROLS with its dimensionless ``value``;
-    ``key`` and ``given`` are the input key and value, in the scene's units."""
+    ``key`` and ``given`` are the input key and value, in the scene's units.
+
+    With ``spring_stiffness`` (an approach control only) the approach is the
+    position of the spring's base; ``stiffness`` is its dimensionless value.
+    """
 
     control: str
     value: float
     key: str
     given: float
+    stiffness: float | None = None
+    spring_stiffness: float | None = None
 
     def to_dict(self):
-        return {self.key: self.given}
+        out = {self.key: self.given}
+        if self.spring_stiffness is not None:
+            out["spring_stiffness"] = self.spring_stiffness
+        return out
 
 
 @dataclass(frozen=True)
 class Sweep:
-    """A [sweep]: ``points`` dimensionless values of ``control`` ("alpha" or "Q") from lo to hi.
+    """A [sweep]: ``points`` dimensionless values of ``control`` ("alpha", "Q" or "C") from lo to hi.
 
     ``key`` and ``given`` are the input key and its (lo, hi), in the scene's units.
+    An approach sweep ("C") runs the position from lo to hi and back, with the
+    spring (``stiffness``, dimensionless; None: approach control) and the
+    liquid's ``formation`` ("bridge", "contact" or "kelvin").
     """
 
     control: str
@@ -138,9 +150,17 @@ class Sweep:
     points: int
     key: str
     given: tuple = ()
+    stiffness: float | None = None
+    spring_stiffness: float | None = None
+    formation: str | None = None
 
     def to_dict(self):
-        return {self.key: list(self.given), "points": self.points}
+        out = {self.key: list(self.given), "points": self.points}
+        if self.spring_stiffness is not None:
+            out["spring_stiffness"] = self.spring_stiffness
+        if self.formation is not None:
+            out["formation"] = self.formation
+        return out
 
     def values(self):
         import numpy as np
@@ -245,12 +265,30 @@ def read_liquid(sec, units):
 def read_load(sec, units, meniscus, scaling):
     """The Load of a [load] table; ``scaling`` makes its value dimensionless."""
     key, given = _load_value(sec, units, meniscus)
-    return Load(paper_name(key), scaling.to_paper(key, given), key, given)
+    spring = _spring(sec, key, units, scaling)
+    return Load(paper_name(key), scaling.to_paper(key, given), key, given, *spring)
+
+
+def _spring(sec, key, units, scaling):
+    """(dimensionless, given) spring stiffness of an approach control, or (None, None)."""
+    if not sec.has("spring_stiffness"):
+        return None, None
+    if key != scene_key(units, "C"):
+        raise sec.error("spring_stiffness", f"a spring needs the approach control {scene_key(units, 'C')} "
+                                            f"(the position of its base), not {key}")
+    k = sec.positive("spring_stiffness", what="a positive spring stiffness" + (", N/m" if units == "si" else
+                                                                               " k/(p* L)"))
+    dimensionless = scaling.to_paper("spring_stiffness", k)
+    if not (math.isfinite(dimensionless) and dimensionless > 0):
+        raise sec.error("spring_stiffness", f"spring_stiffness = {k!r} is {dimensionless!r} in units of p* L, "
+                                            "out of floating-point range")
+    return dimensionless, k
 
 
 def _load_value(sec, units, meniscus):
-    keys = (scene_key(units, "Q"), scene_key(units, "alpha"), "gamma")
-    sec.only(keys, _misplaced(units, ("Q", "alpha", "force", "contact_radius")))
+    keys = (scene_key(units, "Q"), scene_key(units, "alpha"), "gamma", scene_key(units, "C"))
+    sec.only(keys + ("spring_stiffness",), _misplaced(units, ("Q", "alpha", "force", "contact_radius", "C",
+                                                              "approach")))
     k = sec.one_of(keys, "load control")
     if k == "gamma":
         if not meniscus:
@@ -259,13 +297,18 @@ def _load_value(sec, units, meniscus):
         return k, sec.number(k, lo=0.0, hi=1.0, what="a/b in (0, 1)")
     if k == keys[1]:
         return k, sec.positive(k, what="a positive contact radius")
+    if k == keys[3]:
+        if not meniscus:
+            raise sec.error(k, f"load.{k} (approach control) needs the meniscus; for a dry contact give {keys[0]}")
+        return k, sec.number(k, what="a finite approach (negative is a separation)")
     return k, sec.number(k, what="a finite load (negative is tensile)")
 
 
-def read_sweep(sec, units, scaling):
+def read_sweep(sec, units, scaling, liquid_control=None):
     """The Sweep of a [sweep] table; ``scaling`` makes its range dimensionless."""
-    keys = (scene_key(units, "alpha"), scene_key(units, "Q"))
-    sec.only(keys + ("points",), _misplaced(units, ("Q", "alpha", "force", "contact_radius")))
+    keys = (scene_key(units, "alpha"), scene_key(units, "Q"), scene_key(units, "C"))
+    sec.only(keys + ("points", "spring_stiffness", "formation"),
+             _misplaced(units, ("Q", "alpha", "force", "contact_radius", "C", "approach")))
     k = sec.one_of(keys, "swept control")
     lo, hi = sec.pair(k)
     if not lo < hi:
@@ -273,7 +316,27 @@ def read_sweep(sec, units, scaling):
     if k == keys[0] and not lo > 0:
         raise sec.error(k, f"sweep.{k} = [{lo!r}, {hi!r}] is invalid: contact radii must be positive")
     points = sec.integer("points", lo=2, hi=_MAX_POINTS)
-    return Sweep(paper_name(k), scaling.to_paper(k, lo), scaling.to_paper(k, hi), points, k, (lo, hi))
+    extra = {}
+    if k == keys[2]:
+        stiffness, given = _spring(sec, k, units, scaling)
+        extra = dict(stiffness=stiffness, spring_stiffness=given, formation=_formation(sec, liquid_control))
+    else:
+        for name in ("spring_stiffness", "formation"):
+            if sec.has(name):
+                raise sec.error(name, f"sweep.{name} applies only to an approach sweep (sweep.{keys[2]})")
+    return Sweep(paper_name(k), scaling.to_paper(k, lo), scaling.to_paper(k, hi), points, k, (lo, hi), **extra)
+
+
+def _formation(sec, liquid_control):
+    """Where the liquid of an approach sweep comes from (docs/force_distance.md)."""
+    if liquid_control is None:
+        raise sec.error("formation", "an approach sweep needs the meniscus (a [liquid] with effects.meniscus on)")
+    if liquid_control != "volume":
+        if sec.has("formation") and sec.data["formation"] != "kelvin":
+            raise sec.error("formation", f"sweep.formation = {show(sec.data['formation'])}: at a fixed Laplace "
+                                         'pressure the liquid condenses from the vapour: "kelvin" is the only choice')
+        return "kelvin"
+    return sec.choice("formation", ("bridge", "contact"), "bridge")
 
 
 def read_effects(sec):
