@@ -2,7 +2,7 @@
 
 Each function integrates the definition directly with scipy.integrate.quad,
 splitting at every point where the integrand is singular or changes scale,
-so that it shares no code or algorithm with capbem._kernels.
+so that it shares no code or algorithm with capbem.bem.kernels and capbem.bem.elliptic.
 """
 
 import math

@@ -2,7 +2,7 @@
 
 These wire a validated :class:`~capbem.scene.Scene` to the BEM solver (or, with
 ``method = "analytic"``, to the paper's series) and wrap the dimensionless
-answers in :class:`~capbem.result.Result` objects that convert back to SI.
+answers in :class:`~capbem.api.result.Result` objects that convert back to SI.
 """
 
 import dataclasses

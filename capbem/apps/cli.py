@@ -98,7 +98,7 @@ def _force_summary(result, path):
                      f"q = {_fmt(j['to']['q'])}" + (f", c = {_fmt(j['to']['c'])}" if "c" in j["to"] else ""))
     if d["pulloff"] is not None:
         p = d["pulloff"]
-        lines.append(f"pull-off (most tensile load on retract): q = {_fmt(p['q'])} at position {_fmt(p['position'])}")
+        lines.append(f"pull-off: q = {_fmt(p['q'])} at position {_fmt(p['position'])} (the most tensile load on retract)")
     lines.append(f"dissipated work (approach-retract hysteresis): {_fmt(d['dissipated_work'])}")
     stretched = sum(not r["thin_gap_ok"] for r in d["curve"])
     if stretched:

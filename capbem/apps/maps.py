@@ -1,7 +1,7 @@
 """Regime maps (``capbem map``): one independent BEM solve per point of a 2-D grid.
 
 A scene's ``[map]`` names two axes and the quantities to record
-(:data:`capbem.scene.RECORD_QUANTITIES`). Every point is solved twice from
+(:data:`capbem.scene.sections.RECORD_QUANTITIES`). Every point is solved twice from
 scratch, with the outer deformation (exact) and without it (the paper's
 simplified approach), at the scene's tolerance; nothing is carried from one
 point to another, so a point's row depends only on the scene and its grid

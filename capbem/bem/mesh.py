@@ -11,7 +11,7 @@ The pressure unknown lives on [0, 1]. Two features set the mesh:
   whose pressure is singular at the axis; rings are graded toward rho = 0.
 
 The square-root behaviour at the contact edge itself is carried exactly by the
-weighted basis (see :mod:`capbem.operator`), so it needs no grading.
+weighted basis (see :mod:`capbem.bem.basis`), so it needs no grading.
 """
 
 from dataclasses import dataclass

@@ -196,7 +196,7 @@ def _refined(problem, pts, stiffness, samples):
     steps = np.maximum(np.abs(np.diff(z)) / max(np.ptp(z), 1e-300), np.abs(np.diff(q)) / max(np.ptp(q), 1e-300))
     out = [pts[0]]
     for k, step in enumerate(steps):
-        extra = min(int(step * samples), 8)
+        extra = min(int(math.ceil(step * samples)) - 1, 30)
         for a in np.geomspace(pts[k].a, pts[k + 1].a, extra + 2)[1:-1]:
             out.append(_contact_point(problem, float(a), out[-1].solution))
         out.append(pts[k + 1])

@@ -163,7 +163,7 @@ class Scene:
 
         Parameters
         ----------
-        control : {"alpha", "gamma", "Q"}, optional
+        control : {"alpha", "gamma", "Q", "C"}, optional
             Override the scene's load control (required for a [sweep] scene).
         value : float, optional
             Its dimensionless value.
