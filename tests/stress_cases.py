@@ -11,6 +11,7 @@ import math
 import time
 
 import capbem
+from capbem import reference
 from capbem.series import equilibria as analytic
 PAPER = {"units": "paper"}
 
@@ -103,6 +104,38 @@ case("steel asperity R=50 um, oil film",
       "load": {"force": 1e-4}})
 
 
+# force-distance hard cases (docs/force_distance.md): approach control, the separated bridge, springs
+def _bridge_matches_reference(K, V, cos_theta=1.0):
+    def check(result):
+        # the bridge equations solved independently in closed form (capbem/reference/bridge.py)
+        s = [x for x in result.solutions if x.a == 0.0][0]
+        b, p0, q = reference.elastic_bridge(-s.c, K=K, V=V, cos_theta=cos_theta)
+        return abs(s.q / q - 1) < 1e-10 and abs(s.b / b - 1) < 1e-10
+
+    return check
+
+
+def _approach(K, V, C, spring=None, **liquid):
+    load = {"C": C} if spring is None else {"C": C, "spring_stiffness": spring}
+    return paper(K=K, V=V, load=load) | ({"liquid": {"K": K, "V": V, **liquid}} if liquid else {})
+
+
+_THIN = reference.touchdown_separation(K=1e-9, V=1e-9)[0]
+case("bridge 1000x thinner than the punch (h(b) ~ 5e-4 R), C = -2 D_touch",
+     _approach(1e-9, 1e-9, -2 * _THIN), _bridge_matches_reference(1e-9, 1e-9))
+case("nearly rigid solid K=1e-10, bridge at C=-0.005", _approach(1e-10, 1e-4, -0.005),
+     _bridge_matches_reference(1e-10, 1e-4))
+# so soft that the suction lifts the surface to the apex while the bridge is still as tall as it is wide
+# (touch-down at h(b)/b ~ 1): at C = -0.005 only contact states exist
+case("very soft solid K=1e-2: the surface jumps to the punch first", _approach(1e-2, 1e-4, -0.005),
+     lambda r: all(s.a > 0 for s in r.solutions))
+case("contact angle 87 deg (cos 0.05), bridge at C=-0.001", _approach(1e-6, 1e-4, -0.001, contact_angle=87.134),
+     _bridge_matches_reference(1e-6, 1e-4, math.cos(math.radians(87.134))))
+case("spring stiffer than any slope (k=1e3), C=0", _approach(1e-6, 1e-4, 0.0, spring=1e3),
+     lambda r: all(s.stable for s in r.solutions))
+case("spring softer than all (k=1e-9), base at C=0", _approach(1e-6, 1e-4, 0.0, spring=1e-9))
+
+
 def run(c):
     """Solve one case; returns a row dict for the table."""
     t = time.perf_counter()
@@ -111,7 +144,8 @@ def run(c):
         result = capbem.solve(capbem.Scene.from_dict(c["scene"]))
         tol = result.scene.numerics.tol
         sols = result.solutions
-        est = max(max(s.error_estimate.values()) for s in sols)
+        # a separated bridge is explicit in b: it carries no discretisation error estimate
+        est = max((max(s.error_estimate.values()) for s in sols if s.error_estimate), default=0.0)
         row.update(status=f"converged ({len(sols)} equilibria)" if len(sols) > 1 else "converged",
                    iterations=sum(s.iterations for s in sols), estimate=f"{est:.1e}")
         ok = est <= tol and all(math.isfinite(v) for s in sols for v in s.values().values())

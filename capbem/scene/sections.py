@@ -16,7 +16,7 @@ from capbem.model.problem import Effects, Numerics
 from capbem.model.units import kelvin_pressure, paper_name, reduced_modulus, scene_key
 
 __all__ = [
-    "Solid", "Liquid", "Load", "Sweep", "MapAxis", "MapSpec", "RECORD_QUANTITIES", "DRY_RECORDS",
+    "SceneQuantity", "SCENE_QUANTITIES", "scene_quantity", "Solid", "Liquid", "Load", "Sweep", "MapAxis", "MapSpec", "RECORD_QUANTITIES", "DRY_RECORDS",
     "LOADLESS_RECORDS", "read_solid", "read_liquid", "read_load", "read_sweep", "read_effects", "read_numerics",
     "read_map", "effects_dict", "numerics_dict",
 ]
@@ -44,6 +44,91 @@ LOADLESS_RECORDS = ("pulloff", "pulloff_over_2pik")
 _KELVIN = ("relative_humidity", "temperature", "molar_volume")
 # Cap on sweep points and map axis counts: far beyond any useful curve, far below a memory blow-up.
 _MAX_POINTS = 100_000
+
+
+@dataclass(frozen=True)
+class SceneQuantity:
+    """One scene quantity a sweep or a map axis may run over (:data:`SCENE_QUANTITIES`).
+
+    name : its SI scene key (the canonical name); paper : its key with units = "paper",
+        or None when it is SI only.
+    kind : its :data:`capbem.model.units.KINDS` kind for ``Scaling.to_paper`` of a scene
+        value, or None when it is not a scaled quantity (angle, humidity, temperature,
+        moduli, punch shape: they change the Problem through the scene, not through Scaling).
+    unit : its SI unit ("" for a pure number).
+    lo, hi : the domain; None is unbounded. ``lo_open``/``hi_open``: whether that end is excluded.
+    field : "table.key", the scene key it overrides (SI spelling).
+    control : the liquid control it needs ("volume", "relative_humidity", "laplace_pressure"),
+        "meniscus" for any liquid, "load" for a load control, or None (solid and punch).
+    """
+
+    name: str
+    paper: str | None
+    kind: str | None
+    unit: str
+    lo: float | None
+    hi: float | None
+    lo_open: bool
+    hi_open: bool
+    field: str
+    control: str | None
+
+    def key(self, units):
+        """Its scene key in ``units``, or None when it does not exist there."""
+        return self.name if units == "si" else self.paper
+
+    def contains(self, value):
+        """Whether ``value`` lies in the domain."""
+        if not math.isfinite(value):
+            return False
+        if self.lo is not None and (value < self.lo or (self.lo_open and value == self.lo)):
+            return False
+        return self.hi is None or not (value > self.hi or (self.hi_open and value == self.hi))
+
+    def domain(self):
+        """The domain as text, e.g. "(0, 1)" or "> 0"."""
+        if self.lo is None and self.hi is None:
+            return "any finite value"
+        if self.hi is None:
+            return f"{'>' if self.lo_open else '>='} {self.lo:g}"
+        return f"{'(' if self.lo_open else '['}{self.lo:g}, {self.hi:g}{')' if self.hi_open else ']'}"
+
+
+def _q(name, paper, kind, unit, domain, field, control):
+    lo, hi, lo_open, hi_open = domain
+    return SceneQuantity(name, paper, kind, unit, lo, hi, lo_open, hi_open, field, control)
+
+
+_POSITIVE = (0.0, None, True, False)
+#: Every quantity a [sweep] or a map axis may override, by SI name; ``scene_quantity`` also takes
+#: the paper names (K, V, P0, Q, alpha, n). Overriding builds the scene again
+#: (capbem.scene.quantities.with_values), so each reader's own checks apply too.
+SCENE_QUANTITIES = {q.name: q for q in (
+    _q("relative_humidity", None, None, "", (0.0, 1.0, True, True), "liquid.relative_humidity",
+       "relative_humidity"),
+    _q("temperature", None, None, "K", _POSITIVE, "liquid.temperature", "relative_humidity"),
+    _q("laplace_pressure", "P0", "pressure", "Pa", _POSITIVE, "liquid.laplace_pressure", "laplace_pressure"),
+    _q("volume", "V", "volume", "m**3", _POSITIVE, "liquid.volume", "volume"),
+    _q("surface_tension", "K", "surface_tension", "N/m", _POSITIVE, "liquid.surface_tension", "meniscus"),
+    _q("contact_angle", "contact_angle", None, "degrees", (0.0, 90.0, False, True), "liquid.contact_angle",
+       "meniscus"),
+    _q("E", None, None, "Pa", _POSITIVE, "solid.E", None),
+    _q("reduced_modulus", None, None, "Pa", _POSITIVE, "solid.reduced_modulus", None),
+    _q("radius", None, None, "m", _POSITIVE, "punch.radius", None),
+    _q("A", None, None, "m**(1-2n)", _POSITIVE, "punch.A", None),
+    _q("n", "n", None, "", (0.5, N_MAX, True, False), "punch.n", None),
+    _q("force", "Q", "force", "N", (None, None, False, False), "load.force", "load"),
+    _q("contact_radius", "alpha", "length", "m", _POSITIVE, "load.contact_radius", "load"),
+)}
+_QUANTITY_NAMES = {**{q.paper: q for q in SCENE_QUANTITIES.values() if q.paper}, **SCENE_QUANTITIES}
+
+
+def scene_quantity(name):
+    """The SceneQuantity called ``name`` (SI or paper key, e.g. "V" or "volume"); KeyError if none."""
+    try:
+        return _QUANTITY_NAMES[name]
+    except (KeyError, TypeError):
+        raise KeyError(f"{name!r} is no scene quantity; known: {', '.join(SCENE_QUANTITIES)}") from None
 
 
 def _misplaced(units, keys):

@@ -1,0 +1,467 @@
+"""Force-distance curves (issue 13): the separated bridge, touch-down, approach and spring control, approach-retract.
+
+Every expected value comes from an independent source named in a comment:
+closed forms, capbem.reference (separate code, no BEM), the Adhesion package,
+or another control of capbem (load control) for the limits that relate them.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from capbem import reference as ref
+from capbem.apps.cli import main
+from capbem.equilibrium import approach as ap
+from capbem.equilibrium import bridge as br
+from capbem.equilibrium import path as pa
+from capbem.equilibrium.continuation import equilibria_at_load, solve_at_radius
+from capbem.errors import NoEquilibrium
+from capbem.model.problem import Effects, Numerics, Problem
+from capbem.model.profiles import PowerProfile
+
+K0, V0, P00 = 1e-6, 1e-4, 1e-3
+
+
+def prob(n=1.0, control="C", value=0.0, tol=1e-6, **kw):
+    return Problem(PowerProfile(n), control, value=value, numerics=Numerics(tol=tol), **kw)
+
+
+def rel(x, y, scale=None):
+    return abs(x - y) / abs(scale if scale is not None else y)
+
+
+def slope(x, y):
+    return np.polyfit(np.log(x), np.log(y), 1)[0]
+
+
+def bridge_at_separation(p, D):
+    """The BEM bridge state at c = -D, by brentq of bridge_at_radius(b).c + D on (0, b_touch)."""
+    from scipy.optimize import brentq
+
+    td = br.touchdown(p)
+    b = brentq(lambda b: br.bridge_at_radius(p, b).c + D, 1e-4 * td.b, td.b, xtol=1e-17, rtol=1e-15)
+    return br.bridge_at_radius(p, b)
+
+
+# ------------------------------------------------------------------ 1. lift coefficients
+
+
+def test_lift_coefficients_closed_forms():
+    # reference: U(r) = 4 b E(r/b); E(0) = pi/2, E(1) = 1, int_0^1 k E(k) dk = 2/3 (closed forms)
+    u0, u1, lv = br.lift_coefficients()
+    assert rel(u0, 2 * math.pi) < 1e-13
+    assert rel(u1, 4.0) < 1e-13
+    assert rel(lv, 2 * math.pi * 4 * 2 / 3) < 1e-13
+
+
+# ------------------------------------------------------------------ 2. the elastic bridge, exact in the model
+
+
+REF_BUG = pytest.mark.xfail(strict=True, raises=NoEquilibrium,
+                            reason="reference.elastic_bridge brackets b from the rigid b0, where the Laplace "
+                                   "quadratic may have no root, and raises although the bridge exists (report)")
+BRIDGE_CASES = [(n, liq, fr) for n in (1, 2) for liq in ("V", "P0") for fr in (0.3, 0.6, 0.9, 0.99)
+                if not (n == 2 and liq == "V" and fr > 0.6) and not (n == 2 and liq == "P0" and fr < 0.5)]
+# n = 2, fixed P0: c(b) = b^4 - 4 P0 b - h_K has its minimum at b = P0^(1/3) = 0.1 ~ 0.5 b_touch; below it the
+# BEM bridge is on the second (small-b) root, the reference returns the root above it by design
+BRIDGE_CASES += [pytest.param(2, "V", fr, marks=REF_BUG) for fr in (0.9, 0.99)]
+
+
+@pytest.mark.parametrize("n, liq, frac", BRIDGE_CASES)
+def test_bridge_at_radius_is_the_reference_elastic_bridge(n, liq, frac):
+    # reference: capbem.reference.elastic_bridge (closed equations, independent code, exact within the model)
+    liquid = {"V": V0} if liq == "V" else {"P0": P00}
+    p = prob(n=n, K=K0, **liquid)
+    td = br.touchdown(p)
+    st = br.bridge_at_radius(p, frac * td.b)
+    assert st.c < 0
+    # the closed model equations hold for the BEM state (volume, Laplace law), reference/bridge.py docstring
+    b, D, p0, w = st.b, -st.c, st.p0, 2 * K0
+    assert rel(p0 * (b ** (2 * n) + D - 4 * p0 * b), w) < 1e-12
+    assert rel(math.pi * (b ** (2 * n + 2) / (n + 1) + D * b * b - 16 * p0 * b**3 / 3), st.volume) < 1e-12
+    b, p0, q = ref.elastic_bridge(D, K=K0, n=n, **liquid)
+    assert rel(st.b, b) < 1e-12 and rel(st.p0, p0) < 1e-12 and rel(st.q, q) < 1e-12
+
+
+# ------------------------------------------------------------------ 3. the rigid limit
+
+
+@pytest.mark.parametrize("liquid", [dict(V=V0), dict(P0=P00)])
+def test_rigid_surface_is_the_rigid_bridge(liquid):
+    # reference: capbem.reference.rigid_bridge (thin-gap closed form, rigid flat)
+    p = prob(K=K0, effects=Effects(outer_deformation=False), **liquid)
+    b_dry = ref.rigid_bridge(0.0, K=K0, **liquid)[0]
+    for frac in (0.2, 0.5, 0.9):
+        st = br.bridge_at_radius(p, frac * b_dry)
+        b, p0, q = ref.rigid_bridge(-st.c, K=K0, **liquid)
+        assert rel(st.b, b) < 1e-12 and rel(st.p0, p0) < 1e-12 and rel(st.q, q) < 1e-12
+
+
+@pytest.mark.parametrize("liquid", [dict(V=V0), dict(P0=P00)])
+def test_stiffening_solid_tends_to_the_rigid_bridge(liquid):
+    # reference: rigid_bridge (limit) and elastic_bridge_first_order (the O(1/E*) correction), capbem.reference;
+    # stiffening E* by 1/s is K -> s K, P0 -> s P0 at fixed V and fixed D (paper units)
+    D, S = 1e-3, 10.0 ** -np.arange(5)
+    diff, rem = [], []
+    for s in S:
+        kw = dict(K=K0 * s, **({"V": V0} if "V" in liquid else {"P0": P00 * s}))
+        st = bridge_at_separation(prob(tol=1e-8, **kw), D)
+        rb, _, rq = ref.rigid_bridge(D, **kw)
+        fb, _, fq = ref.elastic_bridge_first_order(D, **kw)
+        diff.append([rel(st.b, rb), rel(st.q, rq)])
+        rem.append([rel(st.b, fb), rel(st.q, fq)])
+    diff, rem = np.array(diff), np.array(rem)
+    for k in range(2):
+        # measured: 1.000-1.006 and 1.992-1.999
+        assert slope(S, diff[:, k]) == pytest.approx(1.0, abs=0.1)
+        assert slope(S, rem[:, k]) == pytest.approx(2.0, abs=0.2)
+        assert np.all(rem[:, k] < diff[:, k])
+
+
+# ------------------------------------------------------------------ 4. continuity through touch-down
+
+
+@pytest.mark.parametrize("liquid", [dict(V=V0), dict(P0=P00)])
+def test_contact_branch_starts_at_the_touchdown(liquid):
+    # reference: the touch-down bridge (bridge.touchdown, itself checked against reference.touchdown_separation
+    # in test_hard_thin_bridge etc.); the contact branch at a -> 0+ must meet it. The punch rise over the
+    # contact disk is f(a) = a^2, so c, q, b differ by O(a^2): slope 2 in a, measured 2.00.
+    p = prob(K=K0, tol=1e-8, **liquid)
+    td = br.touchdown(p)
+    td_ref = ref.touchdown_separation(K=K0, **liquid)
+    assert rel(-td.c, td_ref[0]) < 1e-10 and rel(td.b, td_ref[1]) < 1e-12
+    fr = np.array([1e-2, 1e-3, 1e-4])
+    d = []
+    for f in fr:
+        sol = solve_at_radius(p, f * td.b)
+        d.append([rel(sol.c, td.c), rel(sol.q, td.q), rel(sol.b, td.b), rel(sol.p0, td.p0)])
+    d = np.array(d)
+    for k in range(3):
+        assert np.all(np.diff(d[:, k]) < 0)
+        assert slope(fr[1:], d[1:, k]) == pytest.approx(2.0, abs=0.1)  # asymptotic rate, last decade
+    # measured at a = 1e-4 b_touch: c 1.1e-6 (V) / 1.3e-7 (P0), q 2e-8, b 1e-8
+    assert d[-1, 0] < 2e-6 and np.all(d[-1, 1:3] < 1e-7)
+    assert d[-1, 3] < 1e-9
+
+
+# ------------------------------------------------------------------ 5. Maugis-Dugdale in approach control
+
+
+MD_P = dict(K=K0, P0=P00)
+
+
+def md_scaled_errors(sol):
+    # reference: capbem.reference.md_paper (Maugis 1992, independent code); errors relative to the size of
+    # the Hertz and adhesive terms, as they may cancel (as in tests/test_reference.py)
+    lam, length, force, approach = ref.maugis_scales(2 * K0, P00)
+    q, c, b = ref.md_paper(sol.a, **MD_P)
+    A = sol.a / length
+    P, Dl, _ = ref.md_state(A, lam)
+    return rel(sol.q, q, force * (A**3 + abs(A**3 - P))), rel(sol.c, c, approach * (A**2 + abs(A**2 - Dl))), rel(sol.b, b)
+
+
+@pytest.mark.parametrize("frac", [0.5, 0.0, -4.0])
+def test_maugis_dugdale_in_approach_control(frac):
+    p = prob(tol=1e-10, **MD_P)
+    c_t = br.touchdown(p).c  # c > c_touch: contact branch
+    c = frac * c_t
+    sols = ap.equilibria_at_approach(p.replace(value=c), samples=30)
+    contact = [s for s in sols if s.a > 0]
+    assert contact
+    for s in contact:
+        eq, ec, eb = md_scaled_errors(s)
+        assert eq < 1e-8 and ec < 1e-8 and eb < 1e-8  # measured <= 3e-12
+        assert rel(s.c, c, abs(c_t)) < 1e-10  # the root is at the asked approach
+
+
+def test_maugis_dugdale_against_the_adhesion_package():
+    md = pytest.importorskip("Adhesion.ReferenceSolutions.MaugisDugdale")
+    # reference: Adhesion's load_and_displacement (Pastewka, Sanner), R = 1/2, E* = 1/pi, w = 2 K, sigma0 = P0
+    p = prob(tol=1e-10, value=1e-3, **MD_P)
+    (s,) = [s for s in ap.equilibria_at_approach(p, samples=30) if s.a > 0]
+    P, delta = md.load_and_displacement(s.a, 0.5, 1 / math.pi, 2 * K0, P00)
+    assert rel(s.q, P) < 1e-8 and rel(s.c, delta) < 1e-8
+
+
+# ------------------------------------------------------------------ 6. spring limits
+
+
+@pytest.mark.parametrize("Z", [-1e-4, 1e-3])
+def test_stiff_spring_is_approach_control(Z):
+    # reference: approach control (k = None); the spring shifts c by q/k = O(1e-11)
+    p = prob(K=K0, P0=P00, value=Z)
+    held = ap.equilibria_at_approach(p, samples=30)
+    spring = ap.equilibria_at_approach(p.replace(stiffness=1e6), samples=30)
+    assert len(held) == len(spring)
+    for h, s in zip(held, spring):
+        assert rel(s.a, h.a) < 1e-6 and rel(s.q, h.q) < 1e-6 and bool(s.stable) == bool(h.stable)
+
+
+@pytest.mark.parametrize("Q", [-5.99e-6, 1e-5])
+def test_soft_spring_is_load_control(Q):
+    # reference: load control, continuation.equilibria_at_load (contact roots; load control has no bridge)
+    k = 1e-9
+    load = equilibria_at_load(prob(control="Q", value=Q, K=K0, P0=P00))
+    p = prob(K=K0, P0=P00, value=load[0].c + Q / k, stiffness=k)
+    spring = [s for s in ap.equilibria_at_approach(p, samples=30) if s.a > 0]
+    assert len(spring) == len(load)
+    for l, s in zip(load, spring):
+        assert rel(s.a, l.a) < 1e-5 and bool(s.stable) == bool(l.stable)
+
+
+# ------------------------------------------------------------------ 7. round trip
+
+
+@pytest.mark.parametrize("liquid", [dict(V=V0), dict(P0=P00)])
+def test_round_trip_approach_to_load(liquid):
+    # reference: load control at the load of an approach-control root finds the same state
+    p = prob(K=K0, tol=1e-8, value=5e-4, **liquid)
+    (s,) = [s for s in ap.equilibria_at_approach(p, samples=30) if s.a > 0]
+    load = equilibria_at_load(prob(control="Q", value=float(s.q), K=K0, tol=1e-8, **liquid))
+    best = min(load, key=lambda l: abs(l.a - s.a))
+    assert rel(best.a, s.a) < 1e-7 and rel(best.c, s.c) < 1e-7
+
+
+# ------------------------------------------------------------------ 8. folds and landings
+
+
+def z_of(curve, s):
+    return curve.position(curve.point_at(s))
+
+
+def check_folds_and_landings(fd):
+    curve = fd.curve
+    zs = np.array([curve.position(p) for p in curve.points])
+    ss = np.array([p.s for p in curve.points])
+    typical = np.median(np.abs(np.diff(zs) / np.diff(ss)))
+    for f in curve.folds:
+        # reference: an extremum of Z(s) has dZ/ds = 0, so a step 1e-4 s moves Z by O(step^2)
+        step = 1e-4 * abs(f.s)
+        zf = curve.position(f)
+        for sgn in (1, -1):
+            assert abs(z_of(curve, f.s + sgn * step) - zf) < 1e-3 * typical * step  # measured 1e-5
+    for j in fd.jumps:
+        if j.end is None:
+            continue
+        # the landing is an equilibrium at the jump's control, on a stable (rising) piece
+        assert rel(curve.position(j.end), j.position) < 1e-10
+        d = 1e-6 * abs(j.end.s)
+        assert z_of(curve, j.end.s + d) > z_of(curve, j.end.s - d)
+    return curve
+
+
+def test_spring_folds_are_flat_and_landings_on_the_curve():
+    p = prob(K=K0, P0=P00)
+    fd = pa.approach_retract(p, -1e-2, 1e-3, stiffness=1e-3, formation="kelvin", samples=30)
+    curve = check_folds_and_landings(fd)
+    assert curve.folds and any(j.end is not None for j in fd.jumps)
+    # the retract leaves at the fold (snap-off)
+    assert any(j.direction == "retract" and j.start is not None and
+               any(j.start is f or j.start.s == f.s for f in curve.folds) for j in fd.jumps)
+
+
+# ------------------------------------------------------------------ 9. approach and retract
+
+
+def pulloff_is_most_tensile(fd):
+    back = [r.q for r in fd.rows if r.direction == "retract" and r.point is not None]
+    assert fd.pulloff.q == min(back)
+
+
+def scale(fd):
+    z = [r.position for r in fd.rows]
+    return max(abs(r.q) for r in fd.rows) * (max(z) - min(z))
+
+
+def test_fixed_volume_bridge_formation_is_reversible():
+    # reference: approach control on a curve without folds retraces itself: no jump, zero loop work
+    fd = pa.approach_retract(prob(K=K0, V=V0), -3e-2, 1e-3, formation="bridge", samples=30)
+    assert fd.jumps == ()
+    assert abs(fd.dissipated_work) < 1e-10 * scale(fd)
+    pulloff_is_most_tensile(fd)
+
+
+def test_contact_formation_jumps_at_contact_and_dissipates():
+    # reference: formation "contact" puts the liquid in at c = 0 (path.py docstring), so the approach
+    # is q = 0 up to 0 and the retract follows the bridge: positive loop work
+    fd = pa.approach_retract(prob(K=K0, V=V0), -3e-2, 1e-3, formation="contact", samples=30)
+    (j,) = [j for j in fd.jumps if j.direction == "approach"]
+    assert j.kind == "contact" and j.position == 0.0 and j.end.branch == "contact"
+    assert fd.dissipated_work > 1e-2 * scale(fd)  # measured 0.23 of the scale
+    pulloff_is_most_tensile(fd)
+
+
+def test_kelvin_condenses_at_the_kelvin_gap():
+    # reference: h_K = 2 K cos(theta) / P0, capbem.reference.kelvin_gap
+    fd = pa.approach_retract(prob(K=K0, P0=P00), -1e-2, 1e-3, formation="kelvin", samples=30)
+    (j,) = [j for j in fd.jumps if j.direction == "approach"]
+    assert j.kind == "condensation" and rel(j.position, -ref.kelvin_gap(K0, 1.0, P00)) < 1e-14
+    # held in approach control the liquid appears and vanishes where the bridge has b -> 0, q -> 0: no loop
+    assert j.end.branch == "bridge" and abs(fd.dissipated_work) < 1e-6 * scale(fd)
+    pulloff_is_most_tensile(fd)
+
+
+# ------------------------------------------------------------------ 10. hard cases
+
+
+def test_hard_thin_bridge():
+    # a meniscus radius b ~ R / 1000 (R = 1/2): V = 1e-13, K = 1e-13 (eps = 6e-3)
+    # reference: capbem.reference.elastic_bridge and touchdown_separation
+    p = prob(K=1e-13, V=1e-13, tol=1e-8)
+    td = br.touchdown(p)
+    assert 2e-4 < td.b < 1e-3
+    assert abs(td.h_axis) < 1e-12 * td.h_b
+    D, b, p0, q = ref.touchdown_separation(K=1e-13, V=1e-13)
+    # measured: b 5e-10, c 1e-7 relative (the reference's root in D is the looser one, see report)
+    assert rel(td.b, b) < 1e-8 and rel(-td.c, D) < 1e-6 and rel(td.q, q) < 1e-8
+    st = br.bridge_at_radius(p, 0.5 * td.b)
+    rb, rp, rq = ref.elastic_bridge(-st.c, K=1e-13, V=1e-13)
+    assert rel(st.b, rb) < 1e-11 and rel(st.q, rq) < 1e-11
+    curve = ap.trace_approach(p, 1e-9, samples=20)
+    assert curve.folds == () and curve.points[-1].branch == "contact"
+
+
+def test_hard_nearly_rigid_solid():
+    # K = 1e-10: eps ~ 1e-6. reference: rigid_bridge and touchdown_first_order (capbem.reference)
+    p = prob(K=1e-10, V=V0)
+    td = br.touchdown(p)
+    eps = ref.bridge_smallness(td.b, td.p0)
+    assert eps < 1e-5
+    assert rel(-td.c, ref.touchdown_first_order(K=1e-10, V=V0)) < 2 * eps
+    assert rel(td.b, ref.rigid_bridge(0.0, K=1e-10, V=V0)[0]) < 2 * eps
+    st = bridge_at_separation(p, 1e-3)
+    assert rel(st.q, ref.rigid_bridge(1e-3, K=1e-10, V=V0)[2]) < 2 * eps
+    assert ap.trace_approach(p, 1e-6, samples=20).folds == ()
+
+
+def test_hard_very_soft_solid_jumps_to_contact_on_condensation():
+    # K = 1e-4, P0 = 0.1 (h_K = 2e-3): the lifted surface touches already at D_touch = 5.3e-3 > h_K, so when
+    # the liquid condenses (at -h_K, flat surface) the surface jumps straight onto the punch: the
+    # condensation lands on the contact branch (path.py: the nearest stable state). reference: kelvin_gap and
+    # touchdown_separation (capbem.reference)
+    K, P0 = 1e-4, 0.1
+    p = prob(K=K, P0=P0)
+    hK = ref.kelvin_gap(K, 1.0, P0)
+    td = br.touchdown(p)
+    assert rel(-td.c, ref.touchdown_separation(K=K, P0=P0)[0]) < 1e-10
+    assert -td.c > hK
+    fd = pa.approach_retract(p, -2e-2, 1e-2, formation="kelvin", samples=20)
+    (j,) = [j for j in fd.jumps if j.direction == "approach"]
+    assert j.kind == "condensation" and j.end.branch == "contact" and rel(j.end.c, -hK) < 1e-10
+    check_folds_and_landings(fd)
+
+
+def test_hard_very_soft_fixed_volume_bridge_satisfies_the_model():
+    # K = 1e-4, V = 1e-4 (16 p0 b ~ h(b)): the BEM finds a touch-down; it must satisfy the closed model
+    # equations of capbem.reference.bridge (volume, Laplace law, axis gap) written out here
+    K = 1e-4
+    td = br.touchdown(prob(K=K, V=V0))
+    D, b, p0 = -td.c, td.b, td.p0
+    assert rel(math.pi * (b**4 / 2 + D * b * b - 16 * p0 * b**3 / 3), V0) < 1e-12
+    assert rel(p0 * (b * b + D - 4 * p0 * b), 2 * K) < 1e-12
+    assert abs(D - 2 * math.pi * p0 * b) < 1e-12 * D
+
+
+@pytest.mark.xfail(strict=True, raises=NoEquilibrium,
+                   reason="reference.touchdown_separation/elastic_bridge bracket b from the rigid b0, where the "
+                          "Laplace quadratic has no root, and raise for soft solids whose bridge exists (report)")
+def test_hard_very_soft_fixed_volume_reference_touchdown():
+    K = 1e-4
+    td = br.touchdown(prob(K=K, V=V0))
+    assert rel(-td.c, ref.touchdown_separation(K=K, V=V0)[0]) < 1e-10
+
+
+def test_hard_theta_near_90_degrees():
+    ct = 0.05
+    # fixed V: reference touchdown_separation; fixed P0: the bridge ends at the fold of c(b) = b^2 - 4 P0 b - h_K,
+    # D_max = h_K + 4 P0^2 (closed form, reference.bridge _kelvin_radius), where the retract snaps off
+    td = br.touchdown(prob(K=K0, V=V0, cos_theta=ct, tol=1e-8))
+    D, b, _, _ = ref.touchdown_separation(K=K0, V=V0, cos_theta=ct)
+    assert rel(-td.c, D) < 1e-10 and rel(td.b, b) < 1e-12
+    p = prob(K=K0, P0=P00, cos_theta=ct)
+    fd = pa.approach_retract(p, -5e-3, 1e-3, formation="kelvin", samples=30)
+    hK = ref.kelvin_gap(K0, ct, P00)
+    bridge_folds = [f for f in fd.curve.folds if f.branch == "bridge"]
+    assert len(bridge_folds) == 1 and rel(fd.curve.position(bridge_folds[0]), -(hK + 4 * P00**2)) < 1e-8
+    (off,) = [j for j in fd.jumps if j.direction == "retract"]
+    assert off.end is None and rel(off.position, -(hK + 4 * P00**2)) < 1e-8
+    check_folds_and_landings(fd)
+
+
+def test_hard_spring_stiffer_than_any_slope_has_no_fold_jumps():
+    # reference: approach control (k = 1e6 >> |dq/dc|) on this curve has no fold (test above); only the
+    # liquid's appearance and disappearance remain
+    fd = pa.approach_retract(prob(K=K0, P0=P00), -1e-2, 1e-3, stiffness=1e6, formation="kelvin", samples=30)
+    assert fd.curve.folds == ()
+    assert all(j.kind in ("condensation", "snap-off") and j.start is None or j.start.branch == "bridge"
+               for j in fd.jumps)
+    assert not any(j.kind == "fold" for j in fd.jumps)
+
+
+def test_hard_spring_softer_than_all_jumps_at_the_pulloff():
+    # reference: k -> 0 is load control: its one fold is the load minimum, the pull-off of equilibria_at_load
+    k = 1e-9
+    fd = pa.approach_retract(prob(K=K0, P0=P00), -1e4, 1e4, stiffness=k, formation="kelvin", samples=30)
+    (f,) = fd.curve.folds
+    assert f.branch == "contact" and f.q <= min(p.q for p in fd.curve.points)
+    (off,) = [j for j in fd.jumps if j.direction == "retract"]
+    assert off.start.s == f.s and off.end is None
+    assert len(equilibria_at_load(prob(control="Q", value=f.q * (1 - 1e-3), K=K0, P0=P00))) == 2
+    with pytest.raises(NoEquilibrium):
+        equilibria_at_load(prob(control="Q", value=f.q * (1 + 1e-3), K=K0, P0=P00))
+
+
+# ------------------------------------------------------------------ 11. bad input through the CLI
+
+
+SCENE = """units = "paper"
+[punch]
+profile = "power"
+n = 1
+[liquid]
+K = 1e-6
+V = 1e-4
+[sweep]
+C = [-1e-3, 1e-3]
+points = 20
+formation = "bridge"
+"""
+
+
+def run_cli(tmp_path, capsys, text):
+    path = tmp_path / "scene.toml"
+    path.write_text(text, encoding="utf-8")
+    code = main(["sweep", str(path), "-o", str(tmp_path / "out.csv")])
+    out, err = capsys.readouterr()
+    assert "Traceback" not in err
+    return code, err
+
+
+@pytest.mark.parametrize("k", ["0", "-1.0"])
+def test_cli_spring_stiffness_not_positive(tmp_path, capsys, k):
+    code, err = run_cli(tmp_path, capsys, SCENE.replace('formation = "bridge"', f'formation = "bridge"\nspring_stiffness = {k}'))
+    assert code == 2 and "sweep.spring_stiffness" in err
+
+
+def test_cli_contact_formation_never_reaching_contact(tmp_path, capsys):
+    text = SCENE.replace('"bridge"', '"contact"').replace("C = [-1e-3, 1e-3]", "C = [-1e-3, -1e-4]")
+    code, err = run_cli(tmp_path, capsys, text)
+    assert code == 3 and "NoEquilibrium" in err
+
+
+def test_cli_contact_formation_for_kelvin_scene(tmp_path, capsys):
+    code, err = run_cli(tmp_path, capsys, SCENE.replace("V = 1e-4", "P0 = 1e-3").replace('"bridge"', '"contact"'))
+    assert code == 2 and "sweep.formation" in err
+
+
+def test_cli_volume_too_large_for_a_sphere(tmp_path, capsys):
+    text = SCENE.replace('profile = "power"\nn = 1', 'profile = "sphere"\nradius = 0.5').replace("V = 1e-4", "V = 10.0")
+    code, err = run_cli(tmp_path, capsys, text)
+    assert code == 3 and "r_max = 0.5" in err
+
+
+def test_cli_good_scene_runs(tmp_path, capsys):
+    # the control for the bad-input tests: the same scene unchanged exits 0
+    code, _ = run_cli(tmp_path, capsys, SCENE)
+    assert code == 0
