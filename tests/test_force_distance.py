@@ -58,14 +58,10 @@ def test_lift_coefficients_closed_forms():
 # ------------------------------------------------------------------ 2. the elastic bridge, exact in the model
 
 
-REF_BUG = pytest.mark.xfail(strict=True, raises=NoEquilibrium,
-                            reason="reference.elastic_bridge brackets b from the rigid b0, where the Laplace "
-                                   "quadratic may have no root, and raises although the bridge exists (report)")
 BRIDGE_CASES = [(n, liq, fr) for n in (1, 2) for liq in ("V", "P0") for fr in (0.3, 0.6, 0.9, 0.99)
-                if not (n == 2 and liq == "V" and fr > 0.6) and not (n == 2 and liq == "P0" and fr < 0.5)]
+                if not (n == 2 and liq == "P0" and fr < 0.5)]
 # n = 2, fixed P0: c(b) = b^4 - 4 P0 b - h_K has its minimum at b = P0^(1/3) = 0.1 ~ 0.5 b_touch; below it the
 # BEM bridge is on the second (small-b) root, the reference returns the root above it by design
-BRIDGE_CASES += [pytest.param(2, "V", fr, marks=REF_BUG) for fr in (0.9, 0.99)]
 
 
 @pytest.mark.parametrize("n, liq, frac", BRIDGE_CASES)
@@ -297,8 +293,9 @@ def test_kelvin_condenses_at_the_kelvin_gap():
     fd = pa.approach_retract(prob(K=K0, P0=P00), -1e-2, 1e-3, formation="kelvin", samples=30)
     (j,) = [j for j in fd.jumps if j.direction == "approach"]
     assert j.kind == "condensation" and rel(j.position, -ref.kelvin_gap(K0, 1.0, P00)) < 1e-14
-    # held in approach control the liquid appears and vanishes where the bridge has b -> 0, q -> 0: no loop
-    assert j.end.branch == "bridge" and abs(fd.dissipated_work) < 1e-6 * scale(fd)
+    # held in approach control the liquid appears where the bridge has b -> 0, q -> 0 and vanishes only
+    # 4 P0^2 further out (the lifted bridge's end, D_max = h_K + 4 P0^2): a tiny loop, measured 7e-6 of the scale
+    assert j.end.branch == "bridge" and abs(fd.dissipated_work) < 1e-4 * scale(fd)  # sign: see report
     pulloff_is_most_tensile(fd)
 
 
@@ -363,13 +360,14 @@ def test_hard_very_soft_fixed_volume_bridge_satisfies_the_model():
     assert abs(D - 2 * math.pi * p0 * b) < 1e-12 * D
 
 
-@pytest.mark.xfail(strict=True, raises=NoEquilibrium,
-                   reason="reference.touchdown_separation/elastic_bridge bracket b from the rigid b0, where the "
-                          "Laplace quadratic has no root, and raise for soft solids whose bridge exists (report)")
 def test_hard_very_soft_fixed_volume_reference_touchdown():
+    # reference: capbem.reference.touchdown_separation, whose root search for b stays on the domain where the
+    # Laplace quadratic has a real root (here the rigid b0 lies outside it)
     K = 1e-4
     td = br.touchdown(prob(K=K, V=V0))
-    assert rel(-td.c, ref.touchdown_separation(K=K, V=V0)[0]) < 1e-10
+    D, b, p0, q = ref.touchdown_separation(K=K, V=V0)
+    print(rel(-td.c, D), rel(td.b, b), rel(td.p0, p0), rel(td.q, q))
+    assert rel(-td.c, D) < 1e-10 and rel(td.b, b) < 1e-12
 
 
 def test_hard_theta_near_90_degrees():

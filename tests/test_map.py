@@ -184,3 +184,48 @@ def test_cli_map_plot_refusal_and_missing_dask(tmp_path, capsys, monkeypatch):
     assert _cli(tmp_path, text, "--force", "--scheduler", "tcp://127.0.0.1:1") == MissingDependency.exit_code
     assert "capbem[cluster]" in capsys.readouterr().err
     assert os.path.exists(tmp_path / "m.csv")
+
+
+@pytest.mark.parametrize("allowed_failures", [None, 0])
+def test_dask_worker_killed_mid_map_loses_no_point(tmp_path, allowed_failures):
+    """One of two worker processes is killed (SIGKILL) while it holds map points; the CSV equals a serial run.
+
+    With the scheduler's default allowed failures Dask reschedules the lost points itself; with 0 every
+    point that was running on the dead worker comes back as KilledWorker and the executor resubmits it.
+    """
+    distributed = pytest.importorskip("distributed")
+    import dask
+    import signal
+    import time
+
+    x, y = {**ALPHA, "count": 4}, {**KAX, "count": 3}
+    path = tmp_path / "kill.toml"
+    path.write_text(toml_text(x, y, RECORD, load=False, tol=1e-9))
+    from capbem.scene.scene import load_scene
+
+    scene = load_scene(path)
+    ref, out = tmp_path / "serial.csv", tmp_path / "dask.csv"
+    run_map(scene, ref, workers=1)
+    config = {} if allowed_failures is None else {"distributed.scheduler.allowed-failures": allowed_failures}
+    killed = []
+    t0 = time.monotonic()
+    with dask.config.set(config), distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=50) as cluster:
+        with distributed.Client(cluster) as client:
+            pids = client.run(os.getpid)
+
+            def kill_a_busy_worker(written, total):
+                if killed:
+                    return
+                busy = [w for w, keys in client.processing().items() if keys and w in pids]
+                assert busy, "no worker holds a point to lose"
+                os.kill(pids[busy[0]], signal.SIGKILL)
+                killed.append((pids[busy[0]], written))
+
+            res = run_map(scene, out, scheduler=cluster.scheduler_address, chunk=1, on_chunk=kill_a_busy_worker)
+    assert killed and killed[0][1] < 12
+    with pytest.raises(ProcessLookupError):
+        os.kill(killed[0][0], 0)
+    assert (res.total, res.computed) == (12, 12)
+    assert out.read_bytes() == ref.read_bytes()
+    assert time.monotonic() - t0 < 60

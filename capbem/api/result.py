@@ -17,7 +17,7 @@ from capbem.model.profiles import PowerProfile
 from capbem.model.units import SOLUTION_QUANTITIES
 from capbem.scene.sections import effects_dict
 
-__all__ = ["Result", "Curve", "ForceCurve", "solution_dict"]
+__all__ = ["Result", "Curve", "ForceCurve", "QuantitySweep", "solution_dict"]
 
 
 def _finite(x):
@@ -181,5 +181,57 @@ class ForceCurve:
             "jumps": self.jumps(),
             "thin_gap_limit": THIN_GAP_LIMIT,
             "curve": self.rows(),
+            "scene": self.scene.to_dict(),
+        }
+
+
+def _cell(v):
+    """A CSV/JSON cell: None (not computed, or failed: see the row's status) stays None."""
+    if v is None or isinstance(v, (bool, str)):
+        return v
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+@dataclass(frozen=True)
+class QuantitySweep:
+    """A sweep over one scene quantity (capbem.api.quantity_sweep): ``rows`` of dicts keyed by ``columns``.
+
+    Values are in the scene's units. Without [load] a row is the pull-off at one value
+    (``pulloff`` is the load there, negative tensile; the reference columns are loads too);
+    with [load] a row is one equilibrium (``fa`` is the adhesion force; references are forces).
+    ``status`` is "ok", or notes "flag: ..." (computed, marked) and "failed: ..." (cells left empty);
+    the validity flags (h_kelvin_ok, thin_gap_ok) are columns of every row.
+    """
+
+    scene: object
+    rows: tuple
+    columns: tuple
+    elapsed_s: float
+
+    @property
+    def quantity(self):
+        return self.scene.sweep.key
+
+    @property
+    def complete(self):
+        """Whether every row was computed (flagged rows count; a "failed" note does not)."""
+        return not any("failed" in r.get("status", "") for r in self.rows)
+
+    def table(self):
+        """(columns, rows as lists of cells), every row, flagged ones included."""
+        return list(self.columns), [[_cell(r.get(c)) for c in self.columns] for r in self.rows]
+
+    def to_dict(self):
+        names, data = self.table()
+        return {
+            "capbem_version": __version__,
+            "method": self.scene.method,
+            "effects": effects_dict(self.scene.effects),
+            "elapsed_s": float(self.elapsed_s),
+            "quantity": self.quantity,
+            "thin_gap_limit": THIN_GAP_LIMIT,
+            "columns": names,
+            "rows": [dict(zip(names, row)) for row in data],
             "scene": self.scene.to_dict(),
         }

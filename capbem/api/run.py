@@ -135,6 +135,9 @@ def solve(scene, fields=False):
 def sweep(scene):
     """Trace a [sweep] scene: the curve and its pull-off point.
 
+    A quantity sweep (``[sweep] quantity``) gives a QuantitySweep instead
+    (:mod:`capbem.api.quantity_sweep`), an approach sweep a ForceCurve.
+
     A contact-radius sweep traces q(a) on the given grid; a load sweep solves
     every equilibrium at each load. The pull-off (minimum load) is refined on
     the traced curve.
@@ -145,6 +148,10 @@ def sweep(scene):
                          key="sweep", source=scene.source)
     t0 = time.perf_counter()
     sw = scene.sweep
+    if sw.control == "quantity":
+        from capbem.api.quantity_sweep import run
+
+        return run(scene, t0)
     if sw.control == "C":
         base = scene.problem(control="C", value=sw.lo)
         fd = approach_retract(base, sw.lo, sw.hi, base.stiffness, sw.formation, samples=sw.points)

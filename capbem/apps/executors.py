@@ -35,6 +35,18 @@ def _pool(task, scene, points, workers):
                 f.cancel()
 
 
+#: How often one map point is resubmitted after the worker running it died (or its future was lost).
+LOST_RETRIES = 3
+
+
+def _lost(exc):
+    """Whether a Dask future failed because its worker died or its data was lost, not in the task itself."""
+    from distributed import CancelledError
+    from distributed.scheduler import KilledWorker
+
+    return isinstance(exc, (KilledWorker, CancelledError))
+
+
 def _dask(task, scene, points, address):
     try:
         from distributed import Client, as_completed
@@ -46,14 +58,30 @@ def _dask(task, scene, points, address):
         raise CapbemError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
 
     def finished():
+        # The scene goes with every task (it is small), not scattered once: a scattered copy dies with the
+        # workers holding it. A task whose worker dies is rescheduled by Dask itself; one that still comes
+        # back lost (KilledWorker after the scheduler's allowed failures, or cancelled) is resubmitted here,
+        # so a worker death loses no point.
         try:
-            remote = client.scatter(scene, broadcast=True)
-            futures = [client.submit(task, remote, *p, pure=False) for p in points]
+            which = {}
+            for p in points:
+                which[client.submit(task, scene, *p, pure=False)] = (p, 0)
+            ac = as_completed(list(which))
             try:
-                for f in as_completed(futures):
-                    yield f.result()
+                for f in ac:
+                    p, tries = which.pop(f)
+                    try:
+                        value = f.result()
+                    except Exception as exc:
+                        if not _lost(exc) or tries >= LOST_RETRIES:
+                            raise
+                        again = client.submit(task, scene, *p, pure=False)
+                        which[again] = (p, tries + 1)
+                        ac.add(again)
+                        continue
+                    yield value
             finally:
-                client.cancel(futures)
+                client.cancel(list(which))
         finally:
             client.close()
 

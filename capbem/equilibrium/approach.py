@@ -263,15 +263,24 @@ def as_solution(problem, pt, stable):
 
 
 def _root_on_piece(curve, p, q, target):
+    """The state on the monotone piece from node p to node q where Z = target.
+
+    The nodes straddle the target; re-solved ends can land on the same side
+    of it by rounding when one of them is the root itself, and then that end
+    is the answer.
+    """
     seed = p.solution if p.branch == "contact" else None
-    if p.s < 0 < q.s:
-        raise ValueError("a monotone piece never straddles the touch-down")
+    solved = {}
 
     def g(s):
-        return curve.position(curve.point_at(s, seed)) - target
+        solved[s] = curve.point_at(s, seed)
+        return curve.position(solved[s]) - target
 
+    gp, gq = g(p.s), g(q.s)
+    if gp == 0.0 or gq == 0.0 or (gp > 0) == (gq > 0):
+        return solved[p.s] if abs(gp) <= abs(gq) else solved[q.s]
     s = find_root(g, p.s, q.s, xtol=1e-14 * max(abs(p.s), abs(q.s), 1e-300))
-    return curve.point_at(s, seed)
+    return solved[s] if s in solved else curve.point_at(s, seed)
 
 
 def equilibria_at_position(curve, target):

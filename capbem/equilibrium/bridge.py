@@ -122,10 +122,11 @@ def _volume_pressure(problem, b, f_b, v_rigid, u_edge, l_vol):
 
 
 def _axis_gap(problem, b):
+    """h(0) of the bridge of radius b; where none exists the gap at b has closed: a negative stand-in."""
     try:
         return bridge_at_radius(problem, b).h_axis
     except NoEquilibrium:
-        return -math.inf
+        return -1.0
 
 
 def touchdown(problem):
@@ -147,7 +148,7 @@ def touchdown(problem):
         lo, hi = hi, 2.0 * hi
         if hi >= rmax:
             raise NoEquilibrium(f"the bridge reaches the edge of the punch profile (r_max = {rmax:.6g}) "
-                                "before the surface touches it")
-    b = find_root(lambda x: _axis_gap(problem, x) if math.isfinite(_axis_gap(problem, x)) else -1.0,
-                  lo, hi, xtol=1e-15 * hi)
+                                "before the surface touches it: the liquid volume (liquid.volume / V) is too "
+                                "large for this punch")
+    b = find_root(lambda x: _axis_gap(problem, x), lo, hi, xtol=1e-15 * hi)
     return bridge_at_radius(problem, b)

@@ -23,6 +23,7 @@ jumps at constant Z add nothing), which is the area between approach and
 retract.
 """
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -169,6 +170,18 @@ def approach_retract(problem, z_lo, z_hi, stiffness=None, formation="bridge", sa
     if formation not in FORMATIONS:
         raise ValueError(f"formation must be one of {FORMATIONS}, got {formation!r}")
     curve = trace_approach(problem, z_hi, stiffness, samples)
+    rows, jumps = _travel(curve, problem, z_lo, z_hi, formation)
+    # the passes share the curve's nodes, but each adds states the other lacks (landings, range
+    # ends): with all of them as nodes the reversible parts of the loop integral cancel exactly
+    visited = {r.point for r in rows if r.point is not None} - set(curve.points) - set(curve.folds)
+    if visited:
+        curve = dataclasses.replace(curve, points=tuple(sorted(curve.points + tuple(visited), key=lambda p: p.s)))
+        rows, jumps = _travel(curve, problem, z_lo, z_hi, formation)
+    return ForceDistance(tuple(rows), tuple(jumps), _pulloff(rows), _work(rows), curve)
+
+
+def _travel(curve, problem, z_lo, z_hi, formation):
+    """Rows and jumps of the approach from z_lo to z_hi and the retract back, on a traced curve."""
     pieces = _stable_pieces(curve)
     z_free = _free_until(formation, problem)
     rows, jumps = [], []
@@ -188,9 +201,7 @@ def approach_retract(problem, z_lo, z_hi, stiffness=None, formation="bridge", sa
         jumps.append(Jump("approach", z_free, None, start, formation if formation == "contact" else "condensation"))
     up, j_up = _sweep(curve, pieces, start, z_hi, "approach")
     down, j_down = _sweep(curve, pieces, up[-1].point, z_lo, "retract")
-    rows += up + down
-    jumps += j_up + j_down
-    return ForceDistance(tuple(rows), tuple(jumps), _pulloff(rows), _work(rows), curve)
+    return rows + up + down, jumps + j_up + j_down
 
 
 def _pulloff(rows):

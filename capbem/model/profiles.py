@@ -17,6 +17,7 @@ __all__ = [
     "SphereProfile",
     "PolynomialProfile",
     "TableProfile",
+    "TableFitError",
 ]
 
 
@@ -174,16 +175,89 @@ class PolynomialProfile:
         return PolynomialProfile(tuple((c * L ** (p - 1.0), p) for c, p in self.terms))
 
 
+class TableFitError(ValueError):
+    """A smoothing fit of a profile table that gives no usable profile (see :class:`TableProfile`)."""
+
+
+#: The smoothing penalty is searched over lam / r_max**3 in this range (log-spaced Brent on log lam).
+_LAM_RANGE = (1e-24, 1e12)
+
+
+def _mirrored(r, f):
+    """The table evenly extended about r = 0, so that a spline through it has zero slope at the axis."""
+    return np.concatenate([-r[:0:-1], r]), np.concatenate([f[:0:-1], f])
+
+
+def _rms(spline, r, f):
+    return math.sqrt(float(np.mean((spline(r) - f) ** 2)))
+
+
+def _smoothing_fit(r, f, sigma, lam):
+    """(spline, lam) of the penalised cubic smoothing spline of the table whose RMS residual is ``sigma``.
+
+    The fit minimises sum (f_i - g(r_i))**2 + lam * integral g''(r)**2 dr over the evenly extended table
+    (scipy.interpolate.make_smoothing_spline); ``lam`` is chosen by the discrepancy principle, so that
+    the RMS residual over the table rows equals the stated noise level ``sigma``, unless given. The curve
+    is then shifted by -g(0), so that f(0) = 0 holds exactly.
+    """
+    from scipy.interpolate import BSpline, make_smoothing_spline
+
+    rr, ff = _mirrored(r, f)
+    fit = lambda lam: make_smoothing_spline(rr, ff, lam=lam)
+    if lam is None:
+        scale = r[-1] ** 3  # lam has the units of length**3: this makes the search scale-free
+        lo, hi = (math.log(scale * v) for v in _LAM_RANGE)
+        excess = lambda t: _rms(fit(math.exp(t)), r, f) - sigma
+        top, bottom = excess(hi) + sigma, excess(lo) + sigma
+        if not sigma < top:
+            raise TableFitError(f"smoothing = {sigma:.6g} is not below the RMS deviation {top:.6g} of the table "
+                                "from its smoothest fit: the noise level would flatten the whole profile; "
+                                "give the RMS noise of the measured heights")
+        if not sigma > bottom:
+            raise TableFitError(f"smoothing = {sigma:.6g} is below what the fit resolves ({bottom:.3g}); "
+                                "omit smoothing for the exact interpolation")
+        lam = math.exp(find_root(excess, lo, hi, xtol=1e-10))
+    spline = fit(lam)
+    apex = float(spline(0.0))
+    if not abs(apex) <= 5.0 * sigma:
+        raise TableFitError(f"the smoothed profile is f(0) = {apex:.6g} at the axis, more than 5 times the noise "
+                            f"level {sigma:.6g} from the table's f(0) = 0: the table must be measured from its apex")
+    return BSpline(spline.t, spline.c - apex, spline.k), lam
+
+
+def _monotone(spline, r_max, n, what, fix):
+    fine = np.linspace(0.0, r_max, n)
+    slope = spline.derivative()(fine)
+    if np.any(slope < -1e-12 * max(1.0, np.max(np.abs(slope)))):
+        bad = fine[np.argmax(slope < 0)]
+        cls = TableFitError if fix else ValueError
+        raise cls(f"the {what} of the profile table is not monotone near r={bad:.6g}{fix}")
+
+
 @dataclass(frozen=True)
 class TableProfile:
-    """A tabulated profile (r, f), interpolated by a C2 cubic spline.
+    """A tabulated profile (r, f), interpolated by a C2 cubic spline or, with ``smoothing``, fitted by one.
 
-    The table must start at r = 0 with f = 0, be strictly increasing in r and
-    non-decreasing in f, and the spline itself is checked to be monotone.
+    The table must start at r = 0 with f = 0 and be strictly increasing in r;
+    both curves are evenly extended about r = 0 (zero slope at the axis) and
+    checked to be monotone.
+
+    * Exact (``smoothing`` None, the default): the interpolating spline; f must
+      be non-decreasing.
+    * Smoothed (``smoothing`` = sigma > 0, the RMS noise of the heights, in the
+      table's length unit): the penalised smoothing spline whose RMS residual
+      over the rows is sigma (:func:`_smoothing_fit`), shifted to f(0) = 0; the
+      heights need not be monotone, the fit must be. ``lam`` is the penalty
+      (chosen from sigma unless given); ``fit_rms`` is the RMS residual of the
+      profile actually used. A fit that is not monotone, or that misses the
+      apex by more than 5 sigma, raises :class:`TableFitError`.
     """
 
     r: tuple
     f: tuple
+    smoothing: float | None = None
+    lam: float | None = field(default=None, compare=False)
+    fit_rms: float = field(default=0.0, compare=False)
     _spline: object = field(default=None, repr=False, compare=False)
 
     def __post_init__(self):
@@ -200,20 +274,24 @@ class TableProfile:
         if np.any(np.diff(r) <= 0):
             i = int(np.argmax(np.diff(r) <= 0)) + 1
             raise ValueError(f"profile table r must increase strictly (row {i + 1}: r={r[i]})")
-        if np.any(np.diff(f) < 0):
-            i = int(np.argmax(np.diff(f) < 0)) + 1
-            raise ValueError(f"profile table f must be monotone non-decreasing (row {i + 1}: f={f[i]})")
-        # Even extension about r = 0 makes the spline's slope vanish at the axis.
-        rr = np.concatenate([-r[:0:-1], r])
-        ff = np.concatenate([f[:0:-1], f])
-        spline = make_interp_spline(rr, ff, k=3)
-        fine = np.linspace(0.0, r[-1], 20 * r.size)
-        slope = spline.derivative()(fine)
-        if np.any(slope < -1e-12 * max(1.0, np.max(np.abs(slope)))):
-            bad = fine[np.argmax(slope < 0)]
-            raise ValueError(f"the smooth interpolant of the profile table is not monotone near r={bad:.6g}")
+        sigma = self.smoothing
+        if sigma is None:
+            if np.any(np.diff(f) < 0):
+                i = int(np.argmax(np.diff(f) < 0)) + 1
+                raise ValueError(f"profile table f must be monotone non-decreasing (row {i + 1}: f={f[i]}); "
+                                 "for measured, noisy heights give a smoothing fit")
+            spline, lam = make_interp_spline(*_mirrored(r, f), k=3), None
+            _monotone(spline, r[-1], 20 * r.size, "smooth interpolant", "")
+        else:
+            if isinstance(sigma, bool) or not (isinstance(sigma, (int, float)) and math.isfinite(sigma) and sigma > 0):
+                raise TableFitError(f"smoothing must be a positive noise level, got {sigma!r}")
+            spline, lam = _smoothing_fit(r, f, float(sigma), self.lam)
+            _monotone(spline, r[-1], 20 * r.size, "smoothing fit",
+                      f" (smoothing = {sigma:.6g}): raise the noise level, or check the table")
         object.__setattr__(self, "r", tuple(r))
         object.__setattr__(self, "f", tuple(f))
+        object.__setattr__(self, "lam", lam)
+        object.__setattr__(self, "fit_rms", 0.0 if sigma is None else _rms(spline, r, f))
         object.__setattr__(self, "_spline", spline)
 
     def __call__(self, r):
@@ -235,4 +313,8 @@ class TableProfile:
         return self.r_max
 
     def scaled(self, L):
-        return TableProfile(tuple(np.asarray(self.r) / L), tuple(np.asarray(self.f) / L))
+        """The same curve in units of L: the smoothing penalty scales as L**-3, so the fit is the rescaled one."""
+        if self.smoothing is None:
+            return TableProfile(tuple(np.asarray(self.r) / L), tuple(np.asarray(self.f) / L))
+        return TableProfile(tuple(np.asarray(self.r) / L), tuple(np.asarray(self.f) / L), self.smoothing / L,
+                            lam=self.lam / L ** 3)

@@ -102,7 +102,7 @@ def _rigid_volume_radius(D, V, n):
         return math.sqrt(V / math.pi / (math.sqrt(D * D + 2 * V / math.pi) + D) * 2)
     g = lambda b: math.pi * b ** (2 * n + 2) / (n + 1) + math.pi * D * b * b - V
     hi = (V * (n + 1) / math.pi) ** (1 / (2 * n + 2))
-    return find_root(g, 0.0, hi)
+    return find_root(g, 0.0, hi, xtol=1e-15 * hi)
 
 
 def rigid_bridge(D, *, K, cos_theta=1.0, V=None, P0=None, n=1):
@@ -144,6 +144,25 @@ def _suction(b, D, w, n):
     return 2.0 * w / (h0 + math.sqrt(disc))
 
 
+def _laplace_hole(D, w, n):
+    """(b1, b2): the interval of b where the Laplace quadratic has no real root, or None.
+
+    Its discriminant d(b) = (b**(2n) + D)**2 - 16 b w is convex in b (n > 1/2),
+    with d(0) = D**2 >= 0 and d'(0) = -16 w < 0, so it is negative at most on one
+    interval (b1, b2) about its minimum b_m (b1 = 0 when D = 0).
+    """
+    lift = 16.0 * DISK_EDGE * w
+    disc = lambda b: (b ** (2 * n) + D) ** 2 - lift * b
+    slope = lambda b: 4 * n * b ** (2 * n - 1) * (b ** (2 * n) + D) - lift
+    hi = lift ** (1 / (4 * n - 1)) + D ** (1 / (2 * n))  # slope(hi) > 0
+    bm = find_root(slope, 0.0, hi, xtol=1e-15 * hi)
+    if disc(bm) >= 0:
+        return None
+    b1 = find_root(disc, 0.0, bm, xtol=1e-15 * bm) if D > 0 else 0.0
+    lo, hi = _bracket_up(disc, bm, 2.0 * bm)
+    return b1, find_root(disc, lo, hi, xtol=1e-15 * hi)
+
+
 def elastic_bridge(D, *, K, cos_theta=1.0, V=None, P0=None, n=1):
     """(b, p0, q) of the separated bridge on the elastic half-space, exact within the thin-gap model."""
     w = _check(D, K, cos_theta, V, P0, n)
@@ -151,13 +170,35 @@ def elastic_bridge(D, *, K, cos_theta=1.0, V=None, P0=None, n=1):
         b = _kelvin_radius(D, P0, w, n, 4.0 * DISK_EDGE)
         return b, P0, -math.pi * P0 * b * b
 
-    def volume_excess(b):
-        p0 = _suction(b, D, w, n)
-        return math.pi * (b ** (2 * n + 2) / (n + 1) + D * b * b - 8.0 * DISK_MOMENT * p0 * b**3) - V
+    def suction(b):
+        # the smaller (rigid-limit) root; the search stays on the domain d(b) >= 0, where d < 0 is rounding
+        h0 = b ** (2 * n) + D
+        return 2.0 * w / (h0 + math.sqrt(max(h0 * h0 - 16.0 * DISK_EDGE * b * w, 0.0)))
 
+    def volume_excess(b):
+        return math.pi * (b ** (2 * n + 2) / (n + 1) + D * b * b - 8.0 * DISK_MOMENT * suction(b) * b**3) - V
+
+    # the lift only removes volume, so volume_excess < 0 for b <= b0 (rigid radius): the root lies above b0,
+    # on the part of the domain of p0(b) above b0 (the domain is b <= b1 and b >= b2, _laplace_hole)
     b0 = _rigid_volume_radius(D, V, n)
-    b = find_root(volume_excess, *_bracket_up(volume_excess, b0, 1.01 * b0))
-    p0 = _suction(b, D, w, n)
+    lo, hi = b0, None
+    hole = _laplace_hole(D, w, n)
+    if hole is not None:
+        b1, b2 = hole
+        if b0 <= b1 and volume_excess(b1) >= 0:
+            hi = b1
+        elif b0 < b2:
+            lo = b2
+    if hi is None:
+        g = volume_excess(lo)
+        if g == 0:
+            return lo, suction(lo), -math.pi * suction(lo) * lo * lo
+        if g > 0:
+            # above b2, p0 falls steeply from h0 / (8 b) and the excess rises: no root on the rigid-limit branch
+            raise NoEquilibrium(f"the surface is too soft for a bridge of volume {V} at D = {D}")
+        lo, hi = _bracket_up(volume_excess, lo, 1.01 * lo)
+    b = find_root(volume_excess, lo, hi, xtol=1e-15 * hi)
+    p0 = suction(b)
     return b, p0, -math.pi * p0 * b * b
 
 
@@ -206,8 +247,8 @@ def touchdown_separation(*, K, cos_theta=1.0, V=None, P0=None, n=1):
         return axis * P0 * b, b, P0, -math.pi * P0 * b * b
     state = lambda D: elastic_bridge(D, K=K, cos_theta=cos_theta, V=V, n=n)
     g = lambda D: axis_gap(D, *state(D)[:2])
-    hi = touchdown_first_order(K=K, cos_theta=cos_theta, V=V, n=n)
-    D = find_root(g, *_bracket_up(g, 0.0, hi))
+    lo, hi = _bracket_up(g, 0.0, touchdown_first_order(K=K, cos_theta=cos_theta, V=V, n=n))
+    D = find_root(g, lo, hi, xtol=1e-15 * hi)
     return (D,) + state(D)
 
 

@@ -174,6 +174,17 @@ class Scene:
             return _assemble(self, self.load.key, self.load.given)
         return _assemble(self, *_load_override(self, control, value), blame=f"load.{control}")
 
+    def with_values(self, values, blame=None):
+        """This scene with scene quantities overridden: ``values`` = {key: value} in the scene's units,
+        keys from :data:`capbem.scene.sections.SCENE_QUANTITIES` (see :mod:`capbem.scene.quantities`)."""
+        from capbem.scene.quantities import with_values
+
+        return with_values(self, values, blame)
+
+    def problem_at(self, values, control=None, value=None, blame=None):
+        """The Problem with ``values`` overridden (:meth:`with_values`), at [load] or ``control = value``."""
+        return self.with_values(values, blame).problem(control, value)
+
     def map_problem(self, x, y, control=None, value=None):
         """The Problem at the map point (x, y), both in the scene's units of their axes.
 
@@ -228,10 +239,10 @@ def _read(d, source):
     load = read_load(s, units, effects.meniscus, scaling) if (s := section("load")) else None
     sweep = None
     if s := section("sweep"):
-        if load is not None:
+        sweep = read_sweep(s, units, scaling, liquid.control if liquid is not None and effects.meniscus else None)
+        if load is not None and sweep.control != "quantity":  # a quantity sweep may run at a [load]
             raise SceneError("[load] and [sweep] conflict: give one equilibrium ([load]) or a curve ([sweep])",
                              key="sweep", source=source)
-        sweep = read_sweep(s, units, scaling, liquid.control if liquid is not None and effects.meniscus else None)
     spec = read_map(s, units) if (s := section("map")) else None
     return dict(units=units, punch=punch, profile=profile, scaling=scaling, solid=solid, liquid=liquid, load=load,
                 sweep=sweep, effects=effects, numerics=numerics, method=method, map=spec, source=source)
@@ -261,7 +272,11 @@ def _check(scene):
         raise _error(scene, "the scene needs [load] (one equilibrium) or [sweep] (a curve)", "load")
     if scene.load is not None:
         _assemble(scene, scene.load.key, scene.load.given)
-    if scene.sweep is not None:
+    if scene.sweep is not None and scene.sweep.control == "quantity":
+        from capbem.scene.quantities import check_sweep
+
+        check_sweep(scene)
+    elif scene.sweep is not None:
         for value in (scene.sweep.lo, scene.sweep.hi):
             scene.problem(scene.sweep.control, value)
 
@@ -334,7 +349,7 @@ def _assemble(scene, key, given, n=None, surface_tension=None, volume=None, blam
     scaling, profile = scene.scaling, scene.profile
     if n is not None:
         scaling, profile = _scaled(PowerProfile(n, scene.input_profile.A), scene.units, scene.solid, scene.source)
-    section = "sweep" if scene.sweep is not None and blame is None else "load"
+    section = "sweep" if scene.sweep is not None and scene.load is None and blame is None else "load"
     control = paper_name(key)
     # a key that is its own paper name (alpha, Q, gamma) is already dimensionless
     dimensionless = given if control == key else scaling.to_paper(key, given)
@@ -346,7 +361,7 @@ def _assemble(scene, key, given, n=None, surface_tension=None, volume=None, blam
     if control == "gamma" and not (0 < value < 1 and scene.effects.meniscus):
         raise _error(scene, f"gamma = {value!r} needs the meniscus and 0 < gamma < 1", blame or f"{section}.gamma")
     liquid = _liquid_values(scene, scaling, surface_tension, volume, blame)
-    spring = scene.sweep if scene.sweep is not None else scene.load
+    spring = scene.sweep if scene.sweep is not None and scene.sweep.control == "C" else scene.load
     stiffness = spring.stiffness if control == "C" and spring is not None else None
     try:
         return Problem(profile, control, value, effects=scene.effects, numerics=scene.numerics,

@@ -18,7 +18,7 @@ from capbem.model.units import kelvin_pressure, paper_name, reduced_modulus, sce
 __all__ = [
     "SceneQuantity", "SCENE_QUANTITIES", "scene_quantity", "Solid", "Liquid", "Load", "Sweep", "MapAxis", "MapSpec", "RECORD_QUANTITIES", "DRY_RECORDS",
     "LOADLESS_RECORDS", "read_solid", "read_liquid", "read_load", "read_sweep", "read_effects", "read_numerics",
-    "read_map", "effects_dict", "numerics_dict",
+    "read_map", "read_quantity_axis", "SWEEP_REFERENCES", "effects_dict", "numerics_dict",
 ]
 
 #: The quantities a ``[map]`` may record, with their meaning.
@@ -227,6 +227,11 @@ class Sweep:
     An approach sweep ("C") runs the position from lo to hi and back, with the
     spring (``stiffness``, dimensionless; None: approach control) and the
     liquid's ``formation`` ("bridge", "contact" or "kelvin").
+
+    A quantity sweep has ``control = "quantity"``: ``key`` is the scene quantity
+    (:data:`SCENE_QUANTITIES`), lo and hi stay **in the scene's units**, ``spacing``
+    is "linear" or "log" and ``references`` the reference columns asked for
+    (:data:`SWEEP_REFERENCES`).
     """
 
     control: str
@@ -238,8 +243,18 @@ class Sweep:
     stiffness: float | None = None
     spring_stiffness: float | None = None
     formation: str | None = None
+    spacing: str = "linear"
+    references: tuple = ()
+
+    @property
+    def axis(self):
+        """The MapAxis of a quantity sweep (its values, in the scene's units)."""
+        return MapAxis(self.key, self.lo, self.hi, self.points, self.spacing)
 
     def to_dict(self):
+        if self.control == "quantity":
+            return {"quantity": self.key, "range": list(self.given), "points": self.points,
+                    "spacing": self.spacing, "references": list(self.references)}
         out = {self.key: list(self.given), "points": self.points}
         if self.spring_stiffness is not None:
             out["spring_stiffness"] = self.spring_stiffness
@@ -250,6 +265,8 @@ class Sweep:
     def values(self):
         import numpy as np
 
+        if self.control == "quantity":
+            return self.axis.values()
         return tuple(float(v) for v in np.linspace(self.lo, self.hi, self.points))
 
 
@@ -389,8 +406,66 @@ def _load_value(sec, units, meniscus):
     return k, sec.number(k, what="a finite load (negative is tensile)")
 
 
+#: The reference columns a quantity sweep may ask for (``[sweep] references``), with what each is.
+SWEEP_REFERENCES = {
+    "rigid": "rigid_sphere: 4 pi R sigma cos(theta), the rigid sphere (n = 1 power law or sphere)",
+    "simplified": "simplified: the same point with effects.outer_deformation = false (the paper's simplified "
+                  "approach)",
+    "kelvin_rigid": "kelvin_rigid: p0 pi b**2 with f(b) = h_K = 2 sigma cos(theta) / p0, the rigid punch at the same "
+                    "Laplace pressure (Kelvin or laplace_pressure scenes)",
+}
+
+
+def read_quantity_axis(sec, units, count_key="count", min_count=1):
+    """A MapAxis over a scene quantity: ``quantity``, ``range = [lo, hi]``, ``count_key`` and ``spacing``.
+
+    The quantity is a key of :data:`SCENE_QUANTITIES` in ``units``; the range must lie in its domain.
+    The caller restricts the section's keys (``sec.only``) and checks that the scene uses the quantity
+    (:func:`capbem.scene.quantities.check_quantity`).
+    """
+    known = tuple(q.key(units) for q in SCENE_QUANTITIES.values() if q.key(units))
+    name = sec.data.get("quantity")
+    if isinstance(name, str) and name not in known and name in _QUANTITY_NAMES:
+        other = _QUANTITY_NAMES[name].key(units)
+        raise sec.error("quantity", f"{sec.key('quantity')} = {show(name)}: with units = \"{units}\" "
+                                    + (f"give {other}" if other else "it does not exist (SI only)"))
+    quantity = sec.choice("quantity", known)
+    q = scene_quantity(quantity)
+    lo, hi = sec.pair("range")
+    count = sec.integer(count_key, lo=min_count, hi=_MAX_POINTS)
+    spacing = sec.choice("spacing", ("linear", "log"), "linear")
+    rng = f"{sec.key('range')} = [{lo!r}, {hi!r}]"
+    if not lo < hi and not (lo == hi and count == 1):
+        raise sec.error("range", f"{rng} is invalid: it needs lo < hi" + (", or count = 1" if min_count == 1 else ""))
+    if not (q.contains(lo) and q.contains(hi)):
+        raise sec.error("range", f"{rng} is outside the domain of {quantity}: valid is {q.domain()}"
+                                 + (f" {q.unit}" if q.unit else ""))
+    if spacing == "log" and not lo * hi > 0:
+        raise sec.error("range", f"{rng} includes or crosses 0, so spacing = \"log\" is impossible; "
+                                 "use spacing = \"linear\" or a range of one sign")
+    return MapAxis(quantity, lo, hi, count, spacing)
+
+
+def _read_quantity_sweep(sec, units):
+    sec.only(("quantity", "range", "points", "spacing", "references"))
+    axis = read_quantity_axis(sec, units, "points", min_count=2)
+    refs = sec.data.get("references", [])
+    valid = ", ".join(f'"{r}"' for r in SWEEP_REFERENCES)
+    if not isinstance(refs, (list, tuple)) or any(not isinstance(r, str) or r not in SWEEP_REFERENCES for r in refs):
+        raise sec.error("references", f"sweep.references = {show(refs)}: give an array of names from {valid}")
+    if len(set(refs)) != len(refs):
+        raise sec.error("references", f"sweep.references = {show(refs)} names a reference twice")
+    return Sweep("quantity", axis.lo, axis.hi, axis.count, axis.quantity, (axis.lo, axis.hi),
+                 spacing=axis.spacing, references=tuple(refs))
+
+
 def read_sweep(sec, units, scaling, liquid_control=None):
-    """The Sweep of a [sweep] table; ``scaling`` makes its range dimensionless."""
+    """The Sweep of a [sweep] table; ``scaling`` makes its range dimensionless.
+
+    With ``quantity`` it is a sweep over a scene quantity (:func:`read_quantity_axis`).
+    """
+    if sec.has("quantity"):
+        return _read_quantity_sweep(sec, units)
     keys = (scene_key(units, "alpha"), scene_key(units, "Q"), scene_key(units, "C"))
     sec.only(keys + ("points", "spring_stiffness", "formation"),
              _misplaced(units, ("Q", "alpha", "force", "contact_radius", "C", "approach")))
