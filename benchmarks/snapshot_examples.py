@@ -71,8 +71,10 @@ def main():
         return 0
     stored = json.loads((args.check / "examples.json").read_text())
     bad = 0
-    for name in sorted(stored.keys() | results.keys()):
-        diffs = list(differences(stored.get(name), results.get(name), args.rtol))
+    for name in sorted(results.keys() - stored.keys()):
+        print(f"{name}: new (not in the stored copy)")
+    for name in sorted(stored.keys()):
+        diffs = list(differences(stored[name], results.get(name), args.rtol))
         bad += bool(diffs)
         print(f"{name}: {'same' if not diffs else 'DIFFERENT'}")
         for d in diffs[:10]:

@@ -310,8 +310,8 @@ def test_hard_thin_bridge():
     assert 2e-4 < td.b < 1e-3
     assert abs(td.h_axis) < 1e-12 * td.h_b
     D, b, p0, q = ref.touchdown_separation(K=1e-13, V=1e-13)
-    # measured: b 5e-10, c 1e-7 relative (the reference's root in D is the looser one, see report)
-    assert rel(td.b, b) < 1e-8 and rel(-td.c, D) < 1e-6 and rel(td.q, q) < 1e-8
+    # measured: b 2e-16, c 7e-15, q 2e-16 relative (the reference's roots use tolerances scaled to b and D)
+    assert rel(td.b, b) < 1e-14 and rel(-td.c, D) < 1e-13 and rel(td.q, q) < 1e-14
     st = br.bridge_at_radius(p, 0.5 * td.b)
     rb, rp, rq = ref.elastic_bridge(-st.c, K=1e-13, V=1e-13)
     assert rel(st.b, rb) < 1e-11 and rel(st.q, rq) < 1e-11
@@ -366,8 +366,8 @@ def test_hard_very_soft_fixed_volume_reference_touchdown():
     K = 1e-4
     td = br.touchdown(prob(K=K, V=V0))
     D, b, p0, q = ref.touchdown_separation(K=K, V=V0)
-    print(rel(-td.c, D), rel(td.b, b), rel(td.p0, p0), rel(td.q, q))
-    assert rel(-td.c, D) < 1e-10 and rel(td.b, b) < 1e-12
+    # measured: c 0, b 2e-16, p0 2e-16, q 4e-16 relative
+    assert rel(-td.c, D) < 1e-10 and rel(td.b, b) < 1e-12 and rel(td.p0, p0) < 1e-12 and rel(td.q, q) < 1e-12
 
 
 def test_hard_theta_near_90_degrees():

@@ -25,8 +25,9 @@ LAYERS = {
     "reference": {"calculus", "errors"},
     "scene": {"model", "calculus", "errors"},
     "equilibrium": {"bem", "model", "calculus", "errors"},
-    "api": {"equilibrium", "series", "reference", "scene", "model", "calculus", "errors", "_version"},
-    "apps": {"api", "equilibrium", "series", "reference", "scene", "model", "calculus", "errors", "_version"},
+    "rough": {"equilibrium", "reference", "model", "calculus", "errors"},
+    "api": {"equilibrium", "series", "reference", "scene", "model", "calculus", "errors", "_version", "rough"},
+    "apps": {"api", "equilibrium", "series", "reference", "scene", "model", "calculus", "errors", "_version", "rough"},
     "__init__": {"api", "equilibrium", "scene", "model", "errors", "_version"},
 }
 

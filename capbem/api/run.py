@@ -119,6 +119,10 @@ def solve(scene, fields=False):
     Result
     """
     scene = as_scene(scene)
+    if scene.surface is not None:  # a rough surface: capbem.api.rough
+        from capbem.api.rough import rough_force
+        return rough_force(scene)
+    scene = as_scene(scene)
     if scene.load is None:
         raise SceneError("this scene has no [load] table; a [sweep] scene is run with `capbem sweep`",
                          key="load", source=scene.source)
@@ -142,6 +146,10 @@ def sweep(scene):
     every equilibrium at each load. The pull-off (minimum load) is refined on
     the traced curve.
     """
+    scene = as_scene(scene)
+    if scene.surface is not None:  # a rough surface: capbem.api.rough
+        from capbem.api.rough import rough_curve
+        return rough_curve(scene)
     scene = as_scene(scene)
     if scene.sweep is None:
         raise SceneError("this scene has no [sweep] table; a [load] scene is run with `capbem solve`",

@@ -43,6 +43,8 @@ def _cmd_solve(args):
 
     refuse_existing(args.output, force=args.force)
     result = solve(args.scene, fields=args.fields)
+    if type(result).__name__ == "RoughCurve":
+        return _cmd_rough(args, result)
     d = result.to_dict()
     text = json.dumps(d, indent=2) if args.json else _solution_table(d)
     if args.output:
@@ -117,15 +119,55 @@ def _cmd_force_sweep(args, result):
     return 0
 
 
+def _cmd_quantity_sweep(args, result):
+    from capbem.apps.plots.sweepplot import plot_quantity_sweep
+    from capbem.apps.sweepout import quantity_csv, quantity_summary
+
+    write_text(args.output, quantity_csv(result), args.force)
+    if args.plot:
+        _plot_or_say(lambda: plot_quantity_sweep(result, args.plot, args.force))
+    print(json.dumps(result.to_dict(), indent=2) if args.json else quantity_summary(result, args.output))
+    return 0 if result.complete else 4
+
+
+def _cmd_rough(args, result):
+    """A rough surface: the CSV (SI, compressive force positive, one block of rows per law), warnings, pull-off."""
+    from capbem.apps.plots.roughplot import plot_rough
+
+    names, rows = result.table()
+    lines = [f"# warning: {w}" for w in result.warnings] + [",".join(names)]
+    lines += [",".join([r[0]] + [f"{v:.17g}" for v in r[1:]]) for r in rows]
+    text = "\n".join(lines) + "\n"
+    for w in result.warnings:
+        print(f"capbem: warning: {w}", file=sys.stderr)
+    if getattr(args, "plot", None):
+        _plot_or_say(lambda: plot_rough(result, args.plot, args.force))
+    if getattr(args, "json", False):
+        text = json.dumps(result.to_dict(), indent=2) + "\n"
+    if args.output:
+        write_text(args.output, text, args.force)
+    else:
+        print(text, end="")
+    for law, (d, f) in result.pulloff().items():
+        info = result.laws[law]
+        print(f"{law}: most tensile force {f:.6g} N at separation {d:.6g} m (table error "
+              f"{info['table_error']:.2g}, quadrature {info['quadrature_error']:.2g})", file=sys.stderr)
+    return 0
+
+
 def _cmd_sweep(args):
-    from capbem.api.result import ForceCurve
+    from capbem.api.result import ForceCurve, QuantitySweep
     from capbem.api.run import sweep
     from capbem.apps.plots.curveplot import plot_curve
 
     refuse_existing(args.output, args.plot, force=args.force)
     result = sweep(args.scene)
+    if type(result).__name__ == "RoughCurve":
+        return _cmd_rough(args, result)
     if isinstance(result, ForceCurve):
         return _cmd_force_sweep(args, result)
+    if isinstance(result, QuantitySweep):
+        return _cmd_quantity_sweep(args, result)
     write_text(args.output, _curve_csv(result), args.force)
     pulloff = None if result.pulloff is None else _pulloff_block(result)
     if args.plot:

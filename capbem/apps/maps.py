@@ -1,10 +1,13 @@
 """Regime maps (``capbem map``): one independent BEM solve per point of a 2-D grid.
 
 A scene's ``[map]`` names two axes and the quantities to record
-(:data:`capbem.scene.sections.RECORD_QUANTITIES`). Every point is solved twice from
-scratch, with the outer deformation (exact) and without it (the paper's
-simplified approach), at the scene's tolerance; nothing is carried from one
-point to another, so a point's row depends only on the scene and its grid
+(:data:`capbem.scene.sections.RECORD_QUANTITIES`); an axis runs over any scene
+quantity (:data:`capbem.scene.sections.SCENE_QUANTITIES`), overridden through
+:meth:`capbem.scene.scene.Scene.map_point`. Every point runs from scratch, at the
+scene's tolerance, only the solves its records need (``Record.solves``): the
+exact one (with the outer deformation), the simplified one (without it, the
+paper's simplified approach; only for the ``*_rel_diff`` records) and the
+pull-off trace. Nothing is carried from one point to another, so a point's row depends only on the scene and its grid
 position, and the CSV is the same bit for bit whatever the executor (serial,
 process pool, Dask) and the worker count.
 
@@ -48,15 +51,14 @@ from capbem.apps.executors import Progress, results
 from capbem.apps.output import refuse_existing, write_text
 from capbem.errors import ConvergenceError, NoEquilibrium, SceneError
 from capbem.model.units import quantity, scene_key
+from capbem.scene.sections import record_solves
 
 __all__ = ["MapResult", "run_map", "read_map", "columns", "record_columns", "evaluate_point", "stable_solution",
            "with_outer_deformation"]
 
 #: the recorded quantities of the exact solution converted to the scene's units
 _SCALED = ("alpha", "beta", "gamma", "q", "p0", "fa")
-_EXACT = _SCALED + ("fa_over_rigid", "iterations")
 _DIFFS = {"fa_rel_diff": "fa", "p0_rel_diff": "p0", "alpha_rel_diff": "a", "beta_rel_diff": "b"}
-_PULLOFF = ("pulloff", "pulloff_over_2pik")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -93,22 +95,13 @@ def _points(scene):
     return [(i, j, x, y) for j, y in enumerate(ys) for i, x in enumerate(xs)]
 
 
-def _scaling(scene, x, y):
-    """The scene-unit scaling at one point (an SI n axis changes the length scale)."""
-    from capbem.model.profiles import PowerProfile
-    from capbem.model.units import Scaling
-
-    axes = dict(zip((scene.map.x.quantity, scene.map.y.quantity), (x, y)))
-    if scene.units == "paper" or "n" not in axes:
-        return scene.scaling
-    return Scaling.si(PowerProfile(axes["n"], scene.input_profile.A), scene.solid.reduced_modulus)
-
-
-def _point_problem(scene, x, y):
-    loads = tuple(scene_key(scene.units, name) for name in ("Q", "alpha"))
-    if scene.load is None and not {scene.map.x.quantity, scene.map.y.quantity} & set(loads):
-        return scene.map_problem(x, y, control="Q", value=0.0)
-    return scene.map_problem(x, y)
+def _point(scene, x, y):
+    """(Problem, scene-unit Scaling) at one map point; a map without a load searches at Q = 0."""
+    point = scene.map_point(x, y)  # an axis over E, radius, n, ... changes the scaling too
+    loads = {scene_key(scene.units, name) for name in ("Q", "alpha")}
+    if scene.load is None and not {scene.map.x.quantity, scene.map.y.quantity} & loads:
+        return scene.map_problem(x, y, control="Q", value=0.0, point=point), point.scaling
+    return scene.map_problem(x, y, point=point), point.scaling
 
 
 def stable_solution(problem):
@@ -165,16 +158,17 @@ def evaluate_point(scene, x, y):
             failures.append((type(exc).__name__, f"{label}: {_message(exc)}"))
             return None
 
-    problem = attempt("scene", lambda: _point_problem(scene, x, y))
-    if problem is None:
+    built = attempt("scene", lambda: _point(scene, x, y))
+    if built is None:
         return out, *failures[0]
-    sc = _scaling(scene, x, y)
+    problem, sc = built
     meniscus = problem.effects.meniscus
+    solves = record_solves(record)  # a point runs only the solves its records need
     exact = simple = None
-    if any(r in _EXACT or r in _DIFFS for r in record):
+    if "exact" in solves:
         exact = attempt("exact", lambda: stable_solution(with_outer_deformation(problem, True) if meniscus
                                                          else problem))
-    if any(r in _DIFFS for r in record):
+    if "simplified" in solves:
         simple = attempt("simplified", lambda: stable_solution(with_outer_deformation(problem, False)))
     if exact is not None:
         values = {name: _in_scene_units(sc, name, exact) for name in _SCALED}
@@ -187,7 +181,7 @@ def evaluate_point(scene, x, y):
                 if name in record:
                     e, s = getattr(exact, attr), getattr(simple, attr)
                     out[name] = abs(s - e) / abs(e) if e != 0 else math.inf
-    if any(r in _PULLOFF for r in record):
+    if "pulloff" in solves:
         q = attempt("pull-off", lambda: _pulloff(with_outer_deformation(problem, True)))
         if q is not None:
             if "pulloff" in record:

@@ -37,8 +37,13 @@ db = 8 p0r b0**2 / (3 h0); dh(b) = f'(b0) db - 4 p0r b0, dp0 = -p0r dh / h0;
 q = -pi (p0r b0**2 + dp0 b0**2 + 2 p0r b0 db). The errors are O(eps**2)
 relative (tests/test_reference.py measures the slope); for n = 2 at fixed P0
 the eps**2 term of q vanishes (y = b**2: y**2 = b0**4 + 4 P0 sqrt(y)), so q errs
-by O(eps**3). Soft solids (16 p0 b comparable to h(b)) have no bridge: the
-Laplace law's quadratic in p0 has no real root and NoEquilibrium is raised.
+by O(eps**3). Soft solids (16 p0 b comparable to h(b)): the Laplace law's
+quadratic in p0 has a real root only where d(b) = h0**2 - 16 b w >= 0; d is
+convex, so this fails on at most one interval (b1, b2), which may hold the
+rigid b0. The lift only removes volume, so the fixed-V root lies above b0: it
+is sought on [b0, b1] (bracketed by the excess's maximum, as p0 climbs to
+h0 / (8 b) at b1) and else on b >= max(b0, b2); NoEquilibrium is raised only
+when neither holds a root of the rigid-limit (smaller p0) branch.
 
 Touch-down: h is least on the axis, h(0) = D - 2 pi p0 b (D(0, b) = pi b / 2);
 the surface reaches the punch apex when D = 2 pi p0 b. To first order the rigid
@@ -54,7 +59,7 @@ Beyond it, or where h(b) / b is no longer small, the thin-gap model is invalid.
 
 import math
 
-from capbem.calculus.roots import find_root
+from capbem.calculus.roots import find_root, minimise
 from capbem.errors import NoEquilibrium
 from capbem.reference.disk import DISK_AXIS, DISK_EDGE, DISK_MOMENT
 
@@ -101,7 +106,7 @@ def _rigid_volume_radius(D, V, n):
     if n == 1:
         return math.sqrt(V / math.pi / (math.sqrt(D * D + 2 * V / math.pi) + D) * 2)
     g = lambda b: math.pi * b ** (2 * n + 2) / (n + 1) + math.pi * D * b * b - V
-    hi = (V * (n + 1) / math.pi) ** (1 / (2 * n + 2))
+    hi = (1.0 + 1e-9) * (V * (n + 1) / math.pi) ** (1 / (2 * n + 2))  # g(hi) > 0 also after rounding at D = 0
     return find_root(g, 0.0, hi, xtol=1e-15 * hi)
 
 
@@ -185,9 +190,11 @@ def elastic_bridge(D, *, K, cos_theta=1.0, V=None, P0=None, n=1):
     hole = _laplace_hole(D, w, n)
     if hole is not None:
         b1, b2 = hole
-        if b0 <= b1 and volume_excess(b1) >= 0:
-            hi = b1
-        elif b0 < b2:
+        if b0 <= b1:
+            # near b1 p0 climbs to h0 / (8 b) and the excess can fall again: bracket by its maximum, or b1
+            top, _ = minimise(lambda b: -volume_excess(b), b0, b1, xatol=1e-12 * b1)
+            hi = next((t for t in (top, b1) if volume_excess(t) >= 0), None)
+        if hi is None and b0 < b2:
             lo = b2
     if hi is None:
         g = volume_excess(lo)

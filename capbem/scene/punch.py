@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from capbem.scene.validate import show
-from capbem.model.profiles import PolynomialProfile, PowerProfile, SphereProfile, TableProfile
+from capbem.model.profiles import PolynomialProfile, PowerProfile, SphereProfile, TableFitError, TableProfile
 
 __all__ = ["PROFILE_KEYS", "N_MAX", "Punch", "read_punch", "read_table"]
 
@@ -19,7 +19,7 @@ PROFILE_KEYS = {
     "power": ("n", "A", "radius"),
     "sphere": ("radius",),
     "polynomial": ("terms",),
-    "table": ("file",),
+    "table": ("file", "smoothing", "fit_rms"),
 }
 
 
@@ -50,7 +50,8 @@ class Punch:
         if isinstance(p, SphereProfile):
             return {"profile": "sphere", "radius": p.radius}
         if isinstance(p, TableProfile):
-            return {"profile": "table", "file": self.file}
+            fit = {} if p.smoothing is None else {"smoothing": p.smoothing, "fit_rms": p.fit_rms}
+            return {"profile": "table", "file": self.file, **fit}
         return {"profile": "polynomial", "terms": [list(t) for t in p.terms]}
 
 
@@ -62,8 +63,12 @@ def _resolve(file, source):
     return path.resolve()
 
 
-def read_table(sec, k, file):
-    """Read a profile CSV (header ``r,f``; '#' lines are comments) into a Punch holding a TableProfile."""
+def read_table(sec, k, file, smoothing=None):
+    """Read a profile CSV (header ``r,f``; '#' lines are comments) into a Punch holding a TableProfile.
+
+    ``smoothing`` (the RMS noise of the heights, or None for the exact interpolation) selects the fit;
+    a fit that gives no usable profile is an error on ``punch.smoothing``.
+    """
     path = _resolve(file, sec.source)
     try:
         lines = path.read_text(encoding="utf-8").splitlines()
@@ -88,9 +93,29 @@ def read_table(sec, k, file):
                 k, f"{sec.key(k)} = {show(file)}: line {i} of {path} must hold two numbers r,f, got {show(','.join(row))}"
             ) from None
     try:
-        return Punch(TableProfile(tuple(r), tuple(f)), file=str(path))
+        return Punch(TableProfile(tuple(r), tuple(f), smoothing), file=str(path))
+    except TableFitError as exc:
+        raise sec.error("smoothing", f"{sec.key('smoothing')} = {show(smoothing)} for the table {path}: {exc}") from None
     except ValueError as exc:
         raise sec.error(k, f"{sec.key(k)} = {show(file)}: {exc}") from None
+
+
+def _read_table_punch(sec, units):
+    """A table punch: exact interpolation, or with ``smoothing`` (the heights' RMS noise) a smoothing fit.
+
+    ``fit_rms`` is what the echo reports (the RMS residual of the fit); on input it is accepted only
+    beside ``smoothing`` and recomputed, so that an echo reads back as the same scene.
+    """
+    smoothing = None
+    if sec.has("smoothing"):
+        smoothing = sec.positive("smoothing", what="a positive RMS noise of the table's heights"
+                                 + (", m" if units == "si" else " (in units of L)"))
+    if sec.has("fit_rms"):
+        if smoothing is None:
+            raise sec.error("fit_rms", "punch.fit_rms is the reported residual of a smoothing fit: it applies only "
+                                       "with punch.smoothing")
+        sec.number("fit_rms", lo=0.0, lo_open=False, what="the reported RMS residual of the fit (ignored on input)")
+    return read_table(sec, "file", sec.string("file"), smoothing)
 
 
 def read_punch(sec, units):
@@ -123,7 +148,7 @@ def read_punch(sec, units):
     if kind == "sphere":
         return Punch(SphereProfile(sec.positive("radius", what="a positive radius")))
     if kind == "table":
-        return read_table(sec, "file", sec.string("file"))
+        return _read_table_punch(sec, units)
     terms = sec.data.get("terms")
     if terms is None:
         raise sec.error("terms", "punch.terms is required for profile = \"polynomial\": terms = [[coefficient, power], ...]")

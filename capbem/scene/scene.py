@@ -38,6 +38,7 @@ except ModuleNotFoundError:  # Python 3.10
 from capbem.scene.punch import Punch, read_punch
 from capbem.scene.sections import (
     DRY_RECORDS,
+    scene_quantity,
     LOADLESS_RECORDS,
     RECORD_QUANTITIES,
     Liquid,
@@ -57,6 +58,7 @@ from capbem.scene.sections import (
     read_sweep,
 )
 from capbem.scene.validate import Section, type_name
+from capbem.scene.surface import Surface, read_surface
 from capbem.errors import SceneError
 from capbem.model.problem import CONTROLS, Effects, Numerics, Problem
 from capbem.model.profiles import PowerProfile
@@ -78,7 +80,7 @@ __all__ = [
 ]
 
 #: The top-level keys of a scene.
-SECTIONS = ("units", "punch", "solid", "liquid", "load", "sweep", "effects", "numerics", "map")
+SECTIONS = ("units", "punch", "solid", "liquid", "load", "sweep", "effects", "numerics", "map", "surface")
 
 
 def _scaled(profile, units, solid, source):
@@ -125,6 +127,7 @@ class Scene:
     method: str
     map: MapSpec | None = None
     source: str | None = None
+    surface: Surface | None = None  # a rough surface (capbem.scene.surface): [load]/[sweep] give separations
 
     @property
     def input_profile(self):
@@ -142,7 +145,8 @@ class Scene:
         parts = {"units": u, "punch": self.punch.to_dict(u), "solid": self.solid and self.solid.to_dict(),
                  "liquid": self.liquid and self.liquid.to_dict(u), "load": self.load and self.load.to_dict(),
                  "sweep": self.sweep and self.sweep.to_dict(), "effects": effects_dict(self.effects),
-                 "numerics": numerics_dict(self.method, self.numerics), "map": self.map and self.map.to_dict()}
+                 "numerics": numerics_dict(self.method, self.numerics), "map": self.map and self.map.to_dict(),
+                 "surface": self.surface and self.surface.to_dict()}
         return {k: v for k, v in parts.items() if v is not None}
 
     @classmethod
@@ -164,10 +168,15 @@ class Scene:
         Parameters
         ----------
         control : {"alpha", "gamma", "Q", "C"}, optional
-            Override the scene's load control (required for a [sweep] scene).
+            Override the scene's load control (required for a [sweep] scene); "quantity" in a
+            quantity sweep gives the Problem at ``value`` of its quantity (scene units).
         value : float, optional
             Its dimensionless value.
         """
+        if control == "quantity" and self.sweep is not None and self.sweep.control == "quantity":
+            # a quantity sweep at the value ``value`` of its quantity (scene units): at [load], else at alpha = 1
+            point = self.with_values({self.sweep.key: value}, blame="sweep.range")
+            return point.problem() if point.load is not None else point.problem("alpha", 1.0)
         if control is None and value is None:
             if self.load is None:
                 raise _error(self, "this scene has no [load]; pass control= and value=", "load")
@@ -185,26 +194,37 @@ class Scene:
         """The Problem with ``values`` overridden (:meth:`with_values`), at [load] or ``control = value``."""
         return self.with_values(values, blame).problem(control, value)
 
-    def map_problem(self, x, y, control=None, value=None):
+    def map_point(self, x, y):
+        """The Scene at the map point (x, y) (scene units of the axes): the axes' quantities overridden
+        through :func:`capbem.scene.quantities.with_values`, without [map]; a load axis becomes its [load]."""
+        if self.map is None:
+            raise _error(self, "this scene has no [map]", "map")
+        from capbem.scene.quantities import with_values
+
+        given = dict(zip((self.map.x.quantity, self.map.y.quantity), (float(x), float(y))))
+        return with_values(self, given, blame="map")
+
+    def map_problem(self, x, y, control=None, value=None, point=None):
         """The Problem at the map point (x, y), both in the scene's units of their axes.
 
         ``control``/``value`` (dimensionless, as in :meth:`problem`) set the load when
         neither axis is a load, e.g. while searching the pull-off of a (K, V) map.
+        ``point`` is :meth:`map_point` ``(x, y)`` when the caller has built it already.
         """
-        if self.map is None:
-            raise _error(self, "this scene has no [map]", "map")
-        given = dict(zip((self.map.x.quantity, self.map.y.quantity), (float(x), float(y))))
-        u = self.units
-        load = next(((k, given[k]) for k in (scene_key(u, "Q"), scene_key(u, "alpha")) if k in given), None)
-        if load is None and control is not None:
-            load = _load_override(self, control, value)
-        if load is None:
-            if self.load is None:
-                raise _error(self, "this map has no load axis and the scene no [load]: pass control= and value=",
-                             "load")
-            load = (self.load.key, self.load.given)
-        return _assemble(self, *load, n=given.get("n"), surface_tension=given.get(scene_key(u, "K")),
-                         volume=given.get(scene_key(u, "V")), blame="map")
+        return _map_point_problem(self, self.map_point(x, y) if point is None else point, control, value)
+
+
+def _has_load_axis(scene):
+    return any(scene_quantity(a.quantity).control == "load" for a in (scene.map.x, scene.map.y))
+
+
+def _map_point_problem(scene, point, control=None, value=None):
+    """The Problem of ``point`` (:meth:`Scene.map_point`): a load axis wins, then ``control``, then [load]."""
+    if not _has_load_axis(scene) and control is not None:
+        return _assemble(point, *_load_override(point, control, value), blame="map")
+    if point.load is None:
+        raise _error(scene, "this map has no load axis and the scene no [load]: pass control= and value=", "load")
+    return _assemble(point, point.load.key, point.load.given, blame="map")
 
 
 def _read(d, source):
@@ -224,7 +244,8 @@ def _read(d, source):
 
     effects = read_effects(s) if (s := section("effects")) else Effects()
     method, numerics = read_numerics(s) if (s := section("numerics")) else ("bem", Numerics())
-    punch = read_punch(section("punch", required=True), units)
+    surface = read_surface(s, section("load"), section("sweep"), units) if (s := section("surface")) else None
+    punch = read_punch(section("punch", required=True) if surface is None else surface.punch_section(source), units)
     solid = None
     if units == "si":
         solid = read_solid(section("solid", required=True))
@@ -236,16 +257,17 @@ def _read(d, source):
     if effects.meniscus and liquid is None:
         raise SceneError("[liquid] is required when effects.meniscus = true "
                          "(set meniscus = false in [effects] for a dry contact)", key="liquid", source=source)
-    load = read_load(s, units, effects.meniscus, scaling) if (s := section("load")) else None
+    load = read_load(s, units, effects.meniscus, scaling) if (s := section("load")) and not surface else None
     sweep = None
-    if s := section("sweep"):
+    if (s := section("sweep")) and not surface:
         sweep = read_sweep(s, units, scaling, liquid.control if liquid is not None and effects.meniscus else None)
         if load is not None and sweep.control != "quantity":  # a quantity sweep may run at a [load]
             raise SceneError("[load] and [sweep] conflict: give one equilibrium ([load]) or a curve ([sweep])",
                              key="sweep", source=source)
     spec = read_map(s, units) if (s := section("map")) else None
     return dict(units=units, punch=punch, profile=profile, scaling=scaling, solid=solid, liquid=liquid, load=load,
-                sweep=sweep, effects=effects, numerics=numerics, method=method, map=spec, source=source)
+                sweep=sweep, effects=effects, numerics=numerics, method=method, map=spec, source=source,
+                surface=surface)
 
 
 def _error(scene, message, key):
@@ -268,7 +290,7 @@ def _check(scene):
                             f'this punch is {scene.input_profile!r}; use method = "bem"', "numerics.method")
     if scene.map is not None:
         _check_map(scene, power)
-    elif scene.load is None and scene.sweep is None:
+    elif scene.load is None and scene.sweep is None and scene.surface is None:
         raise _error(scene, "the scene needs [load] (one equilibrium) or [sweep] (a curve)", "load")
     if scene.load is not None:
         _assemble(scene, scene.load.key, scene.load.given)
@@ -281,15 +303,14 @@ def _check(scene):
             scene.problem(scene.sweep.control, value)
 
 
-def _check_axis(scene, name, axis, power):
+def _check_axis(scene, name, axis):
+    """The axis's quantity is one the scene uses (:func:`capbem.scene.quantities.check_quantity`)."""
+    from capbem.scene.quantities import check_quantity
+
     key = f"map.{name}.quantity"
-    if axis.quantity == "n":
-        if not power or scene.punch.radius is not None:
-            raise _error(scene, "an n axis needs profile = \"power\" given with n (and A in SI)", key)
-        if scene.method == "analytic" and not all(float(v).is_integer() for v in axis.values()):
-            raise _error(scene, 'numerics.method = "analytic" needs integer n at every point of the n axis', key)
-    if axis.quantity in (scene_key(scene.units, "K"), scene_key(scene.units, "V")) and not scene.effects.meniscus:
-        raise _error(scene, f"a {axis.quantity} axis needs the meniscus (effects.meniscus = true)", key)
+    check_quantity(scene, axis.quantity, key)
+    if axis.quantity == "n" and scene.method == "analytic" and not all(float(v).is_integer() for v in axis.values()):
+        raise _error(scene, 'numerics.method = "analytic" needs integer n at every point of the n axis', key)
 
 
 def _check_map(scene, power):
@@ -298,18 +319,19 @@ def _check_map(scene, power):
         raise _error(scene, "[sweep] and [map] conflict: a map point is one solve; give [load] or a load axis",
                      "sweep")
     for name, axis in zip("xy", (spec.x, spec.y)):
-        _check_axis(scene, name, axis, power)
+        _check_axis(scene, name, axis)
     if not scene.effects.meniscus and any(r not in DRY_RECORDS for r in spec.record):
         raise _error(scene, f"a dry map can record only {', '.join(DRY_RECORDS)}", "map.record")
-    has_load_axis = any(q in (scene_key(u, "Q"), scene_key(u, "alpha")) for q in (spec.x.quantity, spec.y.quantity))
+    has_load_axis = _has_load_axis(scene)
     needs_load = any(r not in LOADLESS_RECORDS for r in spec.record)
     if scene.load is None and not has_load_axis and needs_load:
         raise _error(scene, "this map needs a load: give [load] or make one axis "
                             f"{scene_key(u, 'Q')} or {scene_key(u, 'alpha')}", "load")
-    if scene.load is not None or has_load_axis:
-        for x in (spec.x.lo, spec.x.hi):
-            for y in (spec.y.lo, spec.y.hi):
-                scene.map_problem(x, y)
+    for x in (spec.x.lo, spec.x.hi):
+        for y in (spec.y.lo, spec.y.hi):
+            point = scene.map_point(x, y)
+            if scene.load is not None or has_load_axis:
+                _map_point_problem(scene, point)
 
 
 def _checked(scene, value, name, key, blame, positive=True):

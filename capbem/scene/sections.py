@@ -16,31 +16,56 @@ from capbem.model.problem import Effects, Numerics
 from capbem.model.units import kelvin_pressure, paper_name, reduced_modulus, scene_key
 
 __all__ = [
-    "SceneQuantity", "SCENE_QUANTITIES", "scene_quantity", "Solid", "Liquid", "Load", "Sweep", "MapAxis", "MapSpec", "RECORD_QUANTITIES", "DRY_RECORDS",
+    "SceneQuantity", "SCENE_QUANTITIES", "scene_quantity", "Solid", "Liquid", "Load", "Sweep", "MapAxis", "MapSpec", "Record", "RECORD_QUANTITIES", "record_solves", "DRY_RECORDS",
     "LOADLESS_RECORDS", "read_solid", "read_liquid", "read_load", "read_sweep", "read_effects", "read_numerics",
     "read_map", "read_quantity_axis", "SWEEP_REFERENCES", "effects_dict", "numerics_dict",
 ]
 
-#: The quantities a ``[map]`` may record, with their meaning.
+@dataclass(frozen=True)
+class Record:
+    """A quantity a ``[map]`` may record: what it is and which solves of a point it needs.
+
+    ``solves`` names them: "exact" (the stable BEM equilibrium with the outer deformation),
+    "simplified" (the same without it, the paper's simplified approach) and "pulloff" (the
+    traced load curve of the exact problem and its minimum). A point runs only the solves
+    its records need. ``str()`` is the description.
+    """
+
+    description: str
+    solves: tuple
+
+    def __str__(self):
+        return self.description
+
+
+_EXACT, _BOTH, _PULL = ("exact",), ("exact", "simplified"), ("pulloff",)
+#: The quantities a ``[map]`` may record, with their meaning and the solves each needs.
 RECORD_QUANTITIES = {
-    "alpha": "contact radius of the exact solution (scene units)",
-    "beta": "outer meniscus radius of the exact solution (scene units)",
-    "gamma": "a/b of the exact solution",
-    "q": "load of the exact solution (scene units)",
-    "p0": "Laplace pressure of the exact solution (scene units)",
-    "fa": "capillary adhesion force F_a of the exact solution (scene units)",
-    "fa_rel_diff": "|F_a(simplified) - F_a(exact)| / |F_a(exact)|",
-    "p0_rel_diff": "|P0(simplified) - P0(exact)| / |P0(exact)|",
-    "alpha_rel_diff": "|alpha(simplified) - alpha(exact)| / alpha(exact)",
-    "beta_rel_diff": "|beta(simplified) - beta(exact)| / beta(exact)",
-    "fa_over_rigid": "F_a(exact) / (2 pi K (1 + gamma**2)), the rigid n = 1 value",
-    "pulloff": "pull-off force, the most tensile load with an equilibrium (scene units)",
-    "pulloff_over_2pik": "|pull-off force| / (2 pi K), dimensionless in either unit system",
-    "iterations": "Newton iterations of the exact solve",
+    "alpha": Record("contact radius of the exact solution (scene units)", _EXACT),
+    "beta": Record("outer meniscus radius of the exact solution (scene units)", _EXACT),
+    "gamma": Record("a/b of the exact solution", _EXACT),
+    "q": Record("load of the exact solution (scene units)", _EXACT),
+    "p0": Record("Laplace pressure of the exact solution (scene units)", _EXACT),
+    "fa": Record("capillary adhesion force F_a of the exact solution (scene units)", _EXACT),
+    "fa_rel_diff": Record("|F_a(simplified) - F_a(exact)| / |F_a(exact)|", _BOTH),
+    "p0_rel_diff": Record("|P0(simplified) - P0(exact)| / |P0(exact)|", _BOTH),
+    "alpha_rel_diff": Record("|alpha(simplified) - alpha(exact)| / alpha(exact)", _BOTH),
+    "beta_rel_diff": Record("|beta(simplified) - beta(exact)| / beta(exact)", _BOTH),
+    "fa_over_rigid": Record("F_a(exact) / (2 pi K (1 + gamma**2)), the rigid n = 1 value", _EXACT),
+    "pulloff": Record("pull-off force, the most tensile load with an equilibrium (scene units)", _PULL),
+    "pulloff_over_2pik": Record("|pull-off force| / (2 pi K), dimensionless in either unit system", _PULL),
+    "iterations": Record("Newton iterations of the exact solve", _EXACT),
 }
-#: What a dry map may record, and what a map may record without a load.
+
+
+def record_solves(record):
+    """The solves (a subset of "exact", "simplified", "pulloff") the map records ``record`` need."""
+    return {solve for name in record for solve in RECORD_QUANTITIES[name].solves}
+
+
+#: What a dry map may record, and what a map may record without a load (those needing no load solve).
 DRY_RECORDS = ("alpha", "q", "iterations")
-LOADLESS_RECORDS = ("pulloff", "pulloff_over_2pik")
+LOADLESS_RECORDS = tuple(k for k, r in RECORD_QUANTITIES.items() if r.solves == _PULL)
 _KELVIN = ("relative_humidity", "temperature", "molar_volume")
 # Cap on sweep points and map axis counts: far beyond any useful curve, far below a memory blow-up.
 _MAX_POINTS = 100_000
@@ -513,14 +538,34 @@ def read_numerics(sec):
     return method, numerics
 
 
+def _bounds(q):
+    """The domain of a scene quantity as a condition, e.g. "> 0.5 and <= 100"."""
+    parts = []
+    if q.lo is not None:
+        parts.append(f"{'>' if q.lo_open else '>='} {q.lo:g}")
+    if q.hi is not None:
+        parts.append(f"{'<' if q.hi_open else '<='} {q.hi:g}")
+    return " and ".join(parts) or "finite"
+
+
 def _read_axis(sec, units):
-    quantities = tuple(scene_key(units, q) for q in ("K", "V", "Q", "alpha")) + ("n",)
+    """A MapAxis over a scene quantity (:data:`SCENE_QUANTITIES`), read by :func:`read_quantity_axis`.
+
+    A quantity of the other unit system, or an unknown one, is an error on ``map.<axis>.quantity``
+    listing the valid quantities; a range outside the quantity's domain one on ``map.<axis>.range``
+    giving the domain.
+    """
     sec.only(("quantity", "range", "count", "spacing"))
-    misplaced = _misplaced(units, ("K", "V", "Q", "alpha", "surface_tension", "volume", "force", "contact_radius"))
-    if sec.data.get("quantity") in misplaced:
-        raise sec.error("quantity", f"{sec.key('quantity')} = {show(sec.data['quantity'])}: "
-                                    f"{misplaced[sec.data['quantity']]}")
-    quantity = sec.choice("quantity", quantities)
+    known = tuple(q.key(units) for q in SCENE_QUANTITIES.values() if q.key(units))
+    name = sec.data.get("quantity")
+    if name not in known:
+        valid = ", ".join(show(k) for k in known)
+        other = _QUANTITY_NAMES[name].key(units) if isinstance(name, str) and name in _QUANTITY_NAMES else None
+        hint = (f" (with units = \"{units}\" it is called {other})" if other else
+                " (it is SI only)" if isinstance(name, str) and name in _QUANTITY_NAMES else "")
+        raise sec.error("quantity", f"{sec.key('quantity')} = {show(name)} is not a scene quantity{hint}; "
+                                    f"with units = \"{units}\" it must be one of {valid}")
+    q = scene_quantity(name)
     lo, hi = sec.pair("range")
     count = sec.integer("count", lo=1, hi=_MAX_POINTS)
     spacing = sec.choice("spacing", ("linear", "log"), "linear")
@@ -530,12 +575,14 @@ def _read_axis(sec, units):
     if spacing == "log" and not lo * hi > 0:
         raise sec.error("range", f"{rng} includes or crosses 0, so spacing = \"log\" is impossible; "
                                  "use spacing = \"linear\" or a range of one sign")
-    floor = 0.5 if quantity == "n" else (None if quantity == scene_key(units, "Q") else 0.0)
-    if floor is not None and not lo > floor:
-        raise sec.error("range", f"{rng} is invalid: {quantity} must stay > {floor:g}")
-    if quantity == "n" and not hi <= N_MAX:
-        raise sec.error("range", f"{rng} is invalid: n must stay <= {N_MAX:g}")
-    return MapAxis(quantity, lo, hi, count, spacing)
+    if not (q.contains(lo) and q.contains(hi)):
+        raise sec.error("range", f"{rng} is invalid: {name} must stay {_bounds(q)} (valid is {q.domain()}"
+                                 + (f" {q.unit}" if q.unit else "") + ")")
+    return read_quantity_axis(sec, units)
+
+
+#: Quantities that set the same thing, so that two axes on them conflict (besides two loads).
+_SAME_THING = ({"E", "reduced_modulus"},)
 
 
 def read_map(sec, units):
@@ -547,10 +594,12 @@ def read_map(sec, units):
         axis_sec = Section(sec.data[name], f"map.{name}", sec.source)
         axes.append(_read_axis(axis_sec, units))
     x, y = axes
-    loads = (scene_key(units, "Q"), scene_key(units, "alpha"))
-    if x.quantity == y.quantity or (x.quantity in loads and y.quantity in loads):
+    loads = {q.key(units) for q in SCENE_QUANTITIES.values() if q.control == "load"}
+    same = {x.quantity, y.quantity}
+    if x.quantity == y.quantity or same <= loads or any(same <= group for group in _SAME_THING):
         raise sec.error("y", f"map.x.quantity = {show(x.quantity)} and map.y.quantity = {show(y.quantity)} "
-                             "conflict: the axes must be two different controls, at most one of them a load")
+                             "conflict: the axes must be two different quantities, at most one of them a load "
+                             "(and not both E and reduced_modulus)")
     record = sec.data.get("record")
     valid = ", ".join(RECORD_QUANTITIES)
     if not isinstance(record, (list, tuple)) or not record:

@@ -1,0 +1,25 @@
+"""The PNG of a rough surface: total force against separation, one line style per asperity law."""
+
+from capbem.apps.output import save_figure
+from capbem.apps.plots import pyplot
+
+__all__ = ["plot_rough"]
+
+_STYLES = {"exact": dict(ls="-", lw=2.2, color="tab:blue"), "simplified": dict(ls="--", lw=1.6, color="tab:orange"),
+           "rigid": dict(ls=":", lw=1.8, color="tab:green"), "dry": dict(ls="-.", lw=1.4, color="black")}
+
+
+def plot_rough(result, path, force=False):
+    """Force [nN or N] against separation [nm] of every law of a RoughCurve, written to ``path``."""
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    for r in result.rows:
+        ax.plot(r.separation * 1e9, r.force, label=r.law, **_STYLES.get(r.law, {}))
+    ax.axhline(0.0, color="0.6", lw=0.8)
+    ax.set_xlabel("separation d [nm] (from the summits' mean plane)")
+    ax.set_ylabel("total force F [N] (compressive positive)")
+    ax.set_title(f"rough surface, {result.summits:.3g} summits")
+    ax.legend(title="asperity law")
+    fig.tight_layout()
+    save_figure(fig, path, force)
+    plt.close(fig)

@@ -1,0 +1,164 @@
+"""The [surface] table: a rough surface of many summits (Greenwood-Williamson), SI only.
+
+```toml
+[surface]
+nominal_area = 1e-8        # m^2
+asperity_radius = 1e-6     # m
+asperity_density = 1e12    # 1/m^2
+heights = "gaussian"       # or "exponential" (phi = exp(-z/s)/s, s = height_std)
+height_std = 5e-9          # m
+# or: summits = "summits.csv"     columns height,radius (m), one row per summit, heights from the plane
+#                                 the separation is measured from; nominal_area still gives the density
+# or: topography = "scan.nc"      read with SurfaceTopography; summits found by capbem.rough.summits
+laws = ["exact", "simplified", "rigid", "dry"]
+[load]
+separation = 2e-9          # m: one separation (the total force there)
+# or [sweep] separation = [lo, hi], points = 100
+```
+
+The summit of a rough scene is its punch (power n = 1 of radius R, [punch] is
+not given); the liquid must be at a Kelvin pressure (relative_humidity or
+laplace_pressure). Summits files are read here, rows validated and bad rows
+named by their line number.
+"""
+
+import csv
+from dataclasses import dataclass
+import math
+from pathlib import Path
+
+from capbem.errors import SceneError
+from capbem.scene.validate import Section
+
+__all__ = ["Surface", "read_surface", "read_summits", "SURFACE_LAWS"]
+
+SURFACE_LAWS = ("exact", "simplified", "rigid", "dry")
+_KEYS = ("nominal_area", "asperity_radius", "asperity_density", "heights", "height_std", "summits", "topography",
+         "laws", "low_pass")
+_MAX_POINTS = 100_000
+
+
+@dataclass(frozen=True)
+class Surface:
+    """A validated [surface] with its separations (SI).
+
+    kind : "gaussian", "exponential", "summits" or "topography".
+    summits : ((height, radius), ...) for a summits file (None otherwise).
+    separations : (lo, hi, points) of a sweep, or (d, d, 1) for one separation.
+    """
+
+    kind: str
+    nominal_area: float
+    laws: tuple
+    separations: tuple
+    asperity_radius: float | None = None
+    asperity_density: float | None = None
+    height_std: float | None = None
+    summits: tuple | None = None
+    file: str | None = None
+    low_pass: float | None = None
+
+    @property
+    def sweep(self):
+        return self.separations[2] > 1
+
+    @property
+    def radius(self):
+        """The radius the scene's punch stands for (the asperity radius, or the first summit's)."""
+        return self.asperity_radius if self.asperity_radius is not None else (
+            self.summits[0][1] if self.summits else 1e-6)
+
+    def to_dict(self):
+        out = {"kind": self.kind, "nominal_area": self.nominal_area, "laws": list(self.laws),
+               "separations": list(self.separations)}
+        for k in ("asperity_radius", "asperity_density", "height_std", "file", "low_pass"):
+            if getattr(self, k) is not None:
+                out[k] = getattr(self, k)
+        return out
+
+    def punch_section(self, source):
+        """The [punch] a rough scene implies: the summit, a sphere-like paraboloid of radius R."""
+        return Section({"profile": "power", "n": 1, "radius": self.radius}, "surface", source)
+
+
+def _resolve(file, source):
+    path = Path(file).expanduser()
+    if not path.is_absolute():
+        path = (Path(source).parent if source else Path.cwd()) / path
+    return path
+
+
+def read_summits(sec, key, file):
+    """((height, radius), ...) from a CSV with header height,radius [m]; '#' lines are comments."""
+    path = _resolve(file, sec.source)
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise sec.error(key, f"cannot read the summits file {str(path)!r}: {exc}") from None
+    rows = [(i, r) for i, r in enumerate(csv.reader(lines), start=1)
+            if r and any(c.strip() for c in r) and not r[0].lstrip().startswith("#")]
+    if not rows or [c.strip() for c in rows[0][1]] != ["height", "radius"]:
+        raise sec.error(key, f"{path}: the first row must be the header height,radius (m)")
+    out, bad = [], []
+    for line, row in rows[1:]:
+        try:
+            z, r = (float(c) for c in row)
+            if not (math.isfinite(z) and math.isfinite(r) and r > 0):
+                raise ValueError
+        except ValueError:
+            bad.append(f"line {line}: {','.join(row)!r}")
+            continue
+        out.append((z, r))
+    if bad:
+        raise sec.error(key, f"{path}: {len(bad)} bad row(s) (need a finite height and a positive radius, m): "
+                             + "; ".join(bad[:10]) + (" ..." if len(bad) > 10 else ""))
+    if not out:
+        raise sec.error(key, f"{path}: no summits")
+    return tuple(out)
+
+
+def _separations(load, sweep):
+    if (load is None) == (sweep is None):
+        raise SceneError("a [surface] scene needs [load] separation = d or [sweep] separation = [lo, hi]",
+                         key="load", source=(load or sweep).source if (load or sweep) else None)
+    if load is not None:
+        load.only(("separation",))
+        d = load.number("separation", what="a finite separation, m")
+        return (d, d, 1)
+    sweep.only(("separation", "points"))
+    lo, hi = sweep.pair("separation")
+    if not lo < hi:
+        raise sweep.error("separation", f"sweep.separation = [{lo!r}, {hi!r}] needs lo < hi")
+    return (lo, hi, sweep.integer("points", 100, lo=2, hi=_MAX_POINTS))
+
+
+def _laws(sec):
+    laws = sec.data.get("laws", list(SURFACE_LAWS))
+    if not isinstance(laws, list) or not laws or any(x not in SURFACE_LAWS for x in laws):
+        raise sec.error("laws", f"surface.laws must be a non-empty list of {', '.join(SURFACE_LAWS)}")
+    return tuple(x for x in SURFACE_LAWS if x in laws)
+
+
+def read_surface(sec, load, sweep, units):
+    """The Surface of a [surface] table, with the [load] or [sweep] separations."""
+    if units != "si":
+        raise sec.error("", "[surface] is SI only (units = \"si\")")
+    sec.only(_KEYS)
+    seps = _separations(load, sweep)
+    area = sec.positive("nominal_area", what="a positive nominal area, m^2")
+    source = sec.one_of(("heights", "summits", "topography"), "summit source")
+    laws = _laws(sec)
+    if source == "heights":
+        kind = sec.choice("heights", ("gaussian", "exponential"))
+        return Surface(kind, area, laws, seps,
+                       asperity_radius=sec.positive("asperity_radius", what="a positive summit radius, m"),
+                       asperity_density=sec.positive("asperity_density", what="a positive summit density, 1/m^2"),
+                       height_std=sec.positive("height_std", what="a positive height standard deviation, m"))
+    for k in ("asperity_radius", "asperity_density", "height_std"):
+        if sec.has(k):
+            raise sec.error(k, f"surface.{k} applies to statistical heights only; surface.{source} gives the summits")
+    file = sec.string(source)
+    if source == "summits":
+        return Surface("summits", area, laws, seps, summits=read_summits(sec, "summits", file), file=file)
+    low = sec.positive("low_pass", None, what="a positive low-pass wavelength, m") if sec.has("low_pass") else None
+    return Surface("topography", area, laws, seps, file=str(_resolve(file, sec.source)), low_pass=low)

@@ -1,0 +1,135 @@
+"""Sweeps over a scene quantity ([sweep] quantity = ...): values, references, flags, errors, solve counts."""
+
+import copy
+import math
+
+import pytest
+
+import capbem
+from capbem.api.run import sweep
+from capbem.errors import SceneError
+from capbem.scene.sections import SCENE_QUANTITIES, scene_quantity
+
+KELVIN = {
+    "units": "si",
+    "punch": {"profile": "power", "n": 1, "radius": 20e-9},
+    "solid": {"E": 3e9, "nu": 0.35},
+    "liquid": {"surface_tension": 0.072, "relative_humidity": 0.4, "temperature": 298.15, "molar_volume": 1.807e-5},
+    "sweep": {"quantity": "relative_humidity", "range": [0.05, 0.5], "points": 2},
+}
+FIG6 = {
+    "units": "paper",
+    "punch": {"profile": "power", "n": 1},
+    "liquid": {"K": 1e-4, "V": 1e-4},
+    "load": {"Q": 0.0},
+    "sweep": {"quantity": "V", "range": [1e-4, 2e-4], "points": 2},
+}
+
+
+def scene(base, **sweep_keys):
+    d = copy.deepcopy(base)
+    d["sweep"].update(sweep_keys)
+    return capbem.Scene.from_dict(d)
+
+
+def rows(result):
+    names, data = result.table()
+    return [dict(zip(names, r)) for r in data]
+
+
+def test_the_shared_table_and_overrides():
+    assert scene_quantity("V") is SCENE_QUANTITIES["volume"] and scene_quantity("K").name == "surface_tension"
+    assert SCENE_QUANTITIES["relative_humidity"].domain() == "(0, 1)"
+    s = scene(KELVIN)
+    # docs/scene.md: Kelvin's equation gives 126 MPa for water at 40 % RH and 298.15 K
+    assert s.with_values({"relative_humidity": 0.4}).liquid.laplace_pressure == pytest.approx(125.7e6, rel=1e-3)
+    stiff = s.with_values({"E": 70e9})
+    assert stiff.scaling.pressure > s.scaling.pressure and stiff.sweep is None
+    assert s.problem_at({"radius": 40e-9}, "alpha", 1.0).K == pytest.approx(s.problem("alpha", 1.0).K / 2)
+
+
+def test_fig6_volume_sweep_at_fixed_load():
+    # docs/figures.md, Fig. 6a at Q = 0, K = 1e-4: F_a = 1.26e-3 (V = 1e-4, curve 4), 1.14e-3 (V = 2e-4, curve 3)
+    out = rows(sweep(scene(FIG6)))
+    stable = [r for r in out if r["stable"]]
+    assert [r["V"] for r in stable] == pytest.approx([1e-4, 2e-4])
+    assert [r["fa"] for r in stable] == pytest.approx([1.26e-3, 1.14e-3], rel=5e-3)
+    assert all(r["q"] == pytest.approx(0.0, abs=1e-12) for r in stable)
+
+
+def test_stiff_pulloff_meets_the_rigid_sphere_and_flags_are_kept():
+    d = copy.deepcopy(KELVIN)
+    d["solid"] = {"E": 3e13, "nu": 0.35}  # 10**4 times stiffer: the rigid limit
+    out = rows(sweep(scene(d, references=["rigid", "kelvin_rigid"])))
+    rigid = -4 * math.pi * 20e-9 * 0.072  # Israelachvili (3rd ed., eq. 17.22): F = 4 pi R sigma cos(theta)
+    for r in out:
+        assert r["rigid_sphere"] == pytest.approx(rigid, rel=1e-12)
+        assert r["kelvin_rigid"] == pytest.approx(rigid, rel=1e-9)  # a paraboloid: p0 pi b**2 = 4 pi R sigma
+        assert r["pulloff"] == pytest.approx(rigid, rel=2e-3)
+    low = out[0]  # RH = 5 %: h_K = 2 sigma / p0 = 0.35 nm, below the 0.5 nm molecular size, computed and marked
+    assert low["h_kelvin"] == pytest.approx(0.3504e-9, rel=1e-3) and low["h_kelvin_ok"] is False
+    assert out[1]["h_kelvin_ok"] is True and len(out) == 2
+    assert {"thin_gap_ratio", "thin_gap_ok", "theta", "status"} <= set(low)
+
+
+def count_simplified(monkeypatch):
+    from capbem.equilibrium import ladder
+
+    calls = {"simplified": 0, "exact": 0}
+    real = ladder.solve_state
+
+    def counting(problem, *args, **kwargs):
+        calls["exact" if problem.effects.outer_deformation else "simplified"] += 1
+        return real(problem, *args, **kwargs)
+
+    monkeypatch.setattr(ladder, "solve_state", counting)
+    return calls
+
+
+@pytest.mark.parametrize("base", [KELVIN, FIG6], ids=["pulloff", "at-load"])
+def test_no_simplified_solve_unless_asked(monkeypatch, base):
+    calls = count_simplified(monkeypatch)
+    sweep(scene(base, references=["rigid"] if base is KELVIN else []))
+    assert calls["exact"] > 0 and calls["simplified"] == 0
+    sweep(scene(base, references=["simplified"]))
+    assert calls["simplified"] > 0
+
+
+@pytest.mark.parametrize("change, key, words", [
+    ({"quantity": "humidity"}, "sweep.quantity", "relative_humidity"),
+    ({"range": [0.05, 1.0]}, "sweep.range", "(0, 1)"),
+    ({"quantity": "volume", "range": [1e-24, 1e-23]}, "sweep.quantity", "fixed volume"),
+    ({"quantity": "contact_angle", "range": [0, 90]}, "sweep.range", "[0, 90)"),
+    ({"references": ["rigid", "hertz"]}, "sweep.references", "simplified"),
+])
+def test_bad_axes_are_scene_errors(change, key, words):
+    with pytest.raises(SceneError) as err:
+        scene(KELVIN, **change)
+    assert err.value.key == key and words in str(err.value)
+
+
+def test_humidity_in_a_volume_scene_and_load_conflicts():
+    with pytest.raises(SceneError) as err:
+        scene(FIG6, quantity="relative_humidity", range=[0.1, 0.5])
+    assert err.value.key == "sweep.quantity"  # paper units: relative_humidity is SI only
+    d = copy.deepcopy(KELVIN)
+    d["liquid"] = {"surface_tension": 0.072, "volume": 1e-24}
+    with pytest.raises(SceneError) as err:
+        capbem.Scene.from_dict(d)
+    assert err.value.key == "sweep.quantity" and "Kelvin" in str(err.value)
+    d = copy.deepcopy(FIG6)
+    d["sweep"] = {"Q": [0.0, 1e-3], "points": 2}  # the old load sweeps still conflict with [load]
+    with pytest.raises(SceneError) as err:
+        capbem.Scene.from_dict(d)
+    assert err.value.key == "sweep"
+
+
+def test_cli_writes_every_row(tmp_path):
+    from capbem.apps.cli import main
+
+    path = tmp_path / "s.toml"
+    path.write_text('units = "paper"\n[punch]\nprofile = "power"\nn = 1\n[liquid]\nK = 1e-4\nV = 1e-4\n'
+                    '[load]\nQ = 0.0\n[sweep]\nquantity = "K"\nrange = [1e-4, 2e-4]\npoints = 2\nspacing = "log"\n')
+    assert main(["sweep", str(path), "-o", str(tmp_path / "o.csv")]) == 0
+    lines = (tmp_path / "o.csv").read_text().splitlines()
+    assert lines[0].startswith("K,q,fa,a,b,p0,volume,stable,") and "status" in lines[0] and len(lines) >= 3

@@ -1,0 +1,110 @@
+"""Rough surfaces (capbem.rough, issue 15): GW sums of capbem's asperity law."""
+
+import math
+
+import numpy as np
+import pytest
+
+import capbem
+from capbem.errors import SceneError
+from capbem.equilibrium.approach import equilibria_at_position, trace_approach
+from capbem.model.problem import Effects, Numerics, Problem
+from capbem.model.profiles import PowerProfile
+from capbem.rough.gw import Exponential, statistical_sum
+from capbem.rough.laws import DryLaw, Summit
+from capbem.scene.scene import Scene
+
+E, NU, SIGMA = 70e9, 0.17, 0.072
+ESTAR = E / (1 - NU * NU)
+
+
+def scene_dict(surface, load=None, sweep=None, rh=0.5):
+    d = {"units": "si", "solid": {"E": E, "nu": NU},
+         "liquid": {"surface_tension": SIGMA, "relative_humidity": rh, "temperature": 298.15,
+                    "molar_volume": 1.807e-5},
+         "surface": surface}
+    if load is not None:
+        d["load"] = load
+    if sweep is not None:
+        d["sweep"] = sweep
+    return d
+
+
+GAUSS = {"nominal_area": 1e-8, "asperity_radius": 1e-6, "asperity_density": 1e12, "heights": "gaussian",
+         "height_std": 1e-9}
+
+
+def test_dry_equals_the_gw_closed_form_for_exponential_heights():
+    # Greenwood & Williamson (1966), derived here: phi = exp(-z/s)/s on z > 0, Hertz q = (4/3) E* sqrt(R) c**1.5;
+    # for d > 0, F = N (4/3) E* sqrt(R) exp(-d/s) int_0^inf t**1.5 exp(-t/s) dt/s = N (4/3) E* sqrt(R) Gamma(5/2) s**1.5 exp(-d/s)
+    R, s, N = 1e-6, 3e-9, 1e6
+    d = np.linspace(0.1e-9, 30e-9, 25)
+    rows = statistical_sum(DryLaw(Summit(R, ESTAR)), Exponential(s), N, 1e12, d)
+    closed = N * 4 / 3 * ESTAR * math.sqrt(R) * math.gamma(2.5) * s ** 1.5 * np.exp(-d / s)
+    assert np.max(np.abs(rows.force / closed - 1)) < 1e-12
+    assert rows.quadrature_error < 1e-12
+    # the contacting count is N exp(-d/s) exactly
+    assert np.allclose(rows.contacting, N * np.exp(-d / s), rtol=1e-14)
+
+
+def _single_exact(R, rh, c):
+    """capbem's own single-asperity force at approach c [m]: the retract branch (largest s stable), fresh solve."""
+    from capbem.model.units import kelvin_pressure
+
+    L, ps = 2 * R, math.pi * ESTAR
+    p0 = kelvin_pressure(rh, 298.15, 1.807e-5)
+    prob = Problem(PowerProfile(1.0), "C", c / L, K=SIGMA / (ps * L), P0=p0 / ps, numerics=Numerics(tol=1e-10))
+    curve = trace_approach(prob, max(c / L, 0.0) + 1e-3)
+    stable = [p for p, st in equilibria_at_position(curve, c / L) if st]
+    return max(stable, key=lambda p: p.s).q * ps * L * L, (abs(curve.touch.q) * ps * L * L)
+
+
+@pytest.fixture(scope="module")
+def identical(tmp_path_factory):
+    path = tmp_path_factory.mktemp("rough") / "summits.csv"
+    path.write_text("height,radius\n" + "0.0,1e-6\n" * 7)
+    return path
+
+
+@pytest.mark.parametrize("d", [1.0e-9, 0.1e-9, -0.5e-9])  # bridge, bridge near touch-down, contact
+def test_identical_summits_equal_n_times_the_single_asperity(identical, d):
+    surf = {"nominal_area": 1e-10, "summits": str(identical), "laws": ["exact"]}
+    result = capbem.solve(Scene.from_dict(scene_dict(surf, load={"separation": d})))
+    (row,) = result.rows
+    single, scale = _single_exact(1e-6, 0.5, -d)
+    assert result.laws["exact"]["table_error"] <= 1e-6
+    assert abs(row.force[0] - 7 * single) <= 7 * 1e-6 * max(abs(single), scale)
+
+
+def test_table_error_is_measured_and_below_1e6():
+    result = capbem.sweep(Scene.from_dict(scene_dict(dict(GAUSS, laws=["exact", "simplified"]),
+                                                     sweep={"separation": [-1e-9, 6e-9], "points": 5})))
+    for law in ("exact", "simplified"):
+        info = result.laws[law]
+        assert 0 < info["table_error"] <= 1e-6 and info["table_midpoints"] > 0
+        assert info["quadrature_error"] < 1e-6
+    assert not result.warnings
+
+
+@pytest.mark.parametrize("key,value", [("asperity_density", 0.0), ("asperity_radius", -1e-6),
+                                       ("height_std", 0.0), ("nominal_area", -1.0)])
+def test_bad_statistics_name_their_key(key, value):
+    with pytest.raises(SceneError) as exc:
+        Scene.from_dict(scene_dict(dict(GAUSS, **{key: value}), load={"separation": 1e-9}))
+    assert exc.value.key == f"surface.{key}"
+
+
+def test_bad_summit_rows_are_named_by_line(tmp_path):
+    path = tmp_path / "s.csv"
+    path.write_text("height,radius\n0,1e-6\n# a comment\n1e-9,-1e-6\nx,1e-6\n2e-9,1e-6\n")
+    with pytest.raises(SceneError) as exc:
+        Scene.from_dict(scene_dict({"nominal_area": 1e-10, "summits": str(path)}, load={"separation": 0.0}))
+    assert "line 4" in str(exc.value) and "line 5" in str(exc.value) and "line 2" not in str(exc.value)
+
+
+def test_a_range_where_nothing_touches_warns(tmp_path):
+    path = tmp_path / "s.csv"
+    path.write_text("height,radius\n0,1e-6\n-1e-9,1e-6\n")
+    result = capbem.sweep(Scene.from_dict(scene_dict({"nominal_area": 1e-10, "summits": str(path), "laws": ["dry",
+                          "rigid"]}, sweep={"separation": [10e-9, 20e-9], "points": 4})))
+    assert result.warnings and "no summit touches or bridges" in result.warnings[0]
