@@ -1,5 +1,6 @@
 """Regime maps: identical CSVs whatever the executor, resume after an interruption, failures, CLI."""
 
+from collections import Counter
 import csv
 import os
 import shutil
@@ -229,3 +230,116 @@ def test_dask_worker_killed_mid_map_loses_no_point(tmp_path, allowed_failures):
     assert (res.total, res.computed) == (12, 12)
     assert out.read_bytes() == ref.read_bytes()
     assert time.monotonic() - t0 < 60
+
+
+# ------------------------------------------------ axes over any scene quantity, solves per record
+
+KELVIN = {"units": "si", "punch": {"profile": "sphere", "radius": 10e-6}, "solid": {"E": 70e9, "nu": 0.17},
+          "liquid": {"surface_tension": 0.072, "relative_humidity": 0.4, "temperature": 298.15,
+                     "molar_volume": 1.807e-5},
+          "load": {"force": 1e-6}, "numerics": {"tol": 1e-6}}
+
+
+def kelvin_map(x, y, record=("alpha", "fa")):
+    return {**KELVIN, "map": {"x": x, "y": y, "record": list(record)}}
+
+
+RH = {"quantity": "relative_humidity", "range": [0.2, 0.8], "count": 2}
+THETA = {"quantity": "contact_angle", "range": [0.0, 40.0], "count": 2}
+
+
+def test_map_over_humidity_and_angle_equals_solves_of_the_overridden_scene(tmp_path):
+    from capbem.api.run import solve
+
+    scene = Scene.from_dict(kelvin_map(RH, {**THETA, "count": 1, "range": [30.0, 30.0]}, ("alpha", "fa", "p0")))
+    run_map(scene, tmp_path / "rh.csv", workers=1)
+    header, rows = read_map(tmp_path / "rh.csv")
+    assert header[2:4] == ["relative_humidity", "contact_angle"]
+    for row, rh in zip(rows, (0.2, 0.8)):
+        assert row["status"] == "ok"
+        direct = Scene.from_dict({**KELVIN, "liquid": {**KELVIN["liquid"], "relative_humidity": rh,
+                                                       "contact_angle": 30.0}})
+        sol = solve(direct).to_dict()["solutions"]
+        stable = max((s for s in sol if s["stable"] is not False), key=lambda s: s["si"]["a"])
+        assert float(row["alpha"]) == pytest.approx(stable["si"]["a"], rel=1e-12)
+        assert float(row["fa"]) == pytest.approx(stable["si"]["fa"], rel=1e-12)
+        assert float(row["p0"]) == pytest.approx(stable["si"]["p0"], rel=1e-12)
+    assert float(rows[0]["p0"]) > float(rows[1]["p0"])  # Kelvin: drier air, larger suction
+
+
+def test_an_E_axis_changes_the_scaling_of_the_recorded_values(tmp_path):
+    from capbem.api.run import solve
+
+    e_axis = {"quantity": "E", "range": [35e9, 70e9], "count": 2}
+    scene = Scene.from_dict(kelvin_map(e_axis, {**RH, "count": 1, "range": [0.4, 0.4]}, ("alpha", "q")))
+    run_map(scene, tmp_path / "e.csv", workers=1)
+    rows = read_map(tmp_path / "e.csv")[1]
+    for row, E in zip(rows, (35e9, 70e9)):
+        direct = solve(Scene.from_dict({**KELVIN, "solid": {"E": E, "nu": 0.17}})).to_dict()["solutions"]
+        a = max(s["si"]["a"] for s in direct if s["stable"] is not False)
+        assert float(row["alpha"]) == pytest.approx(a, rel=1e-12)
+        assert float(row["q"]) == pytest.approx(1e-6, rel=1e-9)  # the load in newtons, not p* L**2
+    assert float(rows[0]["alpha"]) > float(rows[1]["alpha"])  # the softer solid, the larger contact
+
+
+@pytest.fixture
+def solves(monkeypatch):
+    """Count the BEM solves by kind: the load solve entry (bem_solutions) and the pull-off trace."""
+    import capbem.api.run
+    import capbem.equilibrium.continuation
+
+    counts = Counter()
+    solve, trace = capbem.api.run.bem_solutions, capbem.equilibrium.continuation.find_pulloff
+
+    def counted_solve(problem, *args, **kwargs):
+        counts["exact" if problem.effects.outer_deformation else "simplified"] += 1
+        return solve(problem, *args, **kwargs)
+
+    def counted_trace(problem, *args, **kwargs):
+        counts["pulloff" if problem.effects.outer_deformation else "simplified pulloff"] += 1
+        return trace(problem, *args, **kwargs)
+
+    monkeypatch.setattr(capbem.api.run, "bem_solutions", counted_solve)
+    monkeypatch.setattr(capbem.equilibrium.continuation, "find_pulloff", counted_trace)
+    return counts
+
+
+@pytest.mark.parametrize("record, expected", [
+    (["alpha", "fa", "fa_over_rigid", "iterations"], {"exact": 4}),
+    (["fa", "p0_rel_diff"], {"exact": 4, "simplified": 4}),
+    (["pulloff_over_2pik"], {"pulloff": 4}),
+])
+def test_a_point_runs_only_the_solves_its_records_need(tmp_path, solves, record, expected):
+    from capbem.scene.sections import RECORD_QUANTITIES, record_solves
+
+    assert all(set(r.solves) <= {"exact", "simplified", "pulloff"} for r in RECORD_QUANTITIES.values())
+    assert {k for k, r in RECORD_QUANTITIES.items() if "simplified" in r.solves} == {
+        k for k in RECORD_QUANTITIES if k.endswith("_rel_diff")}
+    assert record_solves(record) == set(expected)
+    x, y = {**ALPHA, "count": 2}, {**KAX, "count": 2}
+    scene = Scene.from_dict({"units": "paper", "punch": {"profile": "power", "n": 1},
+                             "liquid": {"K": 1e-4, "V": 1e-4}, "numerics": {"tol": 1e-6},
+                             "map": {"x": x if "pulloff_over_2pik" not in record else {**KAX, "count": 2},
+                                     "y": y if "pulloff_over_2pik" not in record else
+                                     {"quantity": "V", "range": [1e-4, 2e-4], "count": 2},
+                                     "record": record}})
+    res = run_map(scene, tmp_path / "m.csv", workers=1)
+    assert res.computed == 4 and not res.failed
+    assert dict(solves) == expected
+
+
+@pytest.mark.parametrize("x, y, key, words", [
+    (RH, {**RH, "range": [0.3, 0.6]}, "map.y", "map.x.quantity"),
+    ({**RH, "quantity": "humidity"}, THETA, "map.x.quantity", '"relative_humidity"'),
+    ({**RH, "quantity": "K"}, THETA, "map.x.quantity", "surface_tension"),
+    ({**RH, "range": [0.5, 1.0]}, THETA, "map.x.range", "(0, 1)"),
+    (RH, {**THETA, "range": [0.0, 90.0]}, "map.y.range", "[0, 90)"),
+    ({**RH, "quantity": "volume", "range": [1e-22, 1e-21]}, THETA, "map.x.quantity", "Kelvin"),
+    ({**RH, "quantity": "n", "range": [1, 2]}, THETA, "map.x.quantity", 'profile = "power"'),
+    ({"quantity": "E", "range": [35e9, 70e9], "count": 2}, {"quantity": "reduced_modulus", "range": [5e10, 7e10],
+                                                           "count": 2}, "map.y", "reduced_modulus"),
+])
+def test_bad_quantity_axes_are_scene_errors(x, y, key, words):
+    with pytest.raises(SceneError) as info:
+        Scene.from_dict(kelvin_map(x, y))
+    assert info.value.key == key and key in str(info.value) and words in str(info.value), str(info.value)

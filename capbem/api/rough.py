@@ -9,7 +9,6 @@ separation of a [load] scene.
 """
 
 from dataclasses import dataclass
-import math
 import time
 
 import numpy as np
@@ -85,17 +84,8 @@ def _law_names(scene):
 
 
 def _summit_list(scene):
-    surf = scene.surface
-    if surf.kind == "summits":
-        arr = np.array(surf.summits, dtype=float)
-        return arr[:, 0], arr[:, 1]
-    from capbem.rough.summits import read_topography_summits
-
-    try:
-        return read_topography_summits(surf.file, low_pass=surf.low_pass)
-    except (OSError, ValueError, ImportError) as exc:
-        raise SceneError(f"cannot read the topography {surf.file!r}: {exc}", key="surface.topography",
-                         source=scene.source) from None
+    arr = np.array(scene.surface.summits, dtype=float)
+    return arr[:, 0], arr[:, 1]
 
 
 def _warnings(rows, d):

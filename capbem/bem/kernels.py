@@ -24,7 +24,7 @@ import numpy as np
 from numba import njit, prange
 
 from ._jit import JIT as _JIT
-from .elliptic import disk_integral, ellipk_m1, green
+from .elliptic import disk_integral, green
 
 _PI = math.pi
 _TINY_M1 = 1e-300

@@ -25,7 +25,7 @@ import math
 import numpy as np
 
 from capbem.calculus.roots import find_root, minimise
-from capbem.errors import CapbemError, NoEquilibrium
+from capbem.errors import NoEquilibrium
 from capbem.equilibrium.bridge import bridge_at_radius, touchdown
 from capbem.equilibrium.continuation import solve_at_radius
 from capbem.equilibrium.ladder import Solution

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from capbem.errors import NoEquilibrium
-from capbem.equilibrium.approach import CurvePoint, equilibria_at_position, trace_approach
+from capbem.equilibrium.approach import equilibria_at_position, trace_approach
 from capbem.model.meniscus import kelvin_gap
 
 __all__ = ["PathRow", "Jump", "ForceDistance", "approach_retract", "FORMATIONS"]

@@ -245,6 +245,9 @@ def _read(d, source):
     effects = read_effects(s) if (s := section("effects")) else Effects()
     method, numerics = read_numerics(s) if (s := section("numerics")) else ("bem", Numerics())
     surface = read_surface(s, section("load"), section("sweep"), units) if (s := section("surface")) else None
+    if surface is not None and "punch" in top.data:
+        raise SceneError("[punch] conflicts with [surface]: the summits are the punches (surface.asperity_radius "
+                         "or the summits file gives their radius)", key="punch", source=source)
     punch = read_punch(section("punch", required=True) if surface is None else surface.punch_section(source), units)
     solid = None
     if units == "si":

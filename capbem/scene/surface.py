@@ -34,7 +34,7 @@ __all__ = ["Surface", "read_surface", "read_summits", "SURFACE_LAWS"]
 
 SURFACE_LAWS = ("exact", "simplified", "rigid", "dry")
 _KEYS = ("nominal_area", "asperity_radius", "asperity_density", "heights", "height_std", "summits", "topography",
-         "laws", "low_pass")
+         "laws")
 _MAX_POINTS = 100_000
 
 
@@ -56,7 +56,6 @@ class Surface:
     height_std: float | None = None
     summits: tuple | None = None
     file: str | None = None
-    low_pass: float | None = None
 
     @property
     def sweep(self):
@@ -65,13 +64,12 @@ class Surface:
     @property
     def radius(self):
         """The radius the scene's punch stands for (the asperity radius, or the first summit's)."""
-        return self.asperity_radius if self.asperity_radius is not None else (
-            self.summits[0][1] if self.summits else 1e-6)
+        return self.asperity_radius if self.asperity_radius is not None else self.summits[0][1]
 
     def to_dict(self):
         out = {"kind": self.kind, "nominal_area": self.nominal_area, "laws": list(self.laws),
                "separations": list(self.separations)}
-        for k in ("asperity_radius", "asperity_density", "height_std", "file", "low_pass"):
+        for k in ("asperity_radius", "asperity_density", "height_std", "file"):
             if getattr(self, k) is not None:
                 out[k] = getattr(self, k)
         return out
@@ -157,8 +155,8 @@ def read_surface(sec, load, sweep, units):
     for k in ("asperity_radius", "asperity_density", "height_std"):
         if sec.has(k):
             raise sec.error(k, f"surface.{k} applies to statistical heights only; surface.{source} gives the summits")
+    if source == "topography":
+        raise sec.error("topography", "measured topographies are not supported yet (no summit finder in this "
+                                      "version); give heights = \"gaussian\"/\"exponential\" or a summits file")
     file = sec.string(source)
-    if source == "summits":
-        return Surface("summits", area, laws, seps, summits=read_summits(sec, "summits", file), file=file)
-    low = sec.positive("low_pass", None, what="a positive low-pass wavelength, m") if sec.has("low_pass") else None
-    return Surface("topography", area, laws, seps, file=str(_resolve(file, sec.source)), low_pass=low)
+    return Surface("summits", area, laws, seps, summits=read_summits(sec, "summits", file), file=file)
