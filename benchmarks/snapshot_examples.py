@@ -63,16 +63,19 @@ def main():
     ap.add_argument("--cli-module", default="capbem.apps.cli", help="the CLI module to run (capbem.cli before 0.2)")
     args = ap.parse_args()
     scenes = sorted((ROOT / "examples").glob("*.toml"))
+    if args.check:
+        stored = json.loads((args.check / "examples.json").read_text())
+        for s in scenes:
+            if s.name not in stored:
+                print(f"{s.name}: new since the stored copy, not compared")
+        scenes = [s for s in scenes if s.name in stored]
     results = {s.name: run(s, args.cli_module) for s in scenes}
     if args.store:
         args.store.mkdir(parents=True, exist_ok=True)
         (args.store / "examples.json").write_text(json.dumps(results, indent=1))
         print(f"stored {len(results)} scenes in {args.store / 'examples.json'}")
         return 0
-    stored = json.loads((args.check / "examples.json").read_text())
     bad = 0
-    for name in sorted(results.keys() - stored.keys()):
-        print(f"{name}: new (not in the stored copy)")
     for name in sorted(stored.keys()):
         diffs = list(differences(stored[name], results.get(name), args.rtol))
         bad += bool(diffs)

@@ -212,18 +212,18 @@ def test_dask_worker_killed_mid_map_loses_no_point(tmp_path, allowed_failures):
     t0 = time.monotonic()
     with dask.config.set(config), distributed.LocalCluster(
             n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=50) as cluster:
-        with distributed.Client(cluster) as client:
-            pids = client.run(os.getpid)
+        # the scheduler runs in this process: read its state rather than open a second client
+        pids = {w: info["pid"] for w, info in cluster.scheduler_info["workers"].items()}
 
-            def kill_a_busy_worker(written, total):
-                if killed:
-                    return
-                busy = [w for w, keys in client.processing().items() if keys and w in pids]
-                assert busy, "no worker holds a point to lose"
-                os.kill(pids[busy[0]], signal.SIGKILL)
-                killed.append((pids[busy[0]], written))
+        def kill_a_busy_worker(written, total):
+            if killed:
+                return
+            busy = [w for w, ws in list(cluster.scheduler.workers.items()) if ws.processing and w in pids]
+            assert busy, "no worker holds a point to lose"
+            os.kill(pids[busy[0]], signal.SIGKILL)
+            killed.append((pids[busy[0]], written))
 
-            res = run_map(scene, out, scheduler=cluster.scheduler_address, chunk=1, on_chunk=kill_a_busy_worker)
+        res = run_map(scene, out, scheduler=cluster.scheduler_address, chunk=1, on_chunk=kill_a_busy_worker)
     assert killed and killed[0][1] < 12
     with pytest.raises(ProcessLookupError):
         os.kill(killed[0][0], 0)

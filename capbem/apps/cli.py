@@ -268,6 +268,34 @@ def _cmd_figures(args):
     return 0
 
 
+def _cmd_fit(args):
+    """capbem fit SCENE DATA --fit NAMES: least-squares scene quantities (issue 17; capbem.apps.fit)."""
+    import json
+
+    from capbem.apps.fit import fit_scene
+    from capbem.apps.fitdata import read_data
+    from capbem.scene.scene import load_scene
+
+    refuse_existing(args.output, force=args.force)
+    scene = load_scene(args.scene)
+    data = read_data(args.data)
+    names = [n.strip() for n in args.fit.split(",") if n.strip()]
+    fix = [n.strip() for n in (args.fix or "").split(",") if n.strip()]
+    res = fit_scene(scene, data, names, fix=fix, comparisons=not args.no_comparisons)
+    res["data"] = data.to_dict()
+    res.pop("curve", None)
+    for name, p in res["parameters"].items():
+        se = "unidentifiable" if not p["identifiable"] else f"+- {p['stderr']:.4g}"
+        print(f"{name:>18} = {p['value']:.6g} {se}")
+    print(f"{'residual_norm':>18} = {res['residual_norm']:.4g}")
+    for name, c in res["comparisons"].items():
+        if "residual_norm" in c:
+            print(f"{name:>18}: residual_norm {c['residual_norm']:.4g}, AIC {c['aic']:.4g}, BIC {c['bic']:.4g}")
+    if args.output:
+        write_text(args.output, json.dumps(res, indent=1, default=float), force=args.force)
+    return 0
+
+
 def _parser():
     from capbem._version import __version__
 
@@ -321,6 +349,15 @@ def _parser():
     s.add_argument("--quiet", action="store_true", help="no progress on stderr")
     s.add_argument("--force", action="store_true", help="overwrite existing figures")
     s.set_defaults(func=_cmd_figures)
+    s = sub.add_parser("fit", help="fit scene quantities (and offset, baseline) to measured data")
+    s.add_argument("scene")
+    s.add_argument("data", help="CSV approach,force[,direction] or relative_humidity,pulloff; or an AFM file")
+    s.add_argument("--fit", required=True, help="comma-separated scene quantities to fit")
+    s.add_argument("--fix", help="nuisance parameters to hold at 0: offset, baseline")
+    s.add_argument("-o", "--output", help="JSON file for the fit")
+    s.add_argument("--no-comparisons", action="store_true", help="skip the rigid/MD/JKR/DMT comparison fits")
+    s.add_argument("--force", action="store_true")
+    s.set_defaults(func=_cmd_fit)
     return p
 
 

@@ -18,9 +18,10 @@ definition of L); the other profiles read their lengths as dimensionless.
 
 A regime map is ``[map]`` with ``record = [...]`` (names from
 :data:`RECORD_QUANTITIES`) and two axis tables ``[map.x]`` and ``[map.y]``,
-each with ``quantity`` (K, V, Q, alpha, n; in SI surface_tension, volume,
-force, contact_radius, n), ``range = [lo, hi]``, ``count`` and ``spacing``
-("linear" or "log"). An axis overrides the scene's value of its quantity.
+each with ``quantity`` (any key of :data:`capbem.scene.sections.SCENE_QUANTITIES`
+in the scene's units), ``range = [lo, hi]``, ``count`` and ``spacing``
+("linear" or "log"). An axis overrides the scene's value of its quantity
+(:meth:`Scene.map_point`).
 """
 
 from collections.abc import Mapping

@@ -42,7 +42,7 @@ _MAX_POINTS = 100_000
 class Surface:
     """A validated [surface] with its separations (SI).
 
-    kind : "gaussian", "exponential", "summits" or "topography".
+    kind : "gaussian", "exponential" or "summits".
     summits : ((height, radius), ...) for a summits file (None otherwise).
     separations : (lo, hi, points) of a sweep, or (d, d, 1) for one separation.
     """

@@ -1,0 +1,167 @@
+"""Measured data for ``capbem fit``: a force-distance CSV, a pull-off-against-humidity CSV, or an AFM file.
+
+Two CSV layouts (a header row names the columns; ``#`` lines are comments):
+
+* ``approach, force[, direction]``: the approach c in m (the paper's c as ``capbem sweep``
+  writes it; negative is a separation) and the force in N, compressive positive; ``direction``
+  is ``approach`` or ``retract`` (default ``approach``). Within one direction the approach must
+  be monotone (rising on approach, falling on retract), as a recorded curve is.
+* ``relative_humidity, pulloff``: the humidity in (0, 1) and the pull-off force in N (the most
+  tensile load, negative); the humidities must rise strictly.
+
+AFM files are read with afmformats (``pip install 'capbem[afm]'``): its ``height (measured)``
+(or ``height (piezo)``) and ``force`` columns become ``approach = -(height - min(height))``
+(see :func:`read_afm`). Every error is a SceneError (exit 2) naming the file and the line or column.
+"""
+
+import csv
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from capbem.errors import SceneError
+
+__all__ = ["FitData", "read_data", "read_csv", "read_afm", "DIRECTIONS"]
+
+DIRECTIONS = ("approach", "retract")
+_CURVE, _HUMIDITY = ("approach", "force"), ("relative_humidity", "pulloff")
+
+
+@dataclass(frozen=True)
+class FitData:
+    """kind "curve": x = approach (m), y = force (N), direction per row; kind "humidity": x = RH, y = pull-off."""
+
+    kind: str
+    x: np.ndarray
+    y: np.ndarray
+    direction: tuple
+    source: str
+
+    def to_dict(self):
+        out = {"kind": self.kind, "source": self.source, "points": int(self.x.size),
+               "x": self.x.tolist(), "y": self.y.tolist()}
+        if self.kind == "curve":
+            out["direction"] = list(self.direction)
+        return out
+
+
+def _error(source, where, message):
+    return SceneError(message, key=where, source=source)
+
+
+def read_data(path):
+    """FitData from ``path``: a CSV (by its header), else an AFM file through afmformats."""
+    if str(path).lower().endswith((".csv", ".txt")):
+        return read_csv(path)
+    return read_afm(path)
+
+
+def _number(text, source, line, column):
+    try:
+        v = float(text)
+    except (TypeError, ValueError):
+        raise _error(source, f"line {line}", f"column {column!r} holds {text!r}, not a number") from None
+    if not math.isfinite(v):
+        raise _error(source, f"line {line}", f"column {column!r} holds {text!r}: every value must be finite "
+                     "(drop the row)")
+    return v
+
+
+def read_csv(path):
+    """FitData from a CSV of ``approach, force[, direction]`` or ``relative_humidity, pulloff``."""
+    source = str(path)
+    try:
+        with open(path, newline="") as fh:
+            lines = [(i, ln) for i, ln in enumerate(fh, 1) if ln.strip() and not ln.lstrip().startswith("#")]
+    except (OSError, UnicodeDecodeError) as exc:
+        raise _error(source, None, f"cannot read the data file: {exc}") from None
+    if not lines:
+        raise _error(source, None, "the data file holds no rows")
+    header = [h.strip() for h in next(csv.reader([lines[0][1]]))]
+    if tuple(header[:2]) == _CURVE and set(header[2:]) <= {"direction"}:
+        kind = "curve"
+    elif tuple(header) == _HUMIDITY:
+        kind = "humidity"
+    else:
+        raise _error(source, f"line {lines[0][0]}", f"header {header} is neither 'approach,force[,direction]' "
+                     "nor 'relative_humidity,pulloff'")
+    xs, ys, dirs = [], [], []
+    for line, text in lines[1:]:
+        cells = [c.strip() for c in next(csv.reader([text]))]
+        if len(cells) != len(header):
+            raise _error(source, f"line {line}", f"{len(cells)} cells where the header has {len(header)}")
+        xs.append(_number(cells[0], source, line, header[0]))
+        ys.append(_number(cells[1], source, line, header[1]))
+        d = cells[2] if len(cells) > 2 else "approach"
+        if d not in DIRECTIONS:
+            raise _error(source, f"line {line}", f"direction {d!r} is not one of {DIRECTIONS}")
+        dirs.append(d)
+    data = FitData(kind, np.array(xs), np.array(ys), tuple(dirs), source)
+    _check_order(data, [ln for ln, _ in lines[1:]])
+    return data
+
+
+def _check_order(data, line_numbers):
+    """SceneError at the first row that breaks the order its direction requires.
+
+    Humidities rise strictly; approaches rise (approach) or fall (retract) within each
+    direction, repeats allowed (a recorder may hold a position).
+    """
+    if data.x.size < 3:
+        raise _error(data.source, None, f"{data.x.size} data rows: a fit needs at least 3")
+    col = "relative_humidity" if data.kind == "humidity" else "approach"
+    last = {}
+    for i, (x, d) in enumerate(zip(data.x, data.direction)):
+        step = (x - last[d]) * (1.0 if d == "approach" else -1.0) if d in last else None
+        bad = step is not None and (step <= 0 if data.kind == "humidity" else step < 0)
+        if bad:
+            what = ("rise strictly on a humidity sweep" if data.kind == "humidity" else
+                    f"{'rise' if d == 'approach' else 'fall'} on {d}")
+            raise _error(data.source, f"line {line_numbers[i]}", f"{col} = {x!r} after {last[d]!r}: it must {what}")
+        last[d] = x
+    if data.kind == "humidity":
+        for i, x in enumerate(data.x):
+            if not 0.0 < x < 1.0:
+                raise _error(data.source, f"line {line_numbers[i]}", f"relative_humidity = {x!r} is outside (0, 1)")
+
+
+def read_afm(path):
+    """FitData of the first curve afmformats reads from ``path`` (JPK, NT-MDT, AFM workshop, ...).
+
+    Columns: ``force`` (N; afmformats' sign, tensile negative, as capbem's) and
+    ``height (measured)`` or else ``height (piezo)`` (m, larger = further from the surface):
+    approach = -(height - min(height)) + 0 puts the deepest indentation at c = 0, so the
+    fitted ``offset`` is the contact point. Segments: afmformats' ``segment`` 0 = approach,
+    1 = retract. The afmformats error is given in the message.
+    """
+    source = str(path)
+    try:
+        import afmformats
+        import afmformats.errors
+    except ImportError:
+        raise _error(source, None, "reading AFM files needs afmformats: pip install 'capbem[afm]'") from None
+    try:
+        groups = afmformats.load_data(path)
+    except (Exception, afmformats.errors.AFMFileFormatError) as exc:  # the latter derives from BaseException
+        raise _error(source, None, f"afmformats cannot read this file: {type(exc).__name__}: {exc}") from None
+    if not groups:
+        raise _error(source, None, "afmformats found no force curve in this file")
+    fd = groups[0]
+    cols = list(fd.columns)
+    zcol = next((c for c in ("height (measured)", "height (piezo)") if c in cols), None)
+    if zcol is None or "force" not in cols:
+        raise _error(source, None, f"afmformats gave the columns {cols}: need 'force' and a height column")
+    z, f = np.asarray(fd[zcol], float), np.asarray(fd["force"], float)
+    seg = np.asarray(fd["segment"], int) if "segment" in cols else np.zeros(z.size, int)
+    keep = np.isfinite(z) & np.isfinite(f)
+    c = -(z - np.min(z[keep]))
+    dirs = tuple("retract" if s else "approach" for s in seg[keep])
+    data = FitData("curve", c[keep], f[keep], dirs, source)
+    order_ok = all(np.all(np.diff(data.x[np.array(dirs) == d]) * (1 if d == "approach" else -1) >= 0)
+                   for d in DIRECTIONS)
+    if not order_ok:  # measured heights jitter: fit them in the recorded order, sorted per segment
+        idx = sorted(range(data.x.size), key=lambda i: (dirs[i] == "retract",
+                                                        data.x[i] * (1 if dirs[i] == "approach" else -1)))
+        data = FitData("curve", data.x[idx], data.y[idx], tuple(dirs[i] for i in idx), source)
+    return data

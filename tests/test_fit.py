@@ -1,0 +1,129 @@
+"""capbem fit (issue 17): the least-squares core, the data reader's errors, identifiability.
+
+The noise coverage uses the closed-form DMT comparison model through the same fit_model code
+(100 BEM fits would take minutes); the BEM curve model's own recovery test is not here yet
+(see the report of issue 17: its Jacobian is not yet smooth at the contact end of the range).
+"""
+
+import numpy as np
+import pytest
+
+import capbem
+from capbem.apps.cli import main
+from capbem.apps.fit import fit_model, parameters_for
+from capbem.apps.fitdata import FitData, read_csv
+from capbem.apps.fitmodels import comparison_model
+
+SCENE = """units = "si"
+[punch]
+profile = "power"
+n = 1
+radius = 10e-6
+[solid]
+reduced_modulus = 60e6
+[liquid]
+surface_tension = 0.072
+volume = 1e-18
+[sweep]
+approach = [-0.9e-6, 20e-9]
+points = 20
+formation = "bridge"
+"""
+
+
+@pytest.fixture()
+def scene(tmp_path):
+    p = tmp_path / "s.toml"
+    p.write_text(SCENE)
+    return capbem.load_scene(p)
+
+
+def _data(x, y):
+    return FitData("curve", np.asarray(x, float), np.asarray(y, float), ("approach",) * len(x), "synthetic")
+
+
+X = np.linspace(-40e-9, 60e-9, 40)
+TRUTH = {"reduced_modulus": 50e6, "surface_tension": 0.06, "offset": 3e-9, "baseline": 2e-9}
+
+
+def _dmt(scene):
+    return comparison_model(scene, _data(X, np.zeros_like(X)), "dmt")
+
+
+def test_closed_form_noise_free_recovery(scene):
+    model = _dmt(scene)
+    data = _data(X, model(TRUTH))
+    names = list(TRUTH)
+    res = fit_model(model, data, parameters_for(scene, data, names))
+    for n in names:
+        assert res["parameters"][n]["value"] == pytest.approx(TRUTH[n], rel=1e-6, abs=1e-15)
+
+
+@pytest.mark.slow
+def test_closed_form_coverage(scene):
+    """1-sigma coverage over 100 noisy realisations: expected 68 %, accepted 60-76 %."""
+    rng = np.random.default_rng(17)
+    model = _dmt(scene)
+    y0 = model(TRUTH)
+    names = ["reduced_modulus", "surface_tension", "offset"]
+    hits = {n: 0 for n in names}
+    for _ in range(100):
+        data = _data(X, y0 - TRUTH["baseline"] + rng.normal(0, 0.01 * np.ptp(y0), X.size))
+        res = fit_model(model, data, parameters_for(scene, data, names), fixed={"baseline": 0.0})
+        for n in names:
+            p = res["parameters"][n]
+            hits[n] += abs(p["value"] - TRUTH[n]) <= p["stderr"]
+    for n in names:
+        assert 60 <= hits[n] <= 76, (n, hits)
+
+
+def test_unidentifiable_is_reported(scene):
+    """The rigid law has no modulus: E's Jacobian column is zero, so no stderr is reported."""
+    model = comparison_model(scene, _data(X, np.zeros_like(X)), "rigid")
+    data = _data(X, model({"volume": 1.1e-18}))
+    res = fit_model(model, data, parameters_for(scene, data, ["reduced_modulus", "volume"]))
+    E = res["parameters"]["reduced_modulus"]
+    assert E["identifiable"] is False and E["stderr"] is None
+    assert res["parameters"]["volume"]["identifiable"]
+
+
+@pytest.mark.parametrize("text, where", [
+    ("approach,force\n0,1\n2,nan\n3,1\n", "line 3"),
+    ("approach,force\n0,1\n2,1\n1,1\n", "line 4"),
+    ("approach,force\n0,1\nx,1\n3,1\n", "line 3"),
+    ("foo,bar\n0,1\n", "line 1"),
+])
+def test_bad_data_exits_2_naming_the_line(tmp_path, capsys, scene, text, where):
+    d = tmp_path / "d.csv"
+    d.write_text(text)
+    s = tmp_path / "s.toml"
+    s.write_text(SCENE)
+    assert main(["fit", str(s), str(d), "--fit", "volume"]) == 2
+    assert where in capsys.readouterr().err
+
+
+def test_unknown_name_exits_2_naming_the_key(tmp_path, capsys):
+    d = tmp_path / "d.csv"
+    d.write_text("approach,force\n0,1\n1,1\n2,1\n")
+    s = tmp_path / "s.toml"
+    s.write_text(SCENE)
+    assert main(["fit", str(s), str(d), "--fit", "stiffness"]) == 2
+    err = capsys.readouterr().err
+    assert "--fit" in err and "stiffness" in err
+
+
+def test_unreadable_afm_file_exits_2(tmp_path, capsys):
+    pytest.importorskip("afmformats")
+    d = tmp_path / "curve.jpk-force"
+    d.write_bytes(b"not a jpk file")
+    s = tmp_path / "s.toml"
+    s.write_text(SCENE)
+    assert main(["fit", str(s), str(d), "--fit", "volume"]) == 2
+    assert "afmformats cannot read" in capsys.readouterr().err
+
+
+def test_reader_accepts_directions(tmp_path):
+    d = tmp_path / "d.csv"
+    d.write_text("approach,force,direction\n0,1,approach\n1,2,approach\n1,2,retract\n0,1,retract\n")
+    data = read_csv(d)
+    assert data.direction == ("approach", "approach", "retract", "retract")
