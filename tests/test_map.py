@@ -213,7 +213,7 @@ def test_dask_worker_killed_mid_map_loses_no_point(tmp_path, allowed_failures):
     with dask.config.set(config), distributed.LocalCluster(
             n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=50) as cluster:
         # the scheduler runs in this process: read its state rather than open a second client
-        pids = {w: info["pid"] for w, info in cluster.scheduler_info["workers"].items()}
+        pids = {w: ws.pid for w, ws in list(cluster.scheduler.workers.items())}
 
         def kill_a_busy_worker(written, total):
             if killed:

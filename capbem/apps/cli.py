@@ -150,8 +150,10 @@ def _cmd_rough(args, result):
         print(text, end="")
     for law, (d, f) in result.pulloff().items():
         info = result.laws[law]
-        print(f"{law}: most tensile force {f:.6g} N at separation {d:.6g} m (table error "
-              f"{info['table_error']:.2g}, quadrature {info['quadrature_error']:.2g})", file=sys.stderr)
+        what = (f"most tensile force {f:.6g} N at separation {d:.6g} m" if f < 0
+                else "no tensile force on the range")
+        print(f"pull-off: {law} law, {what} (table error {info['table_error']:.2g}, quadrature "
+              f"{info['quadrature_error']:.2g})", file=sys.stdout if args.output else sys.stderr)
     return 0
 
 

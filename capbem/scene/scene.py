@@ -179,6 +179,9 @@ class Scene:
             point = self.with_values({self.sweep.key: value}, blame="sweep.range")
             return point.problem() if point.load is not None else point.problem("alpha", 1.0)
         if control is None and value is None:
+            if self.load is None and self.surface is not None:
+                # a rough scene: one of its summits, at zero approach
+                return _assemble(self, scene_key(self.units, "C"), 0.0)
             if self.load is None:
                 raise _error(self, "this scene has no [load]; pass control= and value=", "load")
             return _assemble(self, self.load.key, self.load.given)
