@@ -1,7 +1,9 @@
-"""The facade: solve, sweep and compare a scene; the Result, Curve and ForceCurve they return.
+"""The facade: solve, sweep and compare a scene; the Result, Curve, ForceCurve, QuantitySweep and RoughCurve they return.
 
-Owns the user-facing functions (``run``) and the structured results with their
-SI and paper-variable dictionaries (``result``). It may import
+Owns the user-facing functions (``run``), the structured results with their
+SI and paper-variable dictionaries (``result``), the sweeps over a scene
+quantity (``quantity_sweep``) and the rough-surface curves of a [surface]
+scene (``rough``). It may import ``capbem.rough``,
 ``capbem.equilibrium``, ``capbem.series`` (for ``compare`` only),
 ``capbem.reference``, ``capbem.scene``, ``capbem.model``, ``capbem.calculus``,
 ``capbem.errors`` and ``capbem._version``, not ``capbem.bem``: solutions are

@@ -122,7 +122,6 @@ def solve(scene, fields=False):
     if scene.surface is not None:  # a rough surface: capbem.api.rough
         from capbem.api.rough import rough_force
         return rough_force(scene)
-    scene = as_scene(scene)
     if scene.load is None:
         raise SceneError("this scene has no [load] table; a [sweep] scene is run with `capbem sweep`",
                          key="load", source=scene.source)
@@ -150,7 +149,6 @@ def sweep(scene):
     if scene.surface is not None:  # a rough surface: capbem.api.rough
         from capbem.api.rough import rough_curve
         return rough_curve(scene)
-    scene = as_scene(scene)
     if scene.sweep is None:
         raise SceneError("this scene has no [sweep] table; a [load] scene is run with `capbem solve`",
                          key="sweep", source=scene.source)

@@ -9,7 +9,7 @@ heights = "gaussian"       # or "exponential" (phi = exp(-z/s)/s, s = height_std
 height_std = 5e-9          # m
 # or: summits = "summits.csv"     columns height,radius (m), one row per summit, heights from the plane
 #                                 the separation is measured from; nominal_area still gives the density
-# or: topography = "scan.nc"      read with SurfaceTopography; summits found by capbem.rough.summits
+# (a measured topography is not supported yet: surface.topography is refused with a SceneError)
 laws = ["exact", "simplified", "rigid", "dry"]
 [load]
 separation = 2e-9          # m: one separation (the total force there)
