@@ -22,9 +22,12 @@ def _fmt(x):
 def _solution_table(d):
     lines = []
     for i, s in enumerate(d["solutions"]):
+        bridge = d["method"] == "bem" and not s["rings"]
+        how = ("separated liquid bridge, explicit in its meniscus radius" if bridge
+               else f"{s['rings']} rings, degree {s['degree']}, {s['iterations']} Newton iterations")
         lines.append(f"equilibrium {i + 1} of {len(d['solutions'])}  "
                      f"({'stable' if s['stable'] else 'unstable' if s['stable'] is not None else 'stability n/a'}, "
-                     f"{s['rings']} rings, degree {s['degree']}, {s['iterations']} Newton iterations)")
+                     f"{how})")
         for block, unit in (("si", "SI"), ("paper", "paper units")):
             if block in s:
                 lines.append(f"  {unit}:")

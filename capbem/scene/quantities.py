@@ -94,6 +94,8 @@ def with_values(scene, values, blame=None):
     """
     from capbem.scene.scene import Scene, _assemble, _read
 
+    if scene.surface is not None:
+        return _rough_with_values(scene, values, blame)
     tables = scene.to_dict()
     tables.pop("sweep", None)
     tables.pop("map", None)
@@ -112,6 +114,33 @@ def with_values(scene, values, blame=None):
         raise SceneError(f"{blame}: at {values}: {exc.args[0] if exc.args else exc}", key=blame,
                          source=scene.source) from None
     return new
+
+
+def _rough_with_values(scene, values, blame):
+    """A [surface] scene with liquid quantities overridden (the summits' meniscus); its humidity sweep dropped."""
+    import dataclasses
+
+    from capbem.scene.sections import read_liquid
+    from capbem.scene.validate import Section
+
+    if scene.liquid is None:
+        raise SceneError("this rough scene has no [liquid] to override", key=blame or "liquid", source=scene.source)
+    table = scene.liquid.to_dict(scene.units)
+    for name, value in values.items():
+        q = check_quantity(scene, name, blame or "quantity")
+        if not q.field.startswith("liquid."):
+            raise SceneError(f"{blame or 'quantity'} = {name!r}: a [surface] scene overrides liquid quantities only",
+                             key=blame or q.field, source=scene.source)
+        check_values(scene, q, (float(value),), blame or q.field)
+        table[q.key(scene.units)] = float(value)
+    try:
+        liquid = read_liquid(Section(table, "liquid", scene.source), scene.units)
+    except SceneError as exc:
+        if blame is None:
+            raise
+        raise SceneError(f"{blame}: at {values}: {exc.args[0] if exc.args else exc}", key=blame,
+                         source=scene.source) from None
+    return dataclasses.replace(scene, liquid=liquid, surface=dataclasses.replace(scene.surface, humidity=None))
 
 
 def problem_at(scene, values, control=None, value=None, blame=None):

@@ -56,6 +56,12 @@ class Surface:
     height_std: float | None = None
     summits: tuple | None = None
     file: str | None = None
+    humidity: tuple | None = None
+
+    @property
+    def humidity_sweep(self):
+        """True for a [sweep] quantity = "relative_humidity": one pull-off per humidity in ``humidity``."""
+        return self.humidity is not None
 
     @property
     def sweep(self):
@@ -69,7 +75,7 @@ class Surface:
     def to_dict(self):
         out = {"kind": self.kind, "nominal_area": self.nominal_area, "laws": list(self.laws),
                "separations": list(self.separations)}
-        for k in ("asperity_radius", "asperity_density", "height_std", "file"):
+        for k in ("asperity_radius", "asperity_density", "height_std", "file", "humidity"):
             if getattr(self, k) is not None:
                 out[k] = getattr(self, k)
         return out
@@ -122,12 +128,33 @@ def _separations(load, sweep):
     if load is not None:
         load.only(("separation",))
         d = load.number("separation", what="a finite separation, m")
-        return (d, d, 1)
+        return (d, d, 1), None
+    if sweep.has("quantity"):
+        return _humidity_sweep(sweep)
     sweep.only(("separation", "points"))
     lo, hi = sweep.pair("separation")
     if not lo < hi:
         raise sweep.error("separation", f"sweep.separation = [{lo!r}, {hi!r}] needs lo < hi")
-    return (lo, hi, sweep.integer("points", 100, lo=2, hi=_MAX_POINTS))
+    return (lo, hi, sweep.integer("points", 100, lo=2, hi=_MAX_POINTS)), None
+
+
+def _humidity_sweep(sweep):
+    """((lo, hi, points) of the separations searched at each humidity, the humidities) of a rough
+    [sweep] quantity = "relative_humidity", range, points, spacing, separation, separation_points."""
+    from capbem.scene.axes import read_quantity_axis
+
+    sweep.only(("quantity", "range", "points", "spacing", "separation", "separation_points"))
+    if sweep.data.get("quantity") != "relative_humidity":
+        raise sweep.error("quantity", "a [surface] scene sweeps only quantity = \"relative_humidity\" (the pull-off "
+                                      "of the whole surface against humidity) or the separation")
+    axis = read_quantity_axis(sweep, "si", "points", min_count=1)
+    if not sweep.has("separation"):
+        raise sweep.error("separation", "a humidity sweep of a [surface] needs sweep.separation = [lo, hi] (m), the "
+                                        "range over which each humidity's most tensile force is sought")
+    lo, hi = sweep.pair("separation")
+    if not lo < hi:
+        raise sweep.error("separation", f"sweep.separation = [{lo!r}, {hi!r}] needs lo < hi")
+    return (lo, hi, sweep.integer("separation_points", 100, lo=2, hi=_MAX_POINTS)), axis.values()
 
 
 def _laws(sec):
@@ -142,7 +169,7 @@ def read_surface(sec, load, sweep, units):
     if units != "si":
         raise sec.error("", "[surface] is SI only (units = \"si\")")
     sec.only(_KEYS)
-    seps = _separations(load, sweep)
+    seps, humidity = _separations(load, sweep)
     area = sec.positive("nominal_area", what="a positive nominal area, m^2")
     source = sec.one_of(("heights", "summits", "topography"), "summit source")
     laws = _laws(sec)
@@ -151,7 +178,8 @@ def read_surface(sec, load, sweep, units):
         return Surface(kind, area, laws, seps,
                        asperity_radius=sec.positive("asperity_radius", what="a positive summit radius, m"),
                        asperity_density=sec.positive("asperity_density", what="a positive summit density, 1/m^2"),
-                       height_std=sec.positive("height_std", what="a positive height standard deviation, m"))
+                       height_std=sec.positive("height_std", what="a positive height standard deviation, m"),
+                       humidity=humidity)
     for k in ("asperity_radius", "asperity_density", "height_std"):
         if sec.has(k):
             raise sec.error(k, f"surface.{k} applies to statistical heights only; surface.{source} gives the summits")
@@ -159,4 +187,5 @@ def read_surface(sec, load, sweep, units):
         raise sec.error("topography", "measured topographies are not supported yet (no summit finder in this "
                                       "version); give heights = \"gaussian\"/\"exponential\" or a summits file")
     file = sec.string(source)
-    return Surface("summits", area, laws, seps, summits=read_summits(sec, "summits", file), file=file)
+    return Surface("summits", area, laws, seps, summits=read_summits(sec, "summits", file), file=file,
+                   humidity=humidity)
