@@ -1,8 +1,8 @@
 """capbem fit (issue 17): the least-squares core, the data reader's errors, identifiability.
 
 The noise coverage uses the closed-form DMT comparison model through the same fit_model code
-(100 BEM fits would take minutes); the BEM curve model's own recovery test is not here yet
-(see the report of issue 17: its Jacobian is not yet smooth at the contact end of the range).
+(100 BEM fits would take minutes); the BEM curve model has its own smoothness (Jacobian) and
+noise-free recovery tests.
 """
 
 import numpy as np
@@ -10,9 +10,9 @@ import pytest
 
 import capbem
 from capbem.apps.cli import main
-from capbem.apps.fit import fit_model, parameters_for
+from capbem.apps.fit import STEP, fit_model, fit_scene, parameters_for
 from capbem.apps.fitdata import FitData, read_csv
-from capbem.apps.fitmodels import comparison_model
+from capbem.apps.fitmodels import comparison_model, curve_model
 
 SCENE = """units = "si"
 [punch]
@@ -75,6 +75,42 @@ def test_closed_form_coverage(scene):
             hits[n] += abs(p["value"] - TRUTH[n]) <= p["stderr"]
     for n in names:
         assert 60 <= hits[n] <= 76, (n, hits)
+
+
+XB = np.linspace(-0.8e-6, 15e-9, 20)  # the bridge, its touch-down and the contact of the SCENE
+TRUTH_BEM = {"reduced_modulus": 50e6, "volume": 1.1e-18, "offset": 2e-9, "baseline": 1e-8}
+
+
+def _columns(model, at, names, step=STEP):
+    """Forward-difference Jacobian columns in x = ln(value) (as fit_model's), one per name."""
+    f0 = model(at)
+    return [(model({**at, n: at[n] * np.exp(step)}) - f0) / step for n in names]
+
+
+def test_bem_jacobian_is_stable_under_the_tolerance(scene):
+    """The tolerance rule: columns at tol 1e-8 and 1e-10 agree to 1e-3 of their size (the BEM model is
+    smooth in the parameters: each data point is its own equilibrium, no moving nodes), and a 10x
+    larger step changes them by its truncation error only (< 2 %), not by noise."""
+    data = _data(XB, np.zeros_like(XB))
+    names = ["reduced_modulus", "volume"]
+    at = {"reduced_modulus": 60e6, "volume": 1e-18}
+    loose, tight = (_columns(curve_model(scene, data, tol), at, names) for tol in (1e-8, 1e-10))
+    big = _columns(curve_model(scene, data, 1e-10), at, names, step=10 * STEP)
+    for a, b, c in zip(loose, tight, big):
+        size = np.max(np.abs(b))
+        assert size > 0
+        assert np.max(np.abs(a - b)) <= 1e-3 * size
+        assert np.max(np.abs(c - b)) <= 2e-2 * size
+
+
+@pytest.mark.slow
+def test_bem_noise_free_recovery(scene):
+    """Noise-free data from capbem's own BEM curve: the fit returns its parameters to 1e-6."""
+    data = _data(XB, curve_model(scene, _data(XB, np.zeros_like(XB)), 1e-7)(TRUTH_BEM))
+    res = fit_scene(scene, data, ["reduced_modulus", "volume"], comparisons=False)
+    for n, v in TRUTH_BEM.items():
+        assert res["parameters"][n]["value"] == pytest.approx(v, rel=1e-6), n
+        assert res["parameters"][n]["identifiable"]
 
 
 def test_unidentifiable_is_reported(scene):

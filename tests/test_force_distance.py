@@ -5,6 +5,7 @@ closed forms, capbem.reference (separate code, no BEM), the Adhesion package,
 or another control of capbem (load control) for the limits that relate them.
 """
 
+import json
 import math
 
 import numpy as np
@@ -463,3 +464,22 @@ def test_cli_good_scene_runs(tmp_path, capsys):
     # the control for the bad-input tests: the same scene unchanged exits 0
     code, _ = run_cli(tmp_path, capsys, SCENE)
     assert code == 0
+
+
+def test_cli_solve_at_an_approach_prints_json_with_residuals(tmp_path, capsys):
+    # a contact state at an approach: re-solved with its residuals re-checked and the error of the
+    # approach propagated into a; a bridge state at a separation: explicit, no discretisation estimate
+    scene = tmp_path / "s.toml"
+    for C, branch in ((0.01, "contact"), (-0.001, "bridge")):
+        scene.write_text('units = "paper"\n[punch]\nprofile = "power"\nn = 1\n[liquid]\nK = 1e-6\nV = 1e-4\n'
+                         f'[load]\nC = {C}\n[numerics]\ntol = 1e-8\n')
+        assert main(["solve", str(scene), "--json"]) == 0
+        sols = json.loads(capsys.readouterr().out)["solutions"]
+        assert sols and all(isinstance(s["stable"], bool) for s in sols)
+        for s in sols:
+            assert abs(s["paper"]["C"] - C) <= 1e-12 * abs(C)
+            if branch == "contact":
+                assert s["paper"]["alpha"] > 0 and max(s["error_estimate"].values()) <= 1e-8
+                assert max(s["residuals"].values()) < 1e-8
+            else:
+                assert s["paper"]["alpha"] == 0.0

@@ -38,7 +38,7 @@ def solution_dict(sol, scene, fields=None):
                      for q in SOLUTION_QUANTITIES if q.kind != "ratio"}
     if isinstance(scene.input_profile, PowerProfile) or scene.units == "paper":
         out["paper"] = {q.paper: _finite(getattr(sol, q.attr)) for q in SOLUTION_QUANTITIES}
-    out["stable"] = sol.stable
+    out["stable"] = None if sol.stable is None else bool(sol.stable)
     out["error_estimate"] = {k: float(v) for k, v in sol.error_estimate.items()}
     out["residuals"] = {k: float(v) for k, v in sol.residuals.items()}
     out["rings"] = int(sol.rings)

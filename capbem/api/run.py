@@ -146,6 +146,9 @@ def sweep(scene):
     the traced curve.
     """
     scene = as_scene(scene)
+    if scene.surface is not None and scene.surface.humidity_sweep:  # capbem.api.rough_humidity
+        from capbem.api.rough_humidity import rough_humidity
+        return rough_humidity(scene)
     if scene.surface is not None:  # a rough surface: capbem.api.rough
         from capbem.api.rough import rough_curve
         return rough_curve(scene)

@@ -160,6 +160,30 @@ def _cmd_rough(args, result):
     return 0
 
 
+def _cmd_rough_humidity(args, result):
+    """A rough surface's pull-off against humidity: the CSV (one block of rows per law), warnings, a summary."""
+    from capbem.apps.plots.roughplot import plot_rough_humidity
+
+    names, rows = result.table()
+    lines = [f"# warning: {w}" for w in result.warnings] + [",".join(names)]
+    lines += [",".join(str(v) if isinstance(v, (str, bool)) else f"{v:.17g}" for v in r) for r in rows]
+    text = json.dumps(result.to_dict(), indent=2) + "\n" if getattr(args, "json", False) else "\n".join(lines) + "\n"
+    for w in result.warnings:
+        print(f"capbem: warning: {w}", file=sys.stderr)
+    if getattr(args, "plot", None):
+        _plot_or_say(lambda: plot_rough_humidity(result, args.plot, args.force))
+    if args.output:
+        write_text(args.output, text, args.force)
+    else:
+        print(text, end="")
+    out = sys.stdout if args.output else sys.stderr
+    for law in result.laws():
+        rh, _, f, _ = result.series(law)
+        i = min(range(len(f)), key=lambda k: f[k])
+        print(f"pull-off: {law} law, most tensile {f[i]:.6g} N at RH = {rh[i]:.3g}", file=out)
+    return 0
+
+
 def _cmd_sweep(args):
     from capbem.api.result import ForceCurve, QuantitySweep
     from capbem.api.run import sweep
@@ -167,6 +191,8 @@ def _cmd_sweep(args):
 
     refuse_existing(args.output, args.plot, force=args.force)
     result = sweep(args.scene)
+    if type(result).__name__ == "RoughHumidity":
+        return _cmd_rough_humidity(args, result)
     if type(result).__name__ == "RoughCurve":
         return _cmd_rough(args, result)
     if isinstance(result, ForceCurve):

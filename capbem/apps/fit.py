@@ -9,10 +9,11 @@ The Jacobian is a forward difference with the step ``STEP`` = 1e-4 in x.
 Tolerance rule. A model evaluated to a relative error ``tol`` gives a difference quotient
 with a relative error ~ tol / STEP, on top of its truncation error ~ STEP / 2 (times the
 curvature); the rule is tol <= 1e-3 STEP, so that the noise stays 1e-3 of the step's own
-error: ``MODEL_TOL`` = 1e-7 for STEP = 1e-4. Not yet checked by a test; measured once by hand
-(issue 17): tol 1e-7 -> 1e-9 leaves the BEM curve's Jacobian columns unchanged, but the volume
-column changes 100 % between STEP 1e-4 and 1e-3, because the force at the contact end of the
-range jumps with the volume (the adaptive contact nodes): the BEM curve fit is not reliable yet.
+error: ``MODEL_TOL`` = 1e-7 for STEP = 1e-4. It holds only for a model that is smooth in the
+parameters to its tolerance: the BEM curve solves each data point as its own equilibrium at that
+position (:func:`capbem.apps.fitmodels.state_at_position`), so no interpolation node moves with
+the parameters. tests/test_fit.py checks it: the Jacobian columns at tol 1e-8 and 1e-10 agree to
+1e-3 of their size (measured: ~1e-9), and a 10x larger step moves them by its truncation only.
 
 Uncertainties. With J at the optimum (in x) and s**2 = |r|**2 / (m - p), cov_x = s**2 (J^T J)^-1
 computed from the SVD of J with its columns normalised; a parameter is *unidentifiable* when

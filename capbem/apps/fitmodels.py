@@ -5,13 +5,12 @@ Each model is a function ``predict(values) -> forces at the data rows`` (scene u
 ``offset`` (the data's approach is c + offset: the data's zero is ``offset`` beyond the contact
 point) and ``baseline`` (added to every force).
 
-* :func:`curve_model`: the BEM approach-retract curve of the scene (its formation, its spring),
-  traced over the scene's [sweep] range (or the data's, with a 5 % margin) at the
-  tolerance ``tol``; the force at each data row is a cubic spline in c along the stable rows the
-  punch visits in the row's direction, between jumps (linear where a piece has < 4 rows).
-  ``interpolation_error`` estimates its error: the spline on every other row against the spline
-  on all rows (a cubic error falls 16-fold when the spacing halves, so this bounds the error of
-  the coarse spline, and the one used is ~15x better).
+* :func:`curve_model`: the BEM force at each data row, a fresh equilibrium at that row's
+  position (the approach c, or on the scene's spring the base position c + q/k), on the stretch of
+  the scene's approach-retract path (its formation, its spring, traced over the scene's [sweep]
+  range or the data's with a 5 % margin) that the row's direction puts it on, at the tolerance
+  ``tol`` (:func:`state_at_position`). No interpolation: the model is smooth in the parameters
+  to the solve tolerance, which the fit's Jacobian needs (``interpolation_error`` is 0).
 * :func:`humidity_model`: the pull-off at each humidity (``find_pulloff`` at the Kelvin pressure).
 * :func:`comparison_model`: the rigid thin-gap bridge, Maugis-Dugdale, JKR and DMT for an n = 1
   paraboloid (a sphere is taken as its paraboloid), in the scene's own liquid: the work of
@@ -26,8 +25,8 @@ import dataclasses
 import math
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
+from capbem.calculus.roots import find_root
 from capbem.equilibrium.continuation import find_pulloff
 from capbem.equilibrium.path import approach_retract
 from capbem.errors import CapbemError, SceneError
@@ -35,12 +34,10 @@ from capbem.model.profiles import PowerProfile, SphereProfile
 from capbem.reference.bridge import rigid_bridge
 from capbem.reference.maugis import dmt_load_approach, jkr_load_approach, maugis_scales, md_state
 
-__all__ = ["NUISANCE", "COMPARISONS", "curve_model", "humidity_model", "comparison_model", "quantities_of"]
+__all__ = ["NUISANCE", "COMPARISONS", "curve_model", "state_at_position", "humidity_model", "comparison_model", "quantities_of"]
 
 NUISANCE = ("offset", "baseline")
 COMPARISONS = ("rigid", "maugis_dugdale", "jkr", "dmt")
-#: Bridge pieces are re-sampled at this many points along s (explicit, ~0.1 ms each) before the spline.
-BRIDGE_DENSE = 400
 
 
 def quantities_of(values):
@@ -80,85 +77,95 @@ class _Range:
         return p.replace(stiffness=None if self.k is None else self.k / _stiffness_unit(point))
 
 
-def _pieces(rows, direction, sc, curve=None, dense=BRIDGE_DENSE):
-    """[(c, q)] arrays of the rows of one direction, split at jumps (two rows at one position) and
-    where the branch changes (touch-down: q(c) has a kink there, which a spline across would smear)."""
+def _segments(rows, direction):
+    """(start row, end row) of each stretch the punch travels continuously in ``direction`` (no jumps)."""
     rows = [r for r in rows if r.direction == direction]
-    pieces, cur = [], []
-    for prev, row in zip([None] + rows[:-1], rows):
-        if prev is not None and (row.position == prev.position or row.branch != prev.branch) and cur:
-            if row.branch != prev.branch and row.position != prev.position:
-                cur.append(row)
-            pieces.append(cur)
-            cur = []
-        cur.append(row)
-    if cur:
-        pieces.append(cur)
-    out = []
-    for piece in pieces:
-        if curve is not None and piece[0].branch == "bridge" and len(piece) > 1:
-            s = np.linspace(min(r.point.s for r in piece), min(max(r.point.s for r in piece), 0.0), dense)
-            pts = [curve.point_at(float(si)) for si in s]  # the bridge is explicit in b: cheap
-            c, q = np.array([p.c for p in pts]), np.array([p.q for p in pts])
-        else:
-            c, q = np.array([r.c for r in piece]), np.array([r.q for r in piece])
-        c, q = sc.from_paper("length", c), sc.from_paper("force", q)
-        order = np.argsort(c, kind="stable")
-        c, idx = np.unique(c[order], return_index=True)
-        out.append((c, q[order][idx]))
-    return out
+    return [(p, r) for p, r in zip(rows[:-1], rows[1:]) if r.position != p.position]
 
 
-def _spline(c, q, step=1):
-    c, q = c[::step] if c.size > 2 * step else c, q[::step] if c.size > 2 * step else q
-    if c.size >= 4:
-        return CubicSpline(c, q, extrapolate=True)
-    if c.size >= 2:
-        return lambda x: np.interp(x, c, q)
-    return lambda x: np.full_like(np.asarray(x, float), q[0])
+def state_at_position(curve, lo, hi, target, tol):
+    """The equilibrium (CurvePoint) at control ``target`` on the stretch of ``curve`` between nodes lo, hi.
+
+    A fresh root in the curve parameter s of Z(s) = target (the approach c, or c + q/k on a
+    spring): on the bridge (s < 0) Z is explicit in b, on the contact branch each evaluation is a
+    ``solve_at_radius`` seeded from ``lo``. The nodes only bracket the root, so the state does
+    not depend on where the trace put them: it is a smooth function of the problem's parameters
+    up to the solve tolerance. The root is located to xtol = 1e-3 tol |s|, so that its own
+    error stays 1e-3 of the solve's.
+    """
+    a, b = sorted((lo.s, hi.s))
+    za, zb = (curve.position(p) - target for p in ((lo, hi) if lo.s <= hi.s else (hi, lo)))
+    seed = lo.solution if lo.branch == "contact" else (hi.solution if hi.branch == "contact" else None)
+    solved = {}
+
+    def g(s):
+        solved[s] = curve.point_at(s, seed)
+        return curve.position(solved[s]) - target
+
+    if za == 0.0 or zb == 0.0 or (za > 0) == (zb > 0):
+        # a node is the root itself, to rounding: re-solve the ends to pick it
+        za, zb = g(a), g(b)
+        if za == 0.0 or zb == 0.0 or (za > 0) == (zb > 0):  # the target is a node itself (to rounding)
+            return solved[a] if abs(za) <= abs(zb) else solved[b]
+    s = find_root(g, a, b, xtol=1e-3 * tol * max(abs(a), abs(b)))
+    return solved[s] if s in solved else curve.point_at(s, seed)
 
 
-def _evaluate(pieces, x, direction, step=1):
-    """The force at approaches ``x`` on the pieces in travel order (the last piece reached wins)."""
-    out = np.empty_like(x)
-    sign = 1.0 if direction == "approach" else -1.0
-    for i, xi in enumerate(x):
-        k = 0
-        for j, (c, _) in enumerate(pieces):
-            if (sign > 0 and c[0] <= xi) or (sign < 0 and c[-1] >= xi):
-                k = j
-        c, q = pieces[k]
-        out[i] = _spline(c, q, step)(np.clip(xi, c[0], c[-1])) if c.size > 1 else q[0]
+def _direct(fd, targets, direction, tol):
+    """q (paper units) at each control ``targets`` of one direction, each a fresh root (state_at_position)."""
+    segs = _segments(fd.rows, direction)
+    up = direction == "approach"
+    out = np.zeros_like(targets)
+    for i, z in enumerate(targets):
+        found = None
+        for p, r in segs:
+            z0, z1 = (p.position, r.position) if up else (r.position, p.position)
+            if z0 <= z <= z1:
+                found = (p, r)
+                break
+        if found is None:  # beyond the traced range: the nearest end of the path in this direction
+            p, r = min(segs, key=lambda pr: min(abs(pr[0].position - z), abs(pr[1].position - z)))
+            found = (p, r)
+            z = p.position if abs(p.position - z) < abs(r.position - z) else r.position
+        p, r = found
+        if p.point is None or r.point is None:
+            out[i] = 0.0  # the free punch: no liquid, no contact
+            continue
+        out[i] = state_at_position(fd.curve, p.point, r.point, float(z), tol).q
     return out
 
 
 def curve_model(scene, data, tol):
-    """predict(values) for a force-distance ``data`` set; predict.info holds the last curve's rows and errors."""
+    """predict(values) for a force-distance ``data`` set: the force at each data row, solved directly there.
+
+    ``approach_retract`` traces the path once per evaluation only to tell which stretch of the
+    curve (bridge, contact, free; which side of a jump) the punch is on at each data position
+    in the row's direction; the force there is then a fresh equilibrium at that position
+    (:func:`state_at_position`), so the model is smooth in the parameters to the solve
+    tolerance ``tol`` (no interpolation, no nodes that move with the parameters).
+    ``predict.rows`` keeps the traced path of the last evaluation (scene units) for plots.
+    """
     rng = _Range(scene, data)
     dirs = np.array(data.direction)
 
     def predict(values, interpolation_check=False):
         point = scene.with_values(quantities_of(values), blame="--fit") if quantities_of(values) else scene
-        fd = approach_retract(rng.problem(point, tol), rng.lo / point.scaling.unit("length"),
-                              rng.hi / point.scaling.unit("length"), None, rng.formation, rng.samples)
-        x = data.x - values.get("offset", 0.0)
-        f, coarse, used = np.empty_like(x), np.empty_like(x), []
+        sc, L = point.scaling, point.scaling.unit("length")
+        problem = rng.problem(point, tol)
+        fd = approach_retract(problem, rng.lo / L, rng.hi / L, problem.stiffness, rng.formation, rng.samples)
+        x = sc.to_paper("length", np.asarray(data.x, float) - values.get("offset", 0.0))
+        f = np.empty_like(x)
         for d in ("approach", "retract"):
             m = dirs == d
             if m.any():
-                pieces = _pieces(fd.rows, d, point.scaling, fd.curve)
-                used.append((d, pieces))
-                f[m] = _evaluate(pieces, x[m], d)
-                if interpolation_check:
-                    coarse[m] = _evaluate(pieces, x[m], d, step=2)
-        predict.rows = used
-        if interpolation_check:
-            predict.interpolation_error = float(np.max(np.abs(coarse - f)))
+                f[m] = sc.from_paper("force", _direct(fd, x[m], d, tol))
+        predict.rows = [(r.direction, float(sc.from_paper("length", r.position)), float(sc.from_paper("force", r.q)))
+                        for r in fd.rows]
         return f + values.get("baseline", 0.0)
 
-    predict.rows, predict.interpolation_error = None, None
-    predict.describe = (f"BEM approach-retract curve, formation {rng.formation!r}, range [{rng.lo:.6g}, {rng.hi:.6g}], "
-                        f"{rng.samples} samples, spring {rng.k}, tol {tol:g}")
+    predict.rows, predict.interpolation_error = None, 0.0
+    predict.describe = (f"BEM equilibrium at each data position (approach_retract for the branch), formation "
+                        f"{rng.formation!r}, range [{rng.lo:.6g}, {rng.hi:.6g}], spring {rng.k}, tol {tol:g}")
     return predict
 
 

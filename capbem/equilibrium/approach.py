@@ -18,7 +18,6 @@ is approach control (dc/ds > 0), k -> 0 load control (dq/ds > 0, the sign
 the load curves of :mod:`capbem.equilibrium.continuation` use).
 """
 
-import dataclasses
 from dataclasses import dataclass, field
 import math
 
@@ -27,7 +26,7 @@ import numpy as np
 from capbem.calculus.roots import find_root, minimise
 from capbem.errors import NoEquilibrium
 from capbem.equilibrium.bridge import bridge_at_radius, touchdown
-from capbem.equilibrium.continuation import solve_at_radius
+from capbem.equilibrium.continuation import root_solution, solve_at_radius
 from capbem.equilibrium.ladder import Solution
 
 __all__ = ["CurvePoint", "ApproachCurve", "trace_approach", "equilibria_at_position", "equilibria_at_approach",
@@ -116,7 +115,7 @@ class ApproachCurve:
 
     def stable_between(self, p, q):
         """Whether the monotone piece between nodes p and q (p.s < q.s) is stable: Z rises along s."""
-        return self.position(q) > self.position(p)
+        return bool(self.position(q) > self.position(p))
 
     def pieces(self):
         """The monotone pieces of Z(s): (nodes, stable), split at the folds, ascending in s."""
@@ -247,7 +246,9 @@ def equilibria_at_approach(problem, samples=60):
     """Every equilibrium at the approach (or spring base position) ``problem.value``, ascending in s.
 
     Returns Solutions: a bridge as a Solution with a = 0 and F_a = -q (its dry
-    load is 0); each flagged stable under the problem's control.
+    load is 0); each flagged stable under the problem's control. A contact
+    state is re-solved with its residuals re-checked and the error of its
+    approach propagated into a (as a load control propagates the load's).
     """
     curve = trace_approach(problem, problem.value, problem.stiffness, samples)
     return [as_solution(problem, pt, stable) for pt, stable in equilibria_at_position(curve, problem.value)]
@@ -256,7 +257,7 @@ def equilibria_at_approach(problem, samples=60):
 def as_solution(problem, pt, stable):
     """A CurvePoint as a Solution, flagged with its stability under the approach or spring control."""
     if pt.branch == "contact":
-        return dataclasses.replace(pt.solution, stable=stable)
+        return root_solution(problem, pt.solution, stable, "C", problem.stiffness)
     return Solution(a=0.0, b=pt.b, p0=pt.p0, c=pt.c, q=pt.q, fa=-pt.q, volume=pt.volume, stable=stable,
                     error_estimate={}, residuals={}, rings=0, degree=0, iterations=0, history=(),
                     state=pt.solution, problem=problem)

@@ -19,7 +19,7 @@ from capbem.calculus.roots import find_root, minimise
 from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium
 from capbem.equilibrium.ladder import QUANTITIES, initial_state, solve_at
 
-__all__ = ["Trace", "trace", "solve_at_radius", "find_pulloff", "bracketing_curve", "refine_pulloff", "equilibria_at_load",
+__all__ = ["Trace", "trace", "solve_at_radius", "root_solution", "find_pulloff", "bracketing_curve", "refine_pulloff", "equilibria_at_load",
            "default_range"]
 
 
@@ -252,38 +252,58 @@ def _root_between(problem, s0, s1, Q):
 
 
 def _load_solution(problem, sol, stable):
-    """The final solve at a load root, with the error of a propagated from that of q.
+    """The final solve at a load root (see :func:`root_solution`)."""
+    return root_solution(problem, sol, stable)
 
-    At fixed load the contact radius is found from q(a) = Q, so an error dq in
-    the load shifts it by da = dq / (dq/da), and every other quantity X by
-    (dX/da) da; the slopes come from two neighbouring solves.
+
+def root_solution(problem, sol, stable, control="Q", stiffness=None):
+    """The final solve at a root of a control, with the error of a propagated from the control's.
+
+    At a fixed load the contact radius is found from q(a) = Q, so an error dq
+    in the load shifts it by da = dq / (dq/da), and every other quantity X by
+    (dX/da) da; the slopes come from two neighbouring solves. The same holds
+    for the approach control ("C": Z = c, or c + q/k on a spring of
+    dimensionless ``stiffness``). The final solve re-checks the residuals.
     """
-
-    prob = problem.replace(control="alpha", value=sol.a)
+    prob = problem.replace(control="alpha", value=sol.a, stiffness=None)
     full = solve_at(prob, sol.start(), check=True, stability=False)
-    est = _propagate(prob, full)
+    est = _propagate(prob, full, control, stiffness)
     tol = problem.numerics.tol
     for _ in range(3):
         if max(est.values()) <= tol or problem.numerics.degree is not None:
             break
-        # a flat load curve amplifies the load error into the radius: tighten
+        # a flat curve amplifies the control's error into the radius: tighten
         tighter = max(prob.numerics.tol * 0.5 * tol / max(est.values()), 1e-13)
         prob = prob.replace(numerics=dataclasses.replace(prob.numerics, tol=tighter))
         full = solve_at(prob, full.start(), check=True, stability=False)
-        est = _propagate(prob, full)
+        est = _propagate(prob, full, control, stiffness)
     return dataclasses.replace(full, stable=stable, error_estimate=est)
 
 
-def _propagate(prob, full):
+def _control(sol, control, stiffness):
+    """The control's value at a solution, and its absolute error from the solution's estimates."""
+    scales = dict(zip(QUANTITIES, sol.error_scales()))
+    dq = sol.error_estimate["q"] * scales["q"]
+    if control == "Q":
+        return sol.q, dq
+    dc = sol.error_estimate["c"] * scales["c"]
+    if stiffness is None:
+        return sol.c, dc
+    return sol.c + sol.q / stiffness, dc + dq / stiffness
+
+
+def _propagate(prob, full, control="Q", stiffness=None):
     h = 1e-5 * full.a
     lo = solve_at(prob.replace(value=full.a - h), full.start(), check=False, stability=False)
     hi = solve_at(prob.replace(value=full.a + h), full.start(), check=False, stability=False)
-    dq = full.error_estimate["q"] * full.error_scales()[QUANTITIES.index("q")]
-    slope = (hi.q - lo.q) / (2 * h)
-    da = dq / abs(slope) if slope != 0 else math.inf
+    _, dz = _control(full, control, stiffness)
+    slope = (_control(hi, control, stiffness)[0] - _control(lo, control, stiffness)[0]) / (2 * h)
+    da = dz / abs(slope) if slope != 0 else math.inf
     est = dict(full.error_estimate)
     est["a"] = da / full.a
-    for name in ("b", "p0", "c", "fa"):
+    # the controlled quantity keeps its own estimate; the others move with a
+    held = {"Q": "q", "C": "c" if stiffness is None else None}[control]
+    for name in (n for n in ("b", "p0", "c", "q", "fa") if n != held):
         dx = abs(getattr(hi, name) - getattr(lo, name)) / (2 * h) * da
         est[name] = max(est[name], dx / max(abs(getattr(full, name)), 1e-300))
     return est

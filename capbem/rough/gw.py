@@ -165,22 +165,36 @@ def statistical_sum(law, dist, count, density, separations, panels=24):
                      np.maximum(wet - contacting, 0.0), flooded, err, law.error)
 
 
+def _direct_totals(law, z, x, b_flood):
+    """(F, A_contact, A_wet, contacting, bridged, flooded) of the sorted heights ``z`` at separation x.
+
+    Only the summits at or above x + c_lo (a suffix of the sorted heights) carry anything: the
+    others are skipped, not evaluated."""
+    active = z[int(np.searchsorted(z, x + law.c_lo, side="left")):]
+    if active.size == 0:
+        return np.zeros(6)
+    c = active - x
+    q, a, b = law.evaluate(np.minimum(c, law.c_max))
+    touching = (a > 0) if law.name != "rigid" else (c > 0)
+    n_touch = np.count_nonzero(touching)
+    return np.array([q.sum(), math.pi * np.dot(a, a), math.pi * np.dot(b, b), n_touch,
+                     np.count_nonzero((b > 0) & ~touching), np.count_nonzero(b > b_flood)])
+
+
 def direct_sum(laws, heights, radii, density, separations):
-    """Totals over given summits: ``laws`` maps each distinct radius to its law (one law name)."""
+    """Totals over given summits: ``laws`` maps each distinct radius to its law (one law name).
+
+    The heights of each radius are sorted once; at each separation the law is evaluated, vectorised,
+    on the summits that reach its lower end only (:func:`_direct_totals`)."""
     d = np.asarray(separations, dtype=float)
     heights, radii = np.asarray(heights, dtype=float), np.asarray(radii, dtype=float)
     out = np.zeros((6, len(d)))
     b_flood = flood_radius(density)
     name = None
     for radius, law in laws.items():
-        z = heights[radii == radius]
+        z = np.sort(heights[radii == radius])
         name = law.name
         for i, x in enumerate(d):
-            q, a, b = law.evaluate(np.minimum(z - x, law.c_max))
-            c = z - x
-            out[:, i] += (q.sum(), math.pi * (a * a).sum(), math.pi * (b * b).sum(),
-                          np.count_nonzero(a > 0) if name != "rigid" else np.count_nonzero(c > 0),
-                          np.count_nonzero((b > 0) & ~((a > 0) if name != "rigid" else (c > 0))),
-                          np.count_nonzero(b > b_flood))
+            out[:, i] += _direct_totals(law, z, x, b_flood)
     err = max(law.error for law in laws.values())
     return RoughRows(name, d, out[0], out[1], out[2], out[3], out[4], out[5] / len(heights), 0.0, err)

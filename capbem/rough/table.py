@@ -57,8 +57,9 @@ class Piece:
         return float(self.c[-1])
 
     def splines(self):
+        """One not-a-knot CubicSpline in u of the columns (q, a, b): one interval search per evaluation."""
         u = np.sqrt(np.maximum(self.c - self.c[0], 0.0))
-        return tuple(CubicSpline(u, y) for y in (self.q, self.a, self.b))
+        return CubicSpline(u, np.column_stack((self.q, self.a, self.b)))
 
 
 class LawTable:
@@ -100,15 +101,13 @@ class LawTable:
         c = np.asarray(c, dtype=float)
         if np.any(c > self.c_max * (1 + 1e-12)):
             raise ValueError(f"approach {float(np.max(c)):.6g} beyond the table's end {self.c_max:.6g}")
-        out = [np.zeros_like(c) for _ in range(3)]
+        out = np.zeros(c.shape + (3,))
         for k, (piece, spl) in enumerate(zip(self.pieces, self._splines)):
             hi = self.pieces[k + 1].c_lo if k + 1 < len(self.pieces) else math.inf
             m = (c >= piece.c_lo) & (c < hi)
             if np.any(m):
-                u = np.sqrt(c[m] - piece.c_lo)
-                for o, f in zip(out, spl):
-                    o[m] = f(u)
-        return tuple(out)
+                out[m] = spl(np.sqrt(c[m] - piece.c_lo))
+        return out[..., 0], out[..., 1], out[..., 2]
 
 
 def _bridge_node(problem, b):
@@ -194,14 +193,14 @@ def _refine(problem, branch, nodes, q_scale, tol, max_rounds=12):
     count = 0
     for _ in range(max_rounds):
         piece = _piece(branch, nodes)
-        q_spl = piece.splines()[0]
+        spline = piece.splines()
         s = piece.s
         mids = np.where(s[:-1] > 0, np.sqrt(np.abs(s[:-1] * s[1:])), 0.5 * (s[:-1] + s[1:]))
         fresh = _nodes(problem, branch, mids)
         count += len(fresh)
         c = np.array([n[1] for n in fresh])
         q = np.array([n[2] for n in fresh])
-        err = np.abs(q_spl(np.sqrt(np.maximum(c - piece.c_lo, 0.0))) - q) / np.maximum(np.abs(q), q_scale)
+        err = np.abs(spline(np.sqrt(np.maximum(c - piece.c_lo, 0.0)))[:, 0] - q) / np.maximum(np.abs(q), q_scale)
         bad = err > tol
         if not np.any(bad):
             return piece, float(np.max(err)), count

@@ -1,0 +1,85 @@
+"""The pull-off of a rough surface against relative humidity: [surface] with [sweep] quantity = "relative_humidity".
+
+At each humidity of the sweep (its ``range``, ``points``, ``spacing``) the scene is
+rebuilt with that humidity (:meth:`capbem.scene.scene.Scene.with_values`, the
+quantity-sweep machinery), its force-separation curve is computed over
+``sweep.separation`` with ``separation_points`` points (:func:`capbem.api.rough.rough_curve`,
+which builds each law's table once per summit radius and humidity and caches it),
+and a row records each law's most tensile force there, its separation, the
+Kelvin gap h_K = 2 sigma cos(theta) / p0 and the flooded fraction at that
+separation. A minimum on an end of the separation range is flagged
+(``at_range_end``): the true pull-off may lie outside it.
+"""
+
+from dataclasses import dataclass
+import time
+
+import numpy as np
+
+from capbem.errors import SceneError
+
+__all__ = ["RoughHumidity", "rough_humidity", "HUMIDITY_COLUMNS"]
+
+#: The CSV columns of a rough humidity sweep, SI (pull-off force tensile negative, N).
+HUMIDITY_COLUMNS = ("law", "relative_humidity", "h_kelvin", "pulloff", "separation", "at_range_end",
+                    "flooded_fraction", "table_error")
+
+
+@dataclass(frozen=True)
+class RoughHumidity:
+    """Rows (law, RH, h_K, pull-off, its separation, at_range_end, flooded fraction, table error) and facts."""
+
+    scene: object
+    rows: tuple
+    warnings: tuple
+    seconds: float
+    summits: int
+
+    def table(self):
+        return list(HUMIDITY_COLUMNS), [list(r) for r in self.rows]
+
+    def laws(self):
+        return tuple(dict.fromkeys(r[0] for r in self.rows))
+
+    def series(self, law):
+        """(RH, h_K, pull-off, separation) arrays of one law."""
+        rows = [r for r in self.rows if r[0] == law]
+        return tuple(np.array([r[i] for r in rows], dtype=float) for i in (1, 2, 3, 4))
+
+    def to_dict(self):
+        names, rows = self.table()
+        return {"kind": "rough_humidity", "summits": self.summits, "warnings": list(self.warnings),
+                "columns": names, "rows": rows, "seconds": self.seconds}
+
+
+def _row(curve_rows, law_info, rh, h_k):
+    i = int(np.argmin(curve_rows.force))
+    f = float(curve_rows.force[i])
+    end = i in (0, len(curve_rows.force) - 1) and f < 0
+    return (curve_rows.law, rh, h_k, min(f, 0.0), float(curve_rows.separation[i]) if f < 0 else float("nan"),
+            bool(end), float(curve_rows.flooded_fraction[i]), float(law_info["table_error"]))
+
+
+def rough_humidity(scene):
+    """The pull-off of every law of a [surface] scene at each humidity of its sweep: a RoughHumidity."""
+    from capbem.api.rough import rough_curve
+
+    t0 = time.perf_counter()
+    liq = scene.liquid
+    if liq is None or not scene.effects.meniscus or liq.control != "relative_humidity":
+        raise SceneError("a humidity sweep of a [surface] needs [liquid] with relative_humidity (the Kelvin "
+                         "control) and the meniscus on", key="sweep.quantity", source=scene.source)
+    rows, warnings, count = [], [], 0
+    for rh in scene.surface.humidity:
+        point = scene.with_values({"relative_humidity": rh}, blame="sweep.range")
+        curve = rough_curve(point)
+        count = curve.summits
+        h_k = 2.0 * point.liquid.surface_tension * point.liquid.cos_theta / point.liquid.laplace_pressure
+        warnings += [f"at RH = {rh:.6g}: {w}" for w in curve.warnings]
+        for r in curve.rows:
+            rows.append(_row(r, curve.laws[r.law], float(rh), h_k))
+            if rows[-1][5]:
+                warnings.append(f"at RH = {rh:.6g} the {r.law} law's most tensile force is at an end of "
+                                "sweep.separation: widen the range")
+    rows.sort(key=lambda r: (scene.surface.laws.index(r[0]) if r[0] in scene.surface.laws else 0, r[1]))
+    return RoughHumidity(scene, tuple(rows), tuple(warnings), time.perf_counter() - t0, count)
