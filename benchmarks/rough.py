@@ -13,12 +13,12 @@ from capbem.scene.scene import load_scene
 
 
 def main():
-    scene = load_scene("examples/rough_humidity.toml")
+    scene = load_scene("examples/rough_separation.toml")
     surf = scene.surface
     rows = []
     t0 = time.perf_counter()
     curve = rough_curve(scene)
-    rows.append(("first run of examples/rough_humidity.toml (tables + 4 curves, 1e6 summits, 100 points)",
+    rows.append(("first run of examples/rough_separation.toml (tables + 4 curves, 1e6 summits, 100 points)",
                  time.perf_counter() - t0))
     for law, info in curve.laws.items():
         if info["table_nodes"]:

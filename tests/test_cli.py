@@ -312,7 +312,9 @@ def _examples():
 
 @pytest.mark.parametrize("path", _examples(), ids=lambda p: p.name)
 def test_examples_run(capsys, tmp_path, path):
-    """Each example (1-3 s apiece) runs with the command its table calls for."""
+    """Each example (1-3 s apiece; the rough ones 10-80 s) runs with the command its table calls for."""
+    if "topography =" in path.read_text():
+        pytest.importorskip("SurfaceTopography")
     is_sweep = "\n[sweep]" in "\n" + path.read_text()
     if is_sweep:
         code, out, err = run(capsys, "sweep", path, "-o", tmp_path / "curve.csv")

@@ -163,3 +163,29 @@ def test_reader_accepts_directions(tmp_path):
     d.write_text("approach,force,direction\n0,1,approach\n1,2,approach\n1,2,retract\n0,1,retract\n")
     data = read_csv(d)
     assert data.direction == ("approach", "approach", "retract", "retract")
+
+
+def test_fit_plot_draws_data_fits_and_residuals(tmp_path):
+    pytest.importorskip("matplotlib")
+    from capbem.apps.plots.fitplot import plot_fit
+
+    x = np.linspace(-50e-9, 10e-9, 7)
+    data = _data(x, -1e-9 * np.ones_like(x))
+    res = {"fitted": list(data.y), "residual_norm": 0.0, "values": {"offset": 1e-9, "baseline": 0.0},
+           "curve": [("approach", float(z), -1e-9) for z in x],
+           "comparisons": {"dmt": {"fitted": list(data.y * 1.1), "residual_norm": 1e-10},
+                           "rigid": {"failed": "no"}}}
+    out = tmp_path / "fit.png"
+    plot_fit(res, data, out)
+    assert out.stat().st_size > 1000
+
+
+def test_fit_refuses_an_existing_plot(tmp_path, capsys):
+    d = tmp_path / "d.csv"
+    d.write_text("approach,force\n0,1\n1,1\n2,1\n")
+    s = tmp_path / "s.toml"
+    s.write_text(SCENE)
+    png = tmp_path / "fit.png"
+    png.write_bytes(b"x")
+    assert main(["fit", str(s), str(d), "--fit", "volume", "--plot", str(png)]) != 0
+    assert "exists" in capsys.readouterr().err and png.read_bytes() == b"x"

@@ -108,3 +108,66 @@ def test_a_range_where_nothing_touches_warns(tmp_path):
     result = capbem.sweep(Scene.from_dict(scene_dict({"nominal_area": 1e-10, "summits": str(path), "laws": ["dry",
                           "rigid"]}, sweep={"separation": [10e-9, 20e-9], "points": 4})))
     assert result.warnings and "no summit touches or bridges" in result.warnings[0]
+
+
+def test_humidity_sweep_equals_the_separation_curve_at_each_humidity():
+    # the pull-off of a humidity sweep is, at each RH, the minimum of that RH's own force-separation curve
+    # (capbem.api.rough_humidity); the reference is rough_curve run on a scene written at that RH
+    surf = dict(GAUSS, laws=["rigid", "dry"])
+    seps = {"separation": [-2e-9, 6e-9], "separation_points": 41}
+    result = capbem.sweep(Scene.from_dict(scene_dict(surf, sweep=dict(seps, quantity="relative_humidity",
+                                                                      range=[0.2, 0.8], points=3))))
+    rh, h_k, pulloff, _ = result.series("rigid")
+    assert list(rh) == pytest.approx([0.2, 0.5, 0.8], rel=1e-15)
+    for x, f in zip(rh, pulloff):
+        ref = capbem.sweep(Scene.from_dict(scene_dict(surf, sweep={"separation": [-2e-9, 6e-9], "points": 41},
+                                                      rh=float(x))))
+        assert f == np.min(ref.rows[0].force)
+    assert np.all(np.diff(h_k) > 0)  # Kelvin: the gap grows with humidity
+    assert np.all(result.series("dry")[2] == 0.0)
+    assert any("rigid law's most tensile force lies at an end" in w for w in result.warnings)
+
+
+@pytest.mark.parametrize("sweep,key", [({"quantity": "temperature", "range": [280, 300], "points": 2,
+                                         "separation": [0, 1e-9]}, "sweep.quantity"),
+                                       ({"quantity": "relative_humidity", "range": [0.2, 0.8], "points": 2},
+                                        "sweep.separation")])
+def test_humidity_sweep_refuses_other_quantities_and_a_missing_range(sweep, key):
+    with pytest.raises(SceneError) as exc:
+        Scene.from_dict(scene_dict(GAUSS, sweep=sweep))
+    assert exc.value.key == key
+
+
+def test_sorted_direct_sum_equals_the_summit_by_summit_sum():
+    # reference: the law evaluated on each summit separately and summed (the definition of the direct sum)
+    from capbem.rough.gw import direct_sum
+    from capbem.rough.laws import RigidLaw
+
+    summit = Summit(1e-6, ESTAR, SIGMA, 1.0, 1.6e8)
+    law = RigidLaw(summit)
+    z = np.random.default_rng(3).normal(0.0, 1e-9, 2000)
+    d = np.linspace(-2e-9, 3e-9, 7)
+    rows = direct_sum({1e-6: law}, z, np.full_like(z, 1e-6), 1e12, d)
+    for i, x in enumerate(d):
+        ref = sum(float(law.evaluate(np.array([zi - x]))[0][0]) for zi in z)
+        assert rows.force[i] == pytest.approx(ref, rel=1e-12, abs=1e-30)
+        assert rows.contacting[i] == np.count_nonzero(z > x)
+
+
+
+def test_humidity_sweep_csv_from_the_command_line(tmp_path):
+    # the columns documented in docs/scene.md's [surface] section, one block of rows per law
+    from capbem.apps.cli import main
+
+    scene = tmp_path / "rh.toml"
+    scene.write_text('units = "si"\n[solid]\nE = 70e9\nnu = 0.17\n[liquid]\nsurface_tension = 0.072\n'
+                     'relative_humidity = 0.5\ntemperature = 298.15\nmolar_volume = 1.807e-5\n[surface]\n'
+                     'nominal_area = 1e-8\nasperity_radius = 1e-6\nasperity_density = 1e12\nheights = "gaussian"\n'
+                     'height_std = 1e-9\nlaws = ["rigid", "dry"]\n[sweep]\nquantity = "relative_humidity"\n'
+                     'range = [0.3, 0.6]\npoints = 2\nseparation = [-2e-9, 6e-9]\nseparation_points = 9\n')
+    out = tmp_path / "rh.csv"
+    assert main(["sweep", str(scene), "-o", str(out)]) == 0
+    lines = [x for x in out.read_text().splitlines() if not x.startswith("#")]
+    assert lines[0] == ("law,relative_humidity,h_kelvin,h_kelvin_ok,pulloff,separation,at_range_end,"
+                        "flooded_fraction,table_error")
+    assert [x.split(",")[0] for x in lines[1:]] == ["rigid", "rigid", "dry", "dry"]

@@ -84,8 +84,33 @@ def _law_names(scene):
 
 
 def _summit_list(scene):
-    arr = np.array(scene.surface.summits, dtype=float)
+    """(heights, radii) of a summits file, or of a topography's summits (capbem.rough.summits)."""
+    surf = scene.surface
+    if surf.kind == "topography":
+        return _topography_summits(surf, scene.source)
+    arr = np.array(surf.summits, dtype=float)
     return arr[:, 0], arr[:, 1]
+
+
+def _topography_summits(surf, source):
+    from capbem.rough.summits import bin_radii, find_summits, read_topography
+
+    def error(text):
+        return SceneError(text, key="surface.topography", source=source)
+
+    try:
+        heights, dx, dy = read_topography(surf.path)
+    except ImportError:
+        raise error("reading a topography needs SurfaceTopography: pip install 'capbem[topography]'") from None
+    except Exception as exc:  # noqa: BLE001 - the reader's own message, whatever its type
+        raise error(f"cannot read the topography {surf.path!r}: {type(exc).__name__}: {exc}") from None
+    try:
+        z, radii = find_summits(heights, dx, dy, surf.lowpass)
+    except ValueError as exc:
+        raise error(f"{surf.path}: {exc}") from None
+    if z.size == 0:
+        raise error(f"{surf.path}: no summits found (no point above its 8 neighbours)")
+    return z, bin_radii(radii, surf.radius_bins)
 
 
 def _warnings(rows, d):

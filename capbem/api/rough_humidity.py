@@ -7,7 +7,8 @@ quantity-sweep machinery), its force-separation curve is computed over
 which builds each law's table once per summit radius and humidity and caches it),
 and a row records each law's most tensile force there, its separation, the
 Kelvin gap h_K = 2 sigma cos(theta) / p0 and the flooded fraction at that
-separation. A minimum on an end of the separation range is flagged
+separation (h_kelvin_ok: h_K at least the molecular size
+:data:`capbem.api.quantity_sweep.MOLECULAR_SIZE`). A minimum on an end of the separation range is flagged
 (``at_range_end``): the true pull-off may lie outside it.
 """
 
@@ -16,18 +17,19 @@ import time
 
 import numpy as np
 
+from capbem.api.quantity_sweep import MOLECULAR_SIZE
 from capbem.errors import SceneError
 
 __all__ = ["RoughHumidity", "rough_humidity", "HUMIDITY_COLUMNS"]
 
 #: The CSV columns of a rough humidity sweep, SI (pull-off force tensile negative, N).
-HUMIDITY_COLUMNS = ("law", "relative_humidity", "h_kelvin", "pulloff", "separation", "at_range_end",
+HUMIDITY_COLUMNS = ("law", "relative_humidity", "h_kelvin", "h_kelvin_ok", "pulloff", "separation", "at_range_end",
                     "flooded_fraction", "table_error")
 
 
 @dataclass(frozen=True)
 class RoughHumidity:
-    """Rows (law, RH, h_K, pull-off, its separation, at_range_end, flooded fraction, table error) and facts."""
+    """Rows (law, RH, h_K, h_K >= MOLECULAR_SIZE, pull-off, its separation, at_range_end, flooded fraction, table error) and facts."""
 
     scene: object
     rows: tuple
@@ -44,7 +46,7 @@ class RoughHumidity:
     def series(self, law):
         """(RH, h_K, pull-off, separation) arrays of one law."""
         rows = [r for r in self.rows if r[0] == law]
-        return tuple(np.array([r[i] for r in rows], dtype=float) for i in (1, 2, 3, 4))
+        return tuple(np.array([r[i] for r in rows], dtype=float) for i in (1, 2, 4, 5))
 
     def to_dict(self):
         names, rows = self.table()
@@ -56,8 +58,9 @@ def _row(curve_rows, law_info, rh, h_k):
     i = int(np.argmin(curve_rows.force))
     f = float(curve_rows.force[i])
     end = i in (0, len(curve_rows.force) - 1) and f < 0
-    return (curve_rows.law, rh, h_k, min(f, 0.0), float(curve_rows.separation[i]) if f < 0 else float("nan"),
-            bool(end), float(curve_rows.flooded_fraction[i]), float(law_info["table_error"]))
+    d = float(curve_rows.separation[i]) if f < 0 else float("nan")
+    return (curve_rows.law, rh, h_k, bool(h_k >= MOLECULAR_SIZE), min(f, 0.0), d, bool(end),
+            float(curve_rows.flooded_fraction[i]), float(law_info["table_error"]))
 
 
 def rough_humidity(scene):
@@ -69,7 +72,7 @@ def rough_humidity(scene):
     if liq is None or not scene.effects.meniscus or liq.control != "relative_humidity":
         raise SceneError("a humidity sweep of a [surface] needs [liquid] with relative_humidity (the Kelvin "
                          "control) and the meniscus on", key="sweep.quantity", source=scene.source)
-    rows, warnings, count = [], [], 0
+    rows, warnings, count, at_end = [], [], 0, {}
     for rh in scene.surface.humidity:
         point = scene.with_values({"relative_humidity": rh}, blame="sweep.range")
         curve = rough_curve(point)
@@ -78,8 +81,12 @@ def rough_humidity(scene):
         warnings += [f"at RH = {rh:.6g}: {w}" for w in curve.warnings]
         for r in curve.rows:
             rows.append(_row(r, curve.laws[r.law], float(rh), h_k))
-            if rows[-1][5]:
-                warnings.append(f"at RH = {rh:.6g} the {r.law} law's most tensile force is at an end of "
-                                "sweep.separation: widen the range")
+            if rows[-1][6]:
+                at_end.setdefault(r.law, []).append(float(rh))
+    for law, rhs in at_end.items():
+        why = (" (expected: the rigid law has no elastic repulsion, its force only grows with the approach)"
+               if law == "rigid" else ": widen the range")
+        warnings.append(f"the {law} law's most tensile force lies at an end of sweep.separation at {len(rhs)} of "
+                        f"{len(scene.surface.humidity)} humidities (RH {rhs[0]:.3g} to {rhs[-1]:.3g}){why}")
     rows.sort(key=lambda r: (scene.surface.laws.index(r[0]) if r[0] in scene.surface.laws else 0, r[1]))
     return RoughHumidity(scene, tuple(rows), tuple(warnings), time.perf_counter() - t0, count)

@@ -134,53 +134,20 @@ def _cmd_quantity_sweep(args, result):
 
 
 def _cmd_rough(args, result):
-    """A rough surface: the CSV (SI, compressive force positive, one block of rows per law), warnings, pull-off."""
-    from capbem.apps.plots.roughplot import plot_rough
+    """A rough surface (a curve or a humidity sweep): the CSV (SI, one block of rows per law), warnings, pull-off."""
+    from capbem.apps.roughout import rough_output
 
-    names, rows = result.table()
-    lines = [f"# warning: {w}" for w in result.warnings] + [",".join(names)]
-    lines += [",".join([r[0]] + [f"{v:.17g}" for v in r[1:]]) for r in rows]
-    text = "\n".join(lines) + "\n"
+    text, summary, plot = rough_output(result, getattr(args, "json", False))
     for w in result.warnings:
         print(f"capbem: warning: {w}", file=sys.stderr)
     if getattr(args, "plot", None):
-        _plot_or_say(lambda: plot_rough(result, args.plot, args.force))
-    if getattr(args, "json", False):
-        text = json.dumps(result.to_dict(), indent=2) + "\n"
+        _plot_or_say(lambda: plot(result, args.plot, args.force))
     if args.output:
         write_text(args.output, text, args.force)
     else:
         print(text, end="")
-    for law, (d, f) in result.pulloff().items():
-        info = result.laws[law]
-        what = (f"most tensile force {f:.6g} N at separation {d:.6g} m" if f < 0
-                else "no tensile force on the range")
-        print(f"pull-off: {law} law, {what} (table error {info['table_error']:.2g}, quadrature "
-              f"{info['quadrature_error']:.2g})", file=sys.stdout if args.output else sys.stderr)
-    return 0
-
-
-def _cmd_rough_humidity(args, result):
-    """A rough surface's pull-off against humidity: the CSV (one block of rows per law), warnings, a summary."""
-    from capbem.apps.plots.roughplot import plot_rough_humidity
-
-    names, rows = result.table()
-    lines = [f"# warning: {w}" for w in result.warnings] + [",".join(names)]
-    lines += [",".join(str(v) if isinstance(v, (str, bool)) else f"{v:.17g}" for v in r) for r in rows]
-    text = json.dumps(result.to_dict(), indent=2) + "\n" if getattr(args, "json", False) else "\n".join(lines) + "\n"
-    for w in result.warnings:
-        print(f"capbem: warning: {w}", file=sys.stderr)
-    if getattr(args, "plot", None):
-        _plot_or_say(lambda: plot_rough_humidity(result, args.plot, args.force))
-    if args.output:
-        write_text(args.output, text, args.force)
-    else:
-        print(text, end="")
-    out = sys.stdout if args.output else sys.stderr
-    for law in result.laws():
-        rh, _, f, _ = result.series(law)
-        i = min(range(len(f)), key=lambda k: f[k])
-        print(f"pull-off: {law} law, most tensile {f[i]:.6g} N at RH = {rh[i]:.3g}", file=out)
+    for line in summary:
+        print(line, file=sys.stdout if args.output else sys.stderr)
     return 0
 
 
@@ -191,9 +158,7 @@ def _cmd_sweep(args):
 
     refuse_existing(args.output, args.plot, force=args.force)
     result = sweep(args.scene)
-    if type(result).__name__ == "RoughHumidity":
-        return _cmd_rough_humidity(args, result)
-    if type(result).__name__ == "RoughCurve":
+    if type(result).__name__ in ("RoughCurve", "RoughHumidity"):
         return _cmd_rough(args, result)
     if isinstance(result, ForceCurve):
         return _cmd_force_sweep(args, result)
@@ -307,18 +272,22 @@ def _cmd_fit(args):
     from capbem.apps.fitdata import read_data
     from capbem.scene.scene import load_scene
 
-    refuse_existing(args.output, force=args.force)
+    refuse_existing(args.output, args.plot, force=args.force)
     scene = load_scene(args.scene)
     data = read_data(args.data)
     names = [n.strip() for n in args.fit.split(",") if n.strip()]
     fix = [n.strip() for n in (args.fix or "").split(",") if n.strip()]
     res = fit_scene(scene, data, names, fix=fix, comparisons=not args.no_comparisons)
     res["data"] = data.to_dict()
+    if args.plot:
+        from capbem.apps.plots.fitplot import plot_fit
+
+        plot_fit(res, data, args.plot, si=scene.units == "si", force=args.force)
     res.pop("curve", None)
     for name, p in res["parameters"].items():
         se = "unidentifiable" if not p["identifiable"] else f"+- {p['stderr']:.4g}"
         print(f"{name:>18} = {p['value']:.6g} {se}")
-    print(f"{'residual_norm':>18} = {res['residual_norm']:.4g}")
+    print(f"{'residual_norm':>18} = {res['residual_norm']:.4g}, AIC {res['aic']:.4g}, BIC {res['bic']:.4g}")
     for name, c in res["comparisons"].items():
         if "residual_norm" in c:
             print(f"{name:>18}: residual_norm {c['residual_norm']:.4g}, AIC {c['aic']:.4g}, BIC {c['bic']:.4g}")
@@ -387,6 +356,7 @@ def _parser():
     s.add_argument("--fix", help="nuisance parameters to hold at 0: offset, baseline")
     s.add_argument("-o", "--output", help="JSON file for the fit")
     s.add_argument("--no-comparisons", action="store_true", help="skip the rigid/MD/JKR/DMT comparison fits")
+    s.add_argument("--plot", help="PNG of the data, the fits and their residuals (needs matplotlib)")
     s.add_argument("--force", action="store_true")
     s.set_defaults(func=_cmd_fit)
     return p

@@ -147,8 +147,10 @@ def fit_model(predict, data, params, fixed=None, step=STEP, max_nfev=60):
         sol = least_squares(residual, x0, bounds=(lo, hi), method="trf", diff_step=step, x_scale=1.0,
                             xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=max_nfev)
         x, r, J, nfev, status, message = sol.x, sol.fun, sol.jac, sol.nfev, sol.status, sol.message
+        njev = int(sol.njev or 0)
     else:
         x, r, J, nfev, status, message = x0, residual(x0), np.zeros((y.size, 0)), 1, 1, "nothing to fit"
+        njev = 0
     r = r * unit
     J = J * unit
     m, rss = y.size, float(r @ r)
@@ -161,7 +163,8 @@ def fit_model(predict, data, params, fixed=None, step=STEP, max_nfev=60):
     ll = m * math.log(rss / m) if rss > 0 else -math.inf
     return {"parameters": out, "fixed": fixed, "correlation": {"names": [p.name for p in params], "matrix": corr},
             "residuals": r.tolist(), "residual_norm": math.sqrt(rss), "aic": ll + 2 * k, "bic": ll + k * math.log(m),
-            "identifiable_count": k, "nfev": int(nfev), "status": int(status), "message": str(message),
+            "identifiable_count": k, "nfev": int(nfev), "njev": njev,
+            "evaluations": int(nfev) + njev * len(params), "status": int(status), "message": str(message),
             "jacobian": info, "x": x.tolist(), "values": values_at(x)}
 
 
@@ -208,7 +211,7 @@ def _comparisons(scene, data, params, fixed):
             continue
         try:
             res = fit_model(model, data, parameters_for(scene, data, [p.name for p in params]), fixed, max_nfev=200)
-        except (CapbemError, ValueError, FloatingPointError) as exc:
+        except (CapbemError, ValueError, FloatingPointError, OverflowError) as exc:
             out[name] = {"failed": f"{type(exc).__name__}: {exc}"}
             continue
         out[name] = {k: res[k] for k in ("parameters", "residual_norm", "aic", "bic", "identifiable_count")}

@@ -174,7 +174,7 @@ def _direct_totals(law, z, x, b_flood):
     if active.size == 0:
         return np.zeros(6)
     c = active - x
-    q, a, b = law.evaluate(np.minimum(c, law.c_max))
+    q, a, b = getattr(law, "evaluate_sorted", law.evaluate)(np.minimum(c, law.c_max))
     touching = (a > 0) if law.name != "rigid" else (c > 0)
     n_touch = np.count_nonzero(touching)
     return np.array([q.sum(), math.pi * np.dot(a, a), math.pi * np.dot(b, b), n_touch,

@@ -77,6 +77,12 @@ class TabulatedLaw:
         q, a, b = self.table.evaluate(np.asarray(c, dtype=float) / L)
         return q * self.summit.force_unit, a * L, b * L
 
+    def evaluate_sorted(self, c):
+        """As :meth:`evaluate` for ascending approaches (a direct sum over sorted heights)."""
+        L = self.summit.length
+        q, a, b = self.table.evaluate_sorted(np.asarray(c, dtype=float) / L)
+        return q * self.summit.force_unit, a * L, b * L
+
 
 class RigidLaw:
     """The rigid thin-gap meniscus, linear in the separation (reference.rigid_bridge, n = 1)."""

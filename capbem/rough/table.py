@@ -109,6 +109,19 @@ class LawTable:
                 out[m] = spl(np.sqrt(c[m] - piece.c_lo))
         return out[..., 0], out[..., 1], out[..., 2]
 
+    def evaluate_sorted(self, c):
+        """As :meth:`evaluate` for ascending ``c``: each piece is a contiguous slice, found by bisection."""
+        c = np.asarray(c, dtype=float)
+        if c.size and c[-1] > self.c_max * (1 + 1e-12):
+            raise ValueError(f"approach {float(c[-1]):.6g} beyond the table's end {self.c_max:.6g}")
+        out = np.zeros((c.size, 3))
+        ends = np.searchsorted(c, [p.c_lo for p in self.pieces] + [math.inf], side="left")
+        for k, (piece, spl) in enumerate(zip(self.pieces, self._splines)):
+            i0, i1 = int(ends[k]), int(ends[k + 1])
+            if i1 > i0:
+                out[i0:i1] = spl(np.sqrt(c[i0:i1] - piece.c_lo))
+        return out[:, 0], out[:, 1], out[:, 2]
+
 
 def _bridge_node(problem, b):
     st = bridge_at_radius(problem, b)

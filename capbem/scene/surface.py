@@ -9,7 +9,8 @@ heights = "gaussian"       # or "exponential" (phi = exp(-z/s)/s, s = height_std
 height_std = 5e-9          # m
 # or: summits = "summits.csv"     columns height,radius (m), one row per summit, heights from the plane
 #                                 the separation is measured from; nominal_area still gives the density
-# (a measured topography is not supported yet: surface.topography is refused with a SceneError)
+# or: topography = "scan.nc"      a measured surface read by SurfaceTopography (capbem[topography]);
+#                                 summits found by capbem.rough.summits (lowpass, m; radius_bins)
 laws = ["exact", "simplified", "rigid", "dry"]
 [load]
 separation = 2e-9          # m: one separation (the total force there)
@@ -34,15 +35,18 @@ __all__ = ["Surface", "read_surface", "read_summits", "SURFACE_LAWS"]
 
 SURFACE_LAWS = ("exact", "simplified", "rigid", "dry")
 _KEYS = ("nominal_area", "asperity_radius", "asperity_density", "heights", "height_std", "summits", "topography",
-         "laws")
+         "laws", "lowpass", "radius_bins")
 _MAX_POINTS = 100_000
+#: The radius of the punch a topography scene stands for before its summits are found (m): a placeholder
+#: for Scene.problem(), never used in the sum (each summit carries its own fitted radius).
+TOPOGRAPHY_RADIUS = 1e-6
 
 
 @dataclass(frozen=True)
 class Surface:
     """A validated [surface] with its separations (SI).
 
-    kind : "gaussian", "exponential" or "summits".
+    kind : "gaussian", "exponential", "summits" or "topography" (file, lowpass, radius_bins, path).
     summits : ((height, radius), ...) for a summits file (None otherwise).
     separations : (lo, hi, points) of a sweep, or (d, d, 1) for one separation.
     """
@@ -57,6 +61,9 @@ class Surface:
     summits: tuple | None = None
     file: str | None = None
     humidity: tuple | None = None
+    lowpass: float | None = None
+    radius_bins: int | None = None
+    path: str | None = None
 
     @property
     def humidity_sweep(self):
@@ -69,13 +76,16 @@ class Surface:
 
     @property
     def radius(self):
-        """The radius the scene's punch stands for (the asperity radius, or the first summit's)."""
+        """The radius the scene's punch stands for (the asperity radius, or the first summit's; for a
+        topography, whose summits are found only when it runs, :data:`TOPOGRAPHY_RADIUS`)."""
+        if self.kind == "topography":
+            return TOPOGRAPHY_RADIUS
         return self.asperity_radius if self.asperity_radius is not None else self.summits[0][1]
 
     def to_dict(self):
         out = {"kind": self.kind, "nominal_area": self.nominal_area, "laws": list(self.laws),
                "separations": list(self.separations)}
-        for k in ("asperity_radius", "asperity_density", "height_std", "file", "humidity"):
+        for k in ("asperity_radius", "asperity_density", "height_std", "file", "humidity", "lowpass", "radius_bins"):
             if getattr(self, k) is not None:
                 out[k] = getattr(self, k)
         return out
@@ -119,6 +129,17 @@ def read_summits(sec, key, file):
     if not out:
         raise sec.error(key, f"{path}: no summits")
     return tuple(out)
+
+
+def _topography_surface(sec, area, laws, seps, humidity):
+    """A measured topography: the file and the summit finder's settings; the summits are found when the
+    scene runs (capbem.api.rough, with capbem.rough.summits), since the scene layer reads no topography."""
+    file = sec.string("topography")
+    lowpass = sec.number("lowpass", lo=0.0, lo_open=False, what="a low-pass standard deviation >= 0, m") \
+        if sec.has("lowpass") else None
+    bins = sec.integer("radius_bins", 8, lo=1, hi=16)
+    return Surface("topography", area, laws, seps, file=file, humidity=humidity, lowpass=lowpass, radius_bins=bins,
+                   path=str(_resolve(file, sec.source)))
 
 
 def _separations(load, sweep):
@@ -184,8 +205,10 @@ def read_surface(sec, load, sweep, units):
         if sec.has(k):
             raise sec.error(k, f"surface.{k} applies to statistical heights only; surface.{source} gives the summits")
     if source == "topography":
-        raise sec.error("topography", "measured topographies are not supported yet (no summit finder in this "
-                                      "version); give heights = \"gaussian\"/\"exponential\" or a summits file")
+        return _topography_surface(sec, area, laws, seps, humidity)
+    for k in ("lowpass", "radius_bins"):
+        if sec.has(k):
+            raise sec.error(k, f"surface.{k} applies to surface.topography only")
     file = sec.string(source)
     return Surface("summits", area, laws, seps, summits=read_summits(sec, "summits", file), file=file,
                    humidity=humidity)

@@ -1,0 +1,49 @@
+"""What `capbem solve`/`sweep` write for a rough surface: the CSV, the pull-off summary and the plot.
+
+A RoughCurve (force-separation curve) and a RoughHumidity (pull-off against
+relative humidity) are both written as one block of CSV rows per law, headed by
+``# warning:`` lines; :func:`rough_output` gives the text, the summary lines and
+the function that plots it.
+"""
+
+import json
+
+__all__ = ["rough_output"]
+
+
+def _cell(v):
+    return str(v) if isinstance(v, (str, bool)) else f"{v:.17g}"
+
+
+def _curve_summary(result):
+    out = []
+    for law, (d, f) in result.pulloff().items():
+        info = result.laws[law]
+        what = f"most tensile force {f:.6g} N at separation {d:.6g} m" if f < 0 else "no tensile force on the range"
+        out.append(f"pull-off: {law} law, {what} (table error {info['table_error']:.2g}, quadrature "
+                   f"{info['quadrature_error']:.2g})")
+    return out
+
+
+def _humidity_summary(result):
+    out = []
+    for law in result.laws():
+        rh, _, f, _ = result.series(law)
+        i = min(range(len(f)), key=lambda k: f[k])
+        out.append(f"pull-off: {law} law, most tensile {f[i]:.6g} N at RH = {rh[i]:.3g}")
+    return out
+
+
+def rough_output(result, as_json=False):
+    """(text, summary lines, plot(result, path, force)) of a RoughCurve or RoughHumidity."""
+    from capbem.apps.plots import roughplot
+
+    humidity = type(result).__name__ == "RoughHumidity"
+    if as_json:
+        text = json.dumps(result.to_dict(), indent=2) + "\n"
+    else:
+        names, rows = result.table()
+        lines = [f"# warning: {w}" for w in result.warnings] + [",".join(names)]
+        text = "\n".join(lines + [",".join(_cell(v) for v in r) for r in rows]) + "\n"
+    summary = _humidity_summary(result) if humidity else _curve_summary(result)
+    return text, summary, roughplot.plot_rough_humidity if humidity else roughplot.plot_rough
