@@ -87,7 +87,7 @@ def state_at_position(curve, lo, hi, target, tol):
 
     A fresh root in the curve parameter s of Z(s) = target (the approach c, or c + q/k on a
     spring): on the bridge (s < 0) Z is explicit in b, on the contact branch each evaluation is a
-    ``solve_at_radius`` seeded from ``lo``. The nodes only bracket the root, so the state does
+    ``solve_at_radius`` seeded from the bracketing contact node. The nodes only bracket the root, so the state does
     not depend on where the trace put them: it is a smooth function of the problem's parameters
     up to the solve tolerance. The root is located to xtol = 1e-3 tol |s|, so that its own
     error stays 1e-3 of the solve's.
@@ -104,7 +104,7 @@ def state_at_position(curve, lo, hi, target, tol):
     if za == 0.0 or zb == 0.0 or (za > 0) == (zb > 0):
         # a node is the root itself, to rounding: re-solve the ends to pick it
         za, zb = g(a), g(b)
-        if za == 0.0 or zb == 0.0 or (za > 0) == (zb > 0):  # the target is a node itself (to rounding)
+        if za == 0.0 or zb == 0.0 or (za > 0) == (zb > 0):
             return solved[a] if abs(za) <= abs(zb) else solved[b]
     s = _bracketed_root(g, a, b, za, zb, xtol=1e-3 * tol * max(abs(a), abs(b)))
     return solved[s] if s in solved else curve.point_at(s, seed)

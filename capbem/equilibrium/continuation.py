@@ -272,8 +272,11 @@ def root_solution(problem, sol, stable, control="Q", stiffness=None):
     for _ in range(3):
         if max(est.values()) <= tol or problem.numerics.degree is not None:
             break
-        # a flat curve amplifies the control's error into the radius: tighten
-        tighter = max(prob.numerics.tol * 0.5 * tol / max(est.values()), 1e-13)
+        # a flat curve amplifies the control's error into the radius: tighten, but not below the
+        # ladder's accuracy floor (2e-13), which no solve can meet; past it the larger estimate stands
+        tighter = max(prob.numerics.tol * 0.5 * tol / max(est.values()), 1e-12)
+        if tighter >= prob.numerics.tol:
+            break
         prob = prob.replace(numerics=dataclasses.replace(prob.numerics, tol=tighter))
         full = solve_at(prob, full.start(), check=True, stability=False)
         est = _propagate(prob, full, control, stiffness)
@@ -303,7 +306,10 @@ def _propagate(prob, full, control="Q", stiffness=None):
     est["a"] = da / full.a
     # the controlled quantity keeps its own estimate; the others move with a
     held = {"Q": "q", "C": "c" if stiffness is None else None}[control]
+    # q is relative to the magnitudes of its dry and capillary parts, as in the solver (it crosses 0)
+    scale_q = full.error_scales()[QUANTITIES.index("q")]
     for name in (n for n in ("b", "p0", "c", "q", "fa") if n != held):
         dx = abs(getattr(hi, name) - getattr(lo, name)) / (2 * h) * da
-        est[name] = max(est[name], dx / max(abs(getattr(full, name)), 1e-300))
+        scale = scale_q if name == "q" else abs(getattr(full, name))
+        est[name] = max(est[name], dx / max(scale, 1e-300))
     return est
