@@ -274,19 +274,24 @@ def _root_on_piece(curve, p, q, target):
     solved = {}
 
     def g(s):
-        solved[s] = curve.point_at(s, seed)
+        # find_root evaluates the ends again: each solve is done once
+        if s not in solved:
+            solved[s] = curve.point_at(s, seed)
         return curve.position(solved[s]) - target
 
     gp, gq = g(p.s), g(q.s)
     if gp == 0.0 or gq == 0.0 or (gp > 0) == (gq > 0):
         return solved[p.s] if abs(gp) <= abs(gq) else solved[q.s]
     s = find_root(g, p.s, q.s, xtol=1e-14 * max(abs(p.s), abs(q.s), 1e-300))
-    return solved[s] if s in solved else curve.point_at(s, seed)
+    return solved[s]
 
 
-def equilibria_at_position(curve, target):
-    """Every equilibrium at control value ``target``, ascending in s, each as (CurvePoint, stable)."""
-    nodes = curve.nodes()
+def equilibria_at_position(curve, target, nodes=None):
+    """Every equilibrium at control value ``target``, ascending in s, each as (CurvePoint, stable).
+
+    ``nodes`` (ascending in s) restricts the search to part of the curve, e.g. one monotone piece.
+    """
+    nodes = curve.nodes() if nodes is None else list(nodes)
     found = []
     for p, q in zip(nodes[:-1], nodes[1:]):
         zp, zq = curve.position(p) - target, curve.position(q) - target

@@ -48,11 +48,6 @@ class BridgeState:
 
     a = 0.0
 
-    @property
-    def thin_gap_ratio(self):
-        """h(b)/b: the thin-gap Laplace law (1.2) assumes it small."""
-        return self.h_b / self.b
-
 
 @lru_cache(maxsize=None)
 def lift_coefficients():

@@ -230,7 +230,7 @@ def equilibria_at_load(problem, curve=None, points=24):
         if not curve.complete:
             raise ConvergenceError(f"no equilibrium found at Q = {Q:.6g} on the traced part: {curve.message}")
         raise NoEquilibrium(f"no equilibrium at Q = {Q:.6g} within a in [{sols[0].a:.3g}, {sols[-1].a:.3g}]")
-    out = [_load_solution(problem, sol, stable) for sol, stable in found]
+    out = [root_solution(problem, sol, stable) for sol, stable in found]
     return sorted(out, key=lambda s: s.a)
 
 
@@ -249,11 +249,6 @@ def _root_between(problem, s0, s1, Q):
         raise ConvergenceError(f"the equilibrium at Q = {Q:.6g} between a = {s0.a:.6g} and {s1.a:.6g}: "
                                f"{exc}") from None
     return solve_at_radius(problem, math.exp(la), seed)
-
-
-def _load_solution(problem, sol, stable):
-    """The final solve at a load root (see :func:`root_solution`)."""
-    return root_solution(problem, sol, stable)
 
 
 def root_solution(problem, sol, stable, control="Q", stiffness=None):

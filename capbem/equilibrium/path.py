@@ -135,7 +135,7 @@ def _sweep(curve, pieces, start, z_end, direction):
         for p in path + [end]:
             z = curve.position(p)
             if (z >= z_end) if up else (z <= z_end):
-                last = _landing_on_piece(curve, lo, hi, z_end)
+                last = _landing_on_piece(curve, nodes, z_end)
                 rows.append(PathRow(z_end, last, direction, True))
                 return rows, jumps
             if p is not end:
@@ -153,11 +153,9 @@ def _sweep(curve, pieces, start, z_end, direction):
     return rows, jumps
 
 
-def _landing_on_piece(curve, lo, hi, target):
-    roots = [p for p, _ in _roots(curve, target) if lo.s <= p.s <= hi.s]
-    if not roots:
-        raise NoEquilibrium(f"no equilibrium at the range end {target:.6g} on its piece of the curve")
-    return roots[0]
+def _landing_on_piece(curve, nodes, target):
+    """The state at ``target`` on the monotone piece with these nodes (it holds one)."""
+    return equilibria_at_position(curve, target, nodes)[0][0]
 
 
 def approach_retract(problem, z_lo, z_hi, stiffness=None, formation="bridge", samples=60):

@@ -21,8 +21,10 @@ def plot_rough(result, path, force=False):
     ax.set_title(f"rough surface, {result.summits:.3g} summits")
     ax.legend(title="asperity law")
     fig.tight_layout()
-    save_figure(fig, path, force)
-    plt.close(fig)
+    try:
+        save_figure(fig, path, force)
+    finally:
+        plt.close(fig)
 
 
 def plot_rough_humidity(result, path, force=False):
@@ -37,5 +39,7 @@ def plot_rough_humidity(result, path, force=False):
     ax.set_title(f"rough surface, {result.summits:.3g} summits: pull-off against humidity")
     ax.legend(title="asperity law")
     fig.tight_layout()
-    save_figure(fig, path, force)
-    plt.close(fig)
+    try:
+        save_figure(fig, path, force)
+    finally:
+        plt.close(fig)
