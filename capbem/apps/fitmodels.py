@@ -26,6 +26,7 @@ import math
 
 import numpy as np
 
+from capbem.equilibrium.approach import state_on_piece
 from capbem.equilibrium.continuation import find_pulloff
 from capbem.equilibrium.path import approach_retract
 from capbem.errors import CapbemError, SceneError
@@ -92,49 +93,7 @@ def state_at_position(curve, lo, hi, target, tol):
     up to the solve tolerance. The root is located to xtol = 1e-3 tol |s|, so that its own
     error stays 1e-3 of the solve's.
     """
-    a, b = sorted((lo.s, hi.s))
-    za, zb = (curve.position(p) - target for p in ((lo, hi) if lo.s <= hi.s else (hi, lo)))
-    seed = lo.solution if lo.branch == "contact" else (hi.solution if hi.branch == "contact" else None)
-    solved = {}
-
-    def g(s):
-        solved[s] = curve.point_at(s, seed)
-        return curve.position(solved[s]) - target
-
-    if za == 0.0 or zb == 0.0 or (za > 0) == (zb > 0):
-        # a node is the root itself, to rounding: re-solve the ends to pick it
-        za, zb = g(a), g(b)
-        if za == 0.0 or zb == 0.0 or (za > 0) == (zb > 0):
-            return solved[a] if abs(za) <= abs(zb) else solved[b]
-    s = _bracketed_root(g, a, b, za, zb, xtol=1e-3 * tol * max(abs(a), abs(b)))
-    return solved[s] if s in solved else curve.point_at(s, seed)
-
-
-def _bracketed_root(g, a, b, ga, gb, xtol, maxiter=60):
-    """A root of g in [a, b] from the known end values ga, gb of opposite sign (Illinois regula falsi).
-
-    Superlinear, and no evaluation spent on the ends (the trace's nodes give them), so a root on
-    a narrow bracket costs ~4 solves where Brent (:func:`capbem.calculus.roots.find_root`) spends
-    two more on the ends. Stops when the step or the bracket is below xtol, or g = 0.
-    """
-    side, prev = 0, None
-    for _ in range(maxiter):
-        s = (a * gb - b * ga) / (gb - ga)
-        if not a < s < b:
-            s = 0.5 * (a + b)
-        gs = g(s)
-        if gs == 0.0 or b - a <= xtol or (prev is not None and abs(s - prev) <= xtol):
-            return s
-        prev = s
-        if (gs > 0) == (ga > 0):
-            a, ga = s, gs
-            gb = 0.5 * gb if side == -1 else gb
-            side = -1
-        else:
-            b, gb = s, gs
-            ga = 0.5 * ga if side == 1 else ga
-            side = 1
-    return s
+    return state_on_piece(curve, lo, hi, target, xtol=1e-3 * tol * max(abs(lo.s), abs(hi.s)))
 
 
 def _direct(fd, targets, direction, tol):

@@ -12,13 +12,15 @@ __all__ = ["find_root", "minimise"]
 _EPS = 2.220446049250313e-16
 
 
-def find_root(f, a, b, xtol=1e-15, rtol=4 * _EPS, maxiter=200):
+def find_root(f, a, b, xtol=1e-15, rtol=4 * _EPS, maxiter=200, fa=None, fb=None):
     """A root of f in [a, b], where f(a) and f(b) differ in sign (Brent's method).
 
     Inverse quadratic interpolation or secant steps, falling back to bisection
-    whenever they would not shrink the bracket fast enough.
+    whenever they would not shrink the bracket fast enough. ``fa``/``fb`` are
+    f(a)/f(b) when the caller already has them (each f may be a costly solve).
     """
-    fa, fb = f(a), f(b)
+    fa = f(a) if fa is None else fa
+    fb = f(b) if fb is None else fb
     if fa == 0.0:
         return a
     if fb == 0.0:

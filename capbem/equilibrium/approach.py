@@ -30,7 +30,7 @@ from capbem.equilibrium.continuation import root_solution, solve_at_radius
 from capbem.equilibrium.ladder import Solution
 
 __all__ = ["CurvePoint", "ApproachCurve", "trace_approach", "equilibria_at_position", "equilibria_at_approach",
-           "as_solution", "rupture_distance"]
+           "as_solution", "rupture_distance", "state_on_piece"]
 
 
 @dataclass(frozen=True)
@@ -263,27 +263,32 @@ def as_solution(problem, pt, stable):
                     state=pt.solution, problem=problem)
 
 
-def _root_on_piece(curve, p, q, target):
-    """The state on the monotone piece from node p to node q where Z = target.
+def state_on_piece(curve, p, q, target, xtol=None):
+    """The state where Z = target between nodes p and q of one monotone stretch of the curve.
 
-    The nodes straddle the target; re-solved ends can land on the same side
-    of it by rounding when one of them is the root itself, and then that end
-    is the answer.
+    A fresh root in s: on the bridge (s <= 0) Z is explicit in b, in contact each
+    evaluation is a solve seeded from the bracketing contact node; the nodes' own
+    Z values bracket it, so the ends cost no solve. When a node is the root itself
+    to rounding (its Z on the target's side of the bracket), the re-solved end is
+    the answer. ``xtol`` (default 1e-14 |s|) is the root's tolerance in s.
     """
-    seed = p.solution if p.branch == "contact" else None
+    (p, zp), (q, zq) = sorted(((p, curve.position(p) - target), (q, curve.position(q) - target)),
+                              key=lambda item: item[0].s)
+    seed = next((n.solution for n in (p, q) if n.branch == "contact"), None)
     solved = {}
 
     def g(s):
-        # find_root evaluates the ends again: each solve is done once
         if s not in solved:
             solved[s] = curve.point_at(s, seed)
         return curve.position(solved[s]) - target
 
-    gp, gq = g(p.s), g(q.s)
-    if gp == 0.0 or gq == 0.0 or (gp > 0) == (gq > 0):
-        return solved[p.s] if abs(gp) <= abs(gq) else solved[q.s]
-    s = find_root(g, p.s, q.s, xtol=1e-14 * max(abs(p.s), abs(q.s), 1e-300))
-    return solved[s]
+    if zp == 0.0 or zq == 0.0 or (zp > 0) == (zq > 0):
+        zp, zq = g(p.s), g(q.s)
+        if zp == 0.0 or zq == 0.0 or (zp > 0) == (zq > 0):
+            return solved[p.s] if abs(zp) <= abs(zq) else solved[q.s]
+    xtol = 1e-14 * max(abs(p.s), abs(q.s), 1e-300) if xtol is None else xtol
+    s = find_root(g, p.s, q.s, xtol=xtol, fa=zp, fb=zq)
+    return solved[s] if s in solved else curve.point_at(s, seed)
 
 
 def equilibria_at_position(curve, target, nodes=None):
@@ -298,7 +303,7 @@ def equilibria_at_position(curve, target, nodes=None):
         if zp == 0.0:
             found.append((p, curve.stable_between(p, q)))
         elif zp * zq < 0:
-            found.append((_root_on_piece(curve, p, q, target), curve.stable_between(p, q)))
+            found.append((state_on_piece(curve, p, q, target), curve.stable_between(p, q)))
     if nodes and curve.position(nodes[-1]) == target:
         found.append((nodes[-1], curve.stable_between(nodes[-2], nodes[-1])))
     if not found:
