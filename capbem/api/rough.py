@@ -24,12 +24,17 @@ import numpy as np
 
 from capbem.errors import ConvergenceError, NoEquilibrium, SceneError
 from capbem.rough.gw import COLUMNS, Exponential, Gaussian, direct_sum, statistical_sum
-from capbem.rough.laws import TABULATED, Summit, make_law
+from capbem.rough.family import build_family, kelvin_parameter
+from capbem.rough.laws import TABULATED, Summit, family_law, make_law
 
 __all__ = ["RoughCurve", "rough_curve", "rough_force", "law_for", "build_laws"]
 
 _CACHE = {}
+_FAMILIES = {}  # (law, tol) -> the LawFamily over the Kelvin parameter
 _MAX_RADII = 16
+#: A tabulated law needed at this many distinct Kelvin parameters (humidities, radii, moduli) or more comes
+#: from one LawFamily (capbem.rough.family) instead of a table per summit.
+FAMILY_FROM = 3
 
 
 @dataclass(frozen=True)
@@ -86,8 +91,11 @@ def build_laws(needs, map_tasks=None, tol=1e-6):
     reach = {}
     for name, summit, c_max in needs:
         reach[name, summit] = max(reach.get((name, summit), -math.inf), c_max)
+    laws = _family_laws(reach, map_tasks, tol)
     todo = []
     for (name, summit), c_max in reach.items():
+        if (name, summit) in laws:
+            continue
         law = _CACHE.get((name, summit, tol))
         if law is None or law.c_max < c_max:
             todo.append((name, summit, c_max + 0.5 * abs(c_max) + 1e-12))
@@ -96,7 +104,37 @@ def build_laws(needs, map_tasks=None, tol=1e-6):
     built += list(map_tasks(_build, tol, tables)) if tables else []
     for name, summit, law in built:
         _CACHE[name, summit, tol] = law
-    return {key: _CACHE[key + (tol,)] for key in reach}
+    return {key: laws[key] if key in laws else _CACHE[key + (tol,)] for key in reach}
+
+
+def _family_laws(reach, map_tasks, tol):
+    """{(name, Summit): law} of the tabulated laws needed at FAMILY_FROM or more Kelvin parameters.
+
+    One LawFamily per law serves them all, grown over the union of its old and
+    new ranges when it does not cover them (reference approach up to half again the need).
+    """
+    out = {}
+    for name in TABULATED:
+        mine = {s: c for (n, s), c in reach.items() if n == name}
+        scaled = {s: kelvin_parameter(*s.paper(), s.cos_theta) for s in mine}
+        if len({m for m, _ in scaled.values()}) < FAMILY_FROM:
+            continue
+        need = {s: (m, max(mine[s] / s.length, 0.0) / l2) for s, (m, l2) in scaled.items()}
+        family = _FAMILIES.get((name, tol))
+        if family is None or not all(family.covers(m, c) for m, c in need.values()):
+            lo, hi = min(m for m, _ in need.values()), max(m for m, _ in need.values())
+            cap = 1.5 * max(c for _, c in need.values()) + 1e-12
+            if family is not None:
+                lo, hi, cap = min(lo, family.m_lo), max(hi, family.m_hi), max(cap, family.grid.c_cap)
+            t0 = time.perf_counter()
+            try:
+                family = build_family(name == "exact", lo, hi, cap, tol, map_tasks)
+            except (NoEquilibrium, ConvergenceError) as exc:
+                raise type(exc)(f"the {name} law over the Kelvin parameter m in [{lo:.6g}, {hi:.6g}]: {exc}") from None
+            family.seconds = time.perf_counter() - t0
+            _FAMILIES[name, tol] = family
+        out.update({(name, s): family_law(name, s, family) for s in mine})
+    return out
 
 
 def _summit(scene, radius):
@@ -212,7 +250,15 @@ def _law_info(law, rows):
     table = getattr(law, "table", None)
     return {"table_error": law.error, "quadrature_error": rows.quadrature_error,
             "table_nodes": table.nodes if table else 0, "table_midpoints": table.midpoints if table else 0,
-            "table_seconds": getattr(law, "seconds", 0.0), "c_lo": law.c_lo, "c_contact": law.c_contact}
+            "table_seconds": getattr(law, "seconds", 0.0), "c_lo": law.c_lo, "c_contact": law.c_contact,
+            **_family_info(table, getattr(law, "family", None))}
+
+
+def _family_info(table, family):
+    if family is None:
+        return {"table_kind": "summit" if table else "closed_form"}
+    return {"table_kind": "kelvin_family", "family_nodes": len(family.nodes), "family_m_range": [family.m_lo, family.m_hi],
+            "family_seconds": family.seconds, "family_error": family.error}
 
 
 def rough_force(scene, map_tasks=None):

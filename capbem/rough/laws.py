@@ -27,7 +27,7 @@ from capbem.model.profiles import PowerProfile
 from capbem.reference.bridge import kelvin_gap, rigid_bridge
 from capbem.rough.table import build_table
 
-__all__ = ["LAWS", "TABULATED", "Summit", "TabulatedLaw", "RigidLaw", "DryLaw", "make_law"]
+__all__ = ["LAWS", "TABULATED", "Summit", "TabulatedLaw", "RigidLaw", "DryLaw", "make_law", "family_law"]
 
 #: The asperity laws, in output order.
 LAWS = ("exact", "simplified", "rigid", "dry")
@@ -66,8 +66,9 @@ class Summit:
 class TabulatedLaw:
     """capbem's law from a LawTable, in SI."""
 
-    def __init__(self, name, summit, table, seconds=0.0):
+    def __init__(self, name, summit, table, seconds=0.0, family=None):
         self.name, self.summit, self.table, self.seconds = name, summit, table, seconds
+        self.family = family  # the LawFamily the table came from, or None (tabulated at this summit)
         L = summit.length
         self.c_lo, self.c_contact = table.c_lo * L, table.c_touch * L
         self.breaks = tuple(x * L for x in table.breaks)
@@ -123,6 +124,12 @@ class DryLaw:
         c = np.maximum(np.asarray(c, dtype=float), 0.0)
         s = self.summit
         return 4.0 / 3.0 * s.reduced_modulus * math.sqrt(s.radius) * c ** 1.5, np.sqrt(s.radius * c), np.zeros_like(c)
+
+
+def family_law(name, summit, family):
+    """The law ``name`` of ``summit`` from a LawFamily over the Kelvin parameter (capbem.rough.family)."""
+    K, P0 = summit.paper()
+    return TabulatedLaw(name, summit, family.table(K, P0, summit.cos_theta), family=family)
 
 
 def make_law(name, summit, c_max, tol=1e-6, numerics=None):

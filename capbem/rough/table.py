@@ -58,6 +58,9 @@ class Piece:
 
     def splines(self):
         """One not-a-knot CubicSpline in u of the columns (q, a, b): one interval search per evaluation."""
+        if np.any(np.diff(self.c) <= 0):
+            raise NoEquilibrium(f"the {self.branch} piece of this summit's retract branch is not monotone in the "
+                                "approach (a soft solid, whose law has more stable branches): it is not tabulated")
         u = np.sqrt(np.maximum(self.c - self.c[0], 0.0))
         return CubicSpline(u, np.column_stack((self.q, self.a, self.b)))
 
@@ -245,7 +248,7 @@ def build_table(problem, c_max, tol=1e-6, nodes=24):
     # rigid touch-down C = 0, so the retract branch leaves it there for the bridge
     grid = np.geomspace(a0, a_hi, 2 * nodes) if folded else np.r_[1e-6 * b_t, np.geomspace(1e-3 * b_t, a_hi, 2 * nodes)]
     contact, e2, m2 = _refine(problem, "contact", _nodes(problem, "contact", grid), q_scale, tol)
-    if contact.c_lo < bridge.c_hi * (1 - 1e-12) - 1e-300:
+    if contact.c_lo < bridge.c_hi - 1e-12 * abs(bridge.c_hi):  # below the touch-down, beyond rounding
         bridge = _cut_bridge(problem, bridge, contact.c_lo, q_scale, tol)
     return LawTable((bridge, contact), q_scale, max(e1, e2), m1 + m2, contact.c_hi)
 
@@ -257,8 +260,13 @@ def _cut_bridge(problem, bridge, c_cut, q_scale, tol):
     if c_cut <= bridge.c_lo:
         raise NoEquilibrium(f"the contact branch of this summit starts at C = {c_cut:.6g}, below its bridge's lower "
                             f"end C = {bridge.c_lo:.6g} (a very soft solid): its retract branch is not tabulated")
-    b_cut = find_root(lambda b: bridge_at_radius(problem, b).c - c_cut, bridge.s[0], bridge.s[-1],
-                      xtol=1e-15 * bridge.s[-1])
+    try:
+        b_cut = find_root(lambda b: bridge_at_radius(problem, b).c - c_cut, bridge.s[0], bridge.s[-1],
+                          xtol=1e-15 * bridge.s[-1])
+    except ValueError:
+        raise NoEquilibrium(f"the contact branch of this summit starts at C = {c_cut:.6g}, where its bridge "
+                            f"(C from {bridge.c_lo:.6g} to {bridge.c_hi:.6g}) does not cross it (a soft solid): its "
+                            "retract branch is not tabulated") from None
     keep = [tuple(row) for row in np.column_stack([bridge.s, bridge.c, bridge.q, bridge.a, bridge.b])
             if row[0] < b_cut]
     piece, _, _ = _refine(problem, "bridge", keep + [_bridge_node(problem, b_cut)], q_scale, tol)
