@@ -16,7 +16,7 @@ import numpy as np
 
 import capbem.api.rough as rough_api
 from capbem.api.rough import law_for, rough_curve
-from capbem.api.rough_humidity import humidity_tables
+from capbem.api.rough_humidity import humidity_plans, humidity_tables
 from capbem.apps.executors import results
 from capbem.apps.roughout import table_map
 from capbem.rough.gw import Gaussian, direct_sum, statistical_sum
@@ -59,14 +59,27 @@ def _started(context, i):
     return os.getpid()
 
 
-def _tables(laws):
-    return {k: law.table for k, law in laws.items() if hasattr(law, "table")}
+def _families():
+    return dict(rough_api._FAMILIES)
 
 
 def _same(a, b):
-    cols = "scqab"
+    """Two {key: LawFamily} with every node identical."""
     return a.keys() == b.keys() and all(
-        np.array_equal(getattr(p, c), getattr(q, c)) for k in a for p, q in zip(a[k].pieces, b[k].pieces) for c in cols)
+        np.array_equal(p.bridge, q.bridge) and np.array_equal(p.contact, q.contact)
+        for k in a for p, q in zip(a[k].nodes, b[k].nodes))
+
+
+def _difference(laws, own):
+    """The largest |q_family - q_own| / max(|q_own|, |q_touch|) over the laws, on 401 approaches each."""
+    worst = 0.0
+    for key, mine in own.items():
+        law = laws[key]
+        c = np.linspace(max(law.c_lo, mine.c_lo), mine.c_max / 1.5, 401)
+        q1, q2 = law.evaluate(c)[0], mine.evaluate(c)[0]
+        scale = mine.table.q_scale * key[1].force_unit
+        worst = max(worst, float(np.max(np.abs(q1 - q2) / np.maximum(np.abs(q2), scale))))
+    return worst
 
 
 def humidity_timings(points, workers):
@@ -76,23 +89,40 @@ def humidity_timings(points, workers):
     if points:
         raw["sweep"]["points"] = points
     scene = Scene.from_dict(raw, source=path)
+    needs = [n for plan in humidity_plans(scene)[1] for n in plan.needs
+             if n[0] in ("exact", "simplified")]
+    cpu0, t0 = _cpu(), time.perf_counter()
+    own = {(n, s): rough_api.make_law(n, s, c + 0.5 * abs(c) + 1e-12) for n, s, c in needs}
+    rows = [(f"{len(own)} tables of {path}, one per humidity and law (the build before the Kelvin family)",
+             time.perf_counter() - t0, _cpu() - cpu0)]
     runs = []
     for mapper in (None, table_map(workers=workers)):
         rough_api._CACHE.clear()
+        rough_api._FAMILIES.clear()
         cpu0, t0 = _cpu(), time.perf_counter()
         laws = humidity_tables(scene, mapper)[2]
-        runs.append((time.perf_counter() - t0, _cpu() - cpu0, _tables(laws)))
+        runs.append((time.perf_counter() - t0, _cpu() - cpu0, _families(), laws))
+    (t_s, c_s, ref, laws), (t_p, c_p, got, _) = runs
+    nodes = ", ".join(f"{k[0]} {len(f.nodes)} nodes, error {f.error:.2g}" for k, f in ref.items())
+    rows += [(f"the Kelvin family (exact, simplified) over its {len(scene.surface.humidity)} humidities, serial "
+              f"({nodes})", t_s, c_s),
+             (f"the same on {workers} local processes (identical nodes: {_same(ref, got)})", t_p, c_p)]
+    inside = Scene.from_dict(dict(raw, sweep=dict(raw["sweep"], range=[0.3, 0.6], points=7)), source=path)
+    cpu0, t0 = _cpu(), time.perf_counter()
+    humidity_tables(inside, None)
+    rows.append(("then a sweep of 7 humidities inside the range (30-60 %): its laws from the families (rebuilt: "
+                 f"{rough_api._FAMILIES != ref})", time.perf_counter() - t0, _cpu() - cpu0))
+    other = Scene.from_dict(dict(raw, surface=dict(raw["surface"], asperity_radius=0.5e-6)), source=path)
+    cpu0, t0 = _cpu(), time.perf_counter()
+    humidity_tables(other, None)
+    rows.append(("then a surface of 0.5 um summits, same humidities: its laws from the families (grown over the new "
+                 f"range: {rough_api._FAMILIES != ref})", time.perf_counter() - t0, _cpu() - cpu0))
     cpu0, t0 = _cpu(), time.perf_counter()
     list(results(_started, None, [(i,) for i in range(workers)], workers=workers))
-    start = (time.perf_counter() - t0, _cpu() - cpu0)
-    (t_s, c_s, ref), (t_p, c_p, got) = runs
-    n = len(ref)
-    rows = [(f"{n} tables of {path} ({len(scene.surface.humidity)} humidities x exact, simplified), serial",
-             t_s, c_s),
-            (f"the same on {workers} local processes (capbem.apps.executors; identical tables: {_same(ref, got)})",
-             t_p, c_p),
-            (f"{workers}-process pool start-up alone (spawn, import capbem)", *start)]
-    return rows, f"speed-up serial / {workers} workers (wall): {t_s / t_p:.2f}"
+    rows.append((f"{workers}-process pool start-up alone (spawn, import capbem)", time.perf_counter() - t0,
+                 _cpu() - cpu0))
+    return rows, (f"speed-up serial / {workers} workers (wall): {t_s / t_p:.2f}; family against the one-humidity "
+                  f"tables: largest difference in q {_difference(laws, own):.2g} of max(|q|, |q_touch|)")
 
 
 def _cpu():

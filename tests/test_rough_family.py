@@ -10,8 +10,9 @@ import math
 import numpy as np
 import pytest
 
+import capbem
 import capbem.api.rough as rough_api
-from capbem.apps.roughout import table_map
+from capbem.apps.roughout import TableStore, table_map
 from capbem.equilibrium.bridge import bridge_at_radius
 from capbem.equilibrium.continuation import solve_at_radius
 from capbem.errors import NoEquilibrium
@@ -122,3 +123,72 @@ def test_a_process_pool_builds_the_serial_family(caches):
     for a, b in zip(serial.nodes, pooled.nodes):
         assert np.array_equal(a.bridge, b.bridge) and np.array_equal(a.contact, b.contact)
     assert serial.errors == pooled.errors
+
+
+def test_a_family_survives_its_arrays_bit_for_bit(family):
+    again = type(family).from_arrays(family.to_arrays())
+    assert again.errors == family.errors and again.midpoints == family.midpoints
+    for m in (M_LO, 0.0123, M_HI):
+        c = np.linspace(family.reference_table(m).c_lo, C_CAP, 301)
+        assert all(np.array_equal(u, v) for u, v in zip(again.reference_table(m).evaluate(c),
+                                                         family.reference_table(m).evaluate(c)))
+    with pytest.raises(ValueError, match="format"):
+        type(family).from_arrays(dict(family.to_arrays(), format=np.array(99)))
+
+
+SCENE = ('units = "si"\n[solid]\nE = 70e9\nnu = 0.17\n[liquid]\nsurface_tension = 0.072\nrelative_humidity = 0.5\n'
+         'temperature = 298.15\nmolar_volume = 1.807e-5\n[surface]\nnominal_area = 1e-8\nasperity_radius = 1e-6\n'
+         'asperity_density = 1e12\nheights = "gaussian"\nheight_std = 0.3e-9\nlaws = ["simplified"]\n'
+         '[sweep]\nseparation = [-0.5e-9, 2e-9]\npoints = 11\n')
+
+
+def test_tables_kept_in_a_directory_serve_the_next_run(tmp_path, caches, monkeypatch, capsys):
+    # one humidity (m = 0.0153): with --tables the law comes from a family, built once over the store's range
+    from capbem.apps.cli import main
+
+    monkeypatch.setattr(rough_api, "STORE_RANGE", (1e-2, 2e-2))
+    monkeypatch.setattr(rough_api, "STORE_REACH", 5e-3)
+    scene = tmp_path / "s.toml"
+    scene.write_text(SCENE)
+    store = tmp_path / "tables"
+    assert main(["sweep", str(scene), "-o", str(tmp_path / "a.csv"), "--tables", str(store)]) == 0
+    assert [p.name for p in store.iterdir()] == ["simplified_tol1e-06.npz"]
+    monkeypatch.setattr(rough_api, "_FAMILIES", {})
+
+    def no_build(*args, **kwargs):
+        raise AssertionError("the stored family covers this run: nothing is built")
+
+    monkeypatch.setattr(rough_api, "build_family", no_build)
+    assert main(["sweep", str(scene), "-o", str(tmp_path / "b.csv"), "--tables", str(store)]) == 0
+    assert (tmp_path / "a.csv").read_bytes() == (tmp_path / "b.csv").read_bytes()
+    # without the store one humidity gets its own table: the same curve within the two tables' errors
+    monkeypatch.setattr(rough_api, "_FAMILIES", {})
+    own = capbem.sweep(str(scene)).rows[0]
+    fam = capbem.sweep(str(scene), store=TableStore(str(store))).rows[0]
+    scale = np.max(np.abs(own.force))
+    assert np.max(np.abs(fam.force - own.force)) <= 2e-6 * scale
+
+
+def test_a_broken_store_file_is_named_and_kept(tmp_path, caches, capsys):
+    from capbem.apps.cli import main
+
+    scene = tmp_path / "s.toml"
+    scene.write_text(SCENE)
+    store = tmp_path / "tables"
+    store.mkdir()
+    bad = store / "simplified_tol1e-06.npz"
+    bad.write_bytes(b"not a zip")
+    assert main(["sweep", str(scene), "-o", str(tmp_path / "a.csv"), "--tables", str(store)]) != 0
+    assert "simplified_tol1e-06.npz is not a law family" in capsys.readouterr().err
+    assert bad.read_bytes() == b"not a zip" and not (tmp_path / "a.csv").exists()
+
+
+def test_tables_on_a_scene_without_a_surface_are_refused(tmp_path, capsys):
+    from capbem.apps.cli import main
+
+    scene = tmp_path / "p.toml"
+    scene.write_text('units = "paper"\n[punch]\nprofile = "power"\nn = 1\n[liquid]\nK = 1e-4\nV = 1e-4\n'
+                     '[load]\nalpha = 0.1\n')
+    assert main(["solve", str(scene), "--tables", str(tmp_path / "t")]) == 2
+    assert "this scene has no [surface]" in capsys.readouterr().err
+    assert not (tmp_path / "t").exists()

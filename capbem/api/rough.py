@@ -35,6 +35,9 @@ _MAX_RADII = 16
 #: A tabulated law needed at this many distinct Kelvin parameters (humidities, radii, moduli) or more comes
 #: from one LawFamily (capbem.rough.family) instead of a table per summit.
 FAMILY_FROM = 3
+#: With a store, a family is built over at least these Kelvin parameters and reference approaches (C / h_K up to
+#: 100), so that it serves later runs: about 99 % RH to 5 % RH on a 1 um silica summit.
+STORE_RANGE, STORE_REACH = (1e-4, 0.15), 0.1
 
 
 @dataclass(frozen=True)
@@ -81,17 +84,20 @@ def _build(tol, name, summit, c_max):
                         f"{summit.laplace_pressure:.6g} Pa (E* = {summit.reduced_modulus:.6g} Pa): {exc}") from None
 
 
-def build_laws(needs, map_tasks=None, tol=1e-6):
+def build_laws(needs, map_tasks=None, tol=1e-6, store=None):
     """{(name, Summit): law} for every (name, Summit, c_max [m]) of ``needs``, each covering its largest c_max.
 
     Laws in the cache that reach are reused; the missing tables are built
     through ``map_tasks`` (module docstring; None: here, one after another)
     over a range grown by half again, so that nearby requests reuse them.
+    ``store`` (``load(name, tol)`` -> LawFamily or None, ``save(name, tol,
+    family)``; :class:`capbem.apps.roughout.TableStore` keeps them in a
+    directory) holds the families over the Kelvin parameter between runs.
     """
     reach = {}
     for name, summit, c_max in needs:
         reach[name, summit] = max(reach.get((name, summit), -math.inf), c_max)
-    laws = _family_laws(reach, map_tasks, tol)
+    laws = _family_laws(reach, map_tasks, tol, store)
     todo = []
     for (name, summit), c_max in reach.items():
         if (name, summit) in laws:
@@ -107,34 +113,56 @@ def build_laws(needs, map_tasks=None, tol=1e-6):
     return {key: laws[key] if key in laws else _CACHE[key + (tol,)] for key in reach}
 
 
-def _family_laws(reach, map_tasks, tol):
-    """{(name, Summit): law} of the tabulated laws needed at FAMILY_FROM or more Kelvin parameters.
+def _family_laws(reach, map_tasks, tol, store):
+    """{(name, Summit): law} of the tabulated laws needed at FAMILY_FROM or more Kelvin parameters (any, with a store).
 
-    One LawFamily per law serves them all, grown over the union of its old and
-    new ranges when it does not cover them (reference approach up to half again the need).
+    One LawFamily per law serves them all: this process's, else the store's,
+    else one built over the union of the need (reference approach up to half
+    again), the family it grows from and, with a store, STORE_RANGE and
+    STORE_REACH. A family built is saved to the store.
     """
     out = {}
     for name in TABULATED:
         mine = {s: c for (n, s), c in reach.items() if n == name}
         scaled = {s: kelvin_parameter(*s.paper(), s.cos_theta) for s in mine}
-        if len({m for m, _ in scaled.values()}) < FAMILY_FROM:
+        if not mine or (store is None and len({m for m, _ in scaled.values()}) < FAMILY_FROM):
             continue
         need = {s: (m, max(mine[s] / s.length, 0.0) / l2) for s, (m, l2) in scaled.items()}
-        family = _FAMILIES.get((name, tol))
-        if family is None or not all(family.covers(m, c) for m, c in need.values()):
-            lo, hi = min(m for m, _ in need.values()), max(m for m, _ in need.values())
-            cap = 1.5 * max(c for _, c in need.values()) + 1e-12
-            if family is not None:
-                lo, hi, cap = min(lo, family.m_lo), max(hi, family.m_hi), max(cap, family.grid.c_cap)
-            t0 = time.perf_counter()
-            try:
-                family = build_family(name == "exact", lo, hi, cap, tol, map_tasks)
-            except (NoEquilibrium, ConvergenceError) as exc:
-                raise type(exc)(f"the {name} law over the Kelvin parameter m in [{lo:.6g}, {hi:.6g}]: {exc}") from None
-            family.seconds = time.perf_counter() - t0
-            _FAMILIES[name, tol] = family
+        family = _covering(name, tol, store, need.values())
+        if family is None:
+            family = _grown(name, tol, store, need.values(), map_tasks)
         out.update({(name, s): family_law(name, s, family) for s in mine})
     return out
+
+
+def _covering(name, tol, store, need):
+    """This process's family of the law, else the store's, if it covers every (m, reference approach) of need."""
+    for source in (lambda: _FAMILIES.get((name, tol)), lambda: store.load(name, tol) if store else None):
+        family = source()
+        if family is not None and all(family.covers(m, c) for m, c in need):
+            _FAMILIES[name, tol] = family
+            return family
+    return None
+
+
+def _grown(name, tol, store, need, map_tasks):
+    """The family built over the need and what it grows from (:func:`_family_laws`), saved to the store."""
+    lo, hi = min(m for m, _ in need), max(m for m, _ in need)
+    cap = 1.5 * max(c for _, c in need) + 1e-12
+    old = [f for f in (_FAMILIES.get((name, tol)), store.load(name, tol) if store else None) if f is not None]
+    ranges = [(f.m_lo, f.m_hi, f.grid.c_cap) for f in old] + ([(*STORE_RANGE, STORE_REACH)] if store else [])
+    for f_lo, f_hi, f_cap in ranges:
+        lo, hi, cap = min(lo, f_lo), max(hi, f_hi), max(cap, f_cap)
+    t0 = time.perf_counter()
+    try:
+        family = build_family(name == "exact", lo, hi, cap, tol, map_tasks)
+    except (NoEquilibrium, ConvergenceError) as exc:
+        raise type(exc)(f"the {name} law over the Kelvin parameter m in [{lo:.6g}, {hi:.6g}]: {exc}") from None
+    family.seconds = time.perf_counter() - t0
+    _FAMILIES[name, tol] = family
+    if store is not None:
+        store.save(name, tol, family)
+    return family
 
 
 def _summit(scene, radius):
@@ -236,14 +264,15 @@ def _curve(scene, plan, laws, t0):
     return RoughCurve(scene, tuple(rows), info, _warnings(rows, d), time.perf_counter() - t0, int(count))
 
 
-def rough_curve(scene, map_tasks=None):
+def rough_curve(scene, map_tasks=None, store=None):
     """The force-separation curve of a [surface] scene: a RoughCurve with one RoughRows per law.
 
-    ``map_tasks`` runs the table builds (module docstring; None: here, serially).
+    ``map_tasks`` runs the table builds (module docstring; None: here, serially),
+    ``store`` keeps the law families (:func:`build_laws`).
     """
     t0 = time.perf_counter()
     plan = _plan(scene)
-    return _curve(scene, plan, build_laws(plan.needs, map_tasks), t0)
+    return _curve(scene, plan, build_laws(plan.needs, map_tasks, store=store), t0)
 
 
 def _law_info(law, rows):
@@ -261,6 +290,6 @@ def _family_info(table, family):
             "family_seconds": family.seconds, "family_error": family.error}
 
 
-def rough_force(scene, map_tasks=None):
+def rough_force(scene, map_tasks=None, store=None):
     """The totals at the one separation of a [load] separation scene (a one-row RoughCurve per law)."""
-    return rough_curve(scene, map_tasks)
+    return rough_curve(scene, map_tasks, store)

@@ -21,7 +21,7 @@ import numpy as np
 from capbem.api.quantity_sweep import MOLECULAR_SIZE
 from capbem.errors import SceneError
 
-__all__ = ["RoughHumidity", "rough_humidity", "humidity_tables", "HUMIDITY_COLUMNS"]
+__all__ = ["RoughHumidity", "rough_humidity", "humidity_tables", "humidity_plans", "HUMIDITY_COLUMNS"]
 
 #: The CSV columns of a rough humidity sweep, SI (pull-off force tensile negative, N).
 HUMIDITY_COLUMNS = ("law", "relative_humidity", "h_kelvin", "h_kelvin_ok", "pulloff", "separation", "at_range_end",
@@ -64,23 +64,31 @@ def _row(curve_rows, law_info, rh, h_k):
             float(curve_rows.flooded_fraction[i]), float(law_info["table_error"]))
 
 
-def humidity_tables(scene, map_tasks=None):
+def humidity_tables(scene, map_tasks=None, store=None):
     """(scenes, plans, laws): the scene at each humidity, what its curve needs, and every law of the sweep.
 
-    All the tables are built here, through one ``map_tasks`` (:mod:`capbem.api.rough`; None: serially).
+    All the tables are built here, through one ``map_tasks`` (:mod:`capbem.api.rough`; None: serially);
+    with three or more humidities each tabulated law is one family over the Kelvin parameter.
     """
-    from capbem.api.rough import _plan, build_laws
+    from capbem.api.rough import build_laws
+
+    points, plans = humidity_plans(scene)
+    return points, plans, build_laws([n for plan in plans for n in plan.needs], map_tasks, store=store)
+
+
+def humidity_plans(scene):
+    """(scenes, plans): the scene at each humidity of the sweep and what its curve needs (no table is built)."""
+    from capbem.api.rough import _plan
 
     liq = scene.liquid
     if liq is None or not scene.effects.meniscus or liq.control != "relative_humidity":
         raise SceneError("a humidity sweep of a [surface] needs [liquid] with relative_humidity (the Kelvin "
                          "control) and the meniscus on", key="sweep.quantity", source=scene.source)
     points = [scene.with_values({"relative_humidity": rh}, blame="sweep.range") for rh in scene.surface.humidity]
-    plans = [_plan(point) for point in points]
-    return points, plans, build_laws([n for plan in plans for n in plan.needs], map_tasks)
+    return points, [_plan(point) for point in points]
 
 
-def rough_humidity(scene, map_tasks=None):
+def rough_humidity(scene, map_tasks=None, store=None):
     """The pull-off of every law of a [surface] scene at each humidity of its sweep: a RoughHumidity.
 
     The tables of every humidity are built first (:func:`humidity_tables`), then each curve is summed.
@@ -88,7 +96,7 @@ def rough_humidity(scene, map_tasks=None):
     from capbem.api.rough import _curve
 
     t0 = time.perf_counter()
-    points, plans, laws = humidity_tables(scene, map_tasks)
+    points, plans, laws = humidity_tables(scene, map_tasks, store)
     rows, warnings, count, at_end = [], [], 0, {}
     for rh, point, plan in zip(scene.surface.humidity, points, plans):
         curve = _curve(point, plan, laws, time.perf_counter())

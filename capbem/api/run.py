@@ -104,13 +104,16 @@ def _in_scene_units(exc, scene):
                          f"{pull:.6g} N (dimensionless: {exc})", pulloff=pull)
 
 
-def _no_tables(scene, map_tasks):
+def _no_tables(scene, map_tasks, store=None):
     if map_tasks is not None:
         raise SceneError("map_tasks (the command line's --workers/--scheduler) runs the asperity-table builds of a "
                          "[surface] scene; this scene has no [surface]", key="surface", source=scene.source)
+    if store is not None:
+        raise SceneError("store (the command line's --tables) keeps the asperity tables of a [surface] scene; "
+                         "this scene has no [surface]", key="surface", source=scene.source)
 
 
-def solve(scene, fields=False, map_tasks=None):
+def solve(scene, fields=False, map_tasks=None, store=None):
     """Solve a [load] scene: every equilibrium, ascending in contact radius.
 
     Parameters
@@ -121,6 +124,8 @@ def solve(scene, fields=False, map_tasks=None):
         Also compute p(r), u(r) and h(r) (BEM only).
     map_tasks : callable, optional
         Where a [surface] scene's asperity tables are built (:mod:`capbem.api.rough`).
+    store : optional
+        Where a [surface] scene's law families are kept between runs (:func:`capbem.api.rough.build_laws`).
 
     Returns
     -------
@@ -129,8 +134,8 @@ def solve(scene, fields=False, map_tasks=None):
     scene = as_scene(scene)
     if scene.surface is not None:  # a rough surface: capbem.api.rough
         from capbem.api.rough import rough_force
-        return rough_force(scene, map_tasks)
-    _no_tables(scene, map_tasks)
+        return rough_force(scene, map_tasks, store)
+    _no_tables(scene, map_tasks, store)
     if scene.load is None:
         raise SceneError("this scene has no [load] table; a [sweep] scene is run with `capbem sweep`",
                          key="load", source=scene.source)
@@ -144,7 +149,7 @@ def solve(scene, fields=False, map_tasks=None):
     return Result(scene, tuple(sols), scene.method, time.perf_counter() - t0, flds)
 
 
-def sweep(scene, map_tasks=None):
+def sweep(scene, map_tasks=None, store=None):
     """Trace a [sweep] scene: the curve and its pull-off point.
 
     A quantity sweep (``[sweep] quantity``) gives a QuantitySweep instead
@@ -153,16 +158,16 @@ def sweep(scene, map_tasks=None):
     A contact-radius sweep traces q(a) on the given grid; a load sweep solves
     every equilibrium at each load. The pull-off (minimum load) is refined on
     the traced curve. ``map_tasks`` is where a [surface] scene's asperity tables
-    are built (:mod:`capbem.api.rough`).
+    are built, ``store`` where its law families are kept (:mod:`capbem.api.rough`).
     """
     scene = as_scene(scene)
     if scene.surface is not None and scene.surface.humidity_sweep:  # capbem.api.rough_humidity
         from capbem.api.rough_humidity import rough_humidity
-        return rough_humidity(scene, map_tasks)
+        return rough_humidity(scene, map_tasks, store)
     if scene.surface is not None:  # a rough surface: capbem.api.rough
         from capbem.api.rough import rough_curve
-        return rough_curve(scene, map_tasks)
-    _no_tables(scene, map_tasks)
+        return rough_curve(scene, map_tasks, store)
+    _no_tables(scene, map_tasks, store)
     if scene.sweep is None:
         raise SceneError("this scene has no [sweep] table; a [load] scene is run with `capbem solve`",
                          key="sweep", source=scene.source)

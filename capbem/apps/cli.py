@@ -45,7 +45,7 @@ def _cmd_solve(args):
     from capbem.api.run import solve
 
     refuse_existing(args.output, force=args.force)
-    result = solve(args.scene, fields=args.fields, map_tasks=_table_map(args))
+    result = solve(args.scene, fields=args.fields, map_tasks=_table_map(args), store=_table_store(args))
     if type(result).__name__ == "RoughCurve":
         return _cmd_rough(args, result)
     d = result.to_dict()
@@ -140,6 +140,13 @@ def _table_map(args):
     return table_map(args.workers, args.scheduler)
 
 
+def _table_store(args):
+    """The directory of --tables, where a [surface] scene's law families are kept between runs (default: none)."""
+    from capbem.apps.roughout import TableStore
+
+    return TableStore(args.tables) if args.tables else None
+
+
 def _cmd_rough(args, result):
     """A rough surface (a curve or a humidity sweep): the CSV (SI, one block of rows per law), warnings, pull-off."""
     from capbem.apps.roughout import rough_output
@@ -164,7 +171,7 @@ def _cmd_sweep(args):
     from capbem.apps.plots.curveplot import plot_curve
 
     refuse_existing(args.output, args.plot, force=args.force)
-    result = sweep(args.scene, map_tasks=_table_map(args))
+    result = sweep(args.scene, map_tasks=_table_map(args), store=_table_store(args))
     if type(result).__name__ in ("RoughCurve", "RoughHumidity"):
         return _cmd_rough(args, result)
     if isinstance(result, ForceCurve):
@@ -327,6 +334,9 @@ def _parser():
     s.add_argument("--fields", action="store_true", help="include p(r), u(r), h(r)")
     s.add_argument("--force", action="store_true", help="overwrite an existing output file")
     _executor_args(s, "build a [surface] scene's asperity tables on N local processes (default 1: here)")
+    s.add_argument("--tables", metavar="DIR",
+                   help="keep a [surface] scene's asperity laws, tabulated over the Kelvin parameter, in DIR and reuse "
+                        "them in later runs (created if missing; see docs/rough.md)")
     s.set_defaults(func=_cmd_solve)
 
     s = sub.add_parser("sweep", help="trace a [sweep] scene, write the curve, print the pull-off")
@@ -336,6 +346,9 @@ def _parser():
     s.add_argument("--json", action="store_true")
     s.add_argument("--force", action="store_true")
     _executor_args(s, "build a [surface] scene's asperity tables on N local processes (default 1: here)")
+    s.add_argument("--tables", metavar="DIR",
+                   help="keep a [surface] scene's asperity laws, tabulated over the Kelvin parameter, in DIR and reuse "
+                        "them in later runs (created if missing; see docs/rough.md)")
     s.set_defaults(func=_cmd_sweep)
 
     s = sub.add_parser("compare", help="BEM against the analytic exact and simplified solutions")

@@ -4,16 +4,62 @@ A RoughCurve (force-separation curve) and a RoughHumidity (pull-off against
 relative humidity) are both written as one block of CSV rows per law, headed by
 ``# warning:`` lines; :func:`rough_output` gives the text, the summary lines and
 the function that plots it. :func:`table_map` puts the table builds of a run on
-the executors (:mod:`capbem.apps.executors`, the ones ``capbem map`` uses).
+the executors (:mod:`capbem.apps.executors`, the ones ``capbem map`` uses), and
+:class:`TableStore` keeps the law families of ``--tables DIR`` between runs.
 """
 
 from concurrent.futures.process import BrokenProcessPool
 import json
+import os
+import zipfile
+
+import numpy as np
 
 from capbem.apps.executors import results
+from capbem.apps.output import replace_atomically
 from capbem.errors import CapbemError
+from capbem.rough.family import LawFamily
 
-__all__ = ["rough_output", "table_map"]
+__all__ = ["rough_output", "table_map", "TableStore"]
+
+
+class TableStore:
+    """A directory of law families over the Kelvin parameter: ``{law}_tol{tol}.npz``, one per law and tolerance.
+
+    A family is written whole or not at all (a temporary file renamed onto
+    its name). A grown family replaces the one it grew from: it covers every
+    Kelvin parameter and approach the old one did, so nothing is lost. A file
+    that is not a family of this capbem is an error naming it, never rebuilt over.
+    """
+
+    def __init__(self, directory):
+        if os.path.exists(directory) and not os.path.isdir(directory):
+            raise CapbemError(f"--tables {directory!r} is a file, not a directory")
+        self.directory = directory  # made when the first family is saved
+
+    def path(self, name, tol):
+        return os.path.join(self.directory, f"{name}_tol{tol:.0e}.npz")
+
+    def load(self, name, tol):
+        path = self.path(name, tol)
+        if not os.path.exists(path):
+            return None
+        try:
+            with np.load(path, allow_pickle=False) as arrays:
+                family = LawFamily.from_arrays(dict(arrays))
+        except (OSError, ValueError, KeyError, zipfile.BadZipFile) as exc:
+            raise CapbemError(f"{path} is not a law family this capbem can read ({exc}); move it away") from None
+        if family.grid.outer_deformation != (name == "exact"):
+            raise CapbemError(f"{path} holds the other law (outer deformation {family.grid.outer_deformation})")
+        return family
+
+    def save(self, name, tol, family):
+        def writer(tmp):
+            with open(tmp, "wb") as fh:
+                np.savez(fh, **family.to_arrays())
+
+        os.makedirs(self.directory, exist_ok=True)
+        replace_atomically(self.path(name, tol), writer)
 
 
 def table_map(workers=None, scheduler=None):

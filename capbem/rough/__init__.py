@@ -2,7 +2,8 @@
 
 Owns the tabulated asperity laws (``table``: capbem's exact and simplified
 retract-branch law of one summit at a Kelvin pressure, interpolated with a
-measured error; ``laws``: those and the closed-form rigid-meniscus and dry
+measured error; ``family``: the same law over its Kelvin parameter, one table
+for every summit radius, modulus and humidity by the Hertz similarity; ``laws``: those and the closed-form rigid-meniscus and dry
 Hertz laws, per summit radius, in SI), and the summit-height statistics, their
 quadrature and the force-separation sum over the summits with its contact and
 wetted areas, counts and flooded fraction (``gw``), and the summit finder of a

@@ -47,6 +47,8 @@ __all__ = ["H_REF", "STENCIL", "LawFamily", "kelvin_parameter", "reference_probl
 H_REF = 1e-3
 #: Nodes of the Lagrange interpolation in ln m.
 STENCIL = 8
+#: The layout of :meth:`LawFamily.to_arrays` (a stored family of another format is refused).
+FORMAT = 1
 _SPACING = 0.25  # the starting node spacing in ln m
 _FINEST = 1e-3   # bisection stops below this spacing in ln m
 _G_FIRST = 1e-6  # the first contact node, a = 1e-6 b_t: C - C(0) ~ a**2 is below rounding there
@@ -234,6 +236,31 @@ class LawFamily:
         if contact.c_lo < bridge.c_hi - 1e-12 * abs(bridge.c_hi):  # as capbem.rough.table.build_table
             bridge = _cut(bridge, contact.c_lo)
         return LawTable((bridge, contact), q_t, self.error, self.midpoints, self.grid.c_cap)
+
+    def to_arrays(self):
+        """The family as plain arrays (numpy.savez); :meth:`from_arrays` gives it back, bit for bit."""
+        keys = list(self.errors)
+        return {"format": np.array(FORMAT), "outer_deformation": np.array(self.grid.outer_deformation),
+                "t": self.grid.t, "g": self.grid.g, "c_cap": np.array(self.grid.c_cap), "x": self.x,
+                "log_q_t": self._log_q_t, "bridge": self._bridge, "contact": self._contact,
+                "interval": np.array([k[:2] for k in keys]), "stencil": np.array([k[2] for k in keys]),
+                "error": np.array([self.errors[k] for k in keys]), "midpoints": np.array(self.midpoints)}
+
+    @classmethod
+    def from_arrays(cls, arrays):
+        """The family of :meth:`to_arrays`; a ValueError names what is missing or of another format."""
+        missing = {"format", "t", "g", "x", "bridge", "contact", "error"} - set(arrays)
+        if missing:
+            raise ValueError(f"not a law family: {', '.join(sorted(missing))} missing")
+        if int(arrays["format"]) != FORMAT:
+            raise ValueError(f"a law family of format {int(arrays['format'])}, this capbem reads format {FORMAT}")
+        grid = Grid(bool(arrays["outer_deformation"]), np.array(arrays["t"]), np.array(arrays["g"]),
+                    float(arrays["c_cap"]))
+        nodes = [Node(float(x), float(lq), np.array(b), np.array(c))
+                 for x, lq, b, c in zip(arrays["x"], arrays["log_q_t"], arrays["bridge"], arrays["contact"])]
+        errors = {(float(lo), float(hi), tuple(float(v) for v in st)): float(e)
+                  for (lo, hi), st, e in zip(arrays["interval"], arrays["stencil"], arrays["error"])}
+        return cls(grid, nodes, errors, int(arrays["midpoints"]))
 
     def table(self, K, P0, cos_theta=1.0):
         """The LawTable of the summit (K, P0, cos theta) in its own paper units, by the similarity."""
