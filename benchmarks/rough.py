@@ -2,13 +2,17 @@
 
 `python benchmarks/rough.py` prints a Markdown table (one run each; the curve times are with the tables built).
 `python benchmarks/rough.py --humidity [--points N] [--workers W]` times the table builds of
-examples/rough_humidity.toml (N humidities of its range; default all 18) serially and on W local processes
-(default 2, capbem.apps.executors, as `capbem sweep --workers W`), and checks that both give the same tables.
+examples/rough_humidity.toml (N humidities of its range; default all 18): one table per humidity, then the
+family over the Kelvin parameter serially and on W local processes (default 2, capbem.apps.executors, as
+`capbem sweep --workers W`; both must give the same nodes), its reuse by a sweep inside its range and by
+another surface, and the store of `--tables DIR`; it prints the family's largest difference from the
+one-humidity tables.
 """
 
 import argparse
 import os
 import resource
+import tempfile
 import time
 import tomllib
 
@@ -18,7 +22,7 @@ import capbem.api.rough as rough_api
 from capbem.api.rough import law_for, rough_curve
 from capbem.api.rough_humidity import humidity_plans, humidity_tables
 from capbem.apps.executors import results
-from capbem.apps.roughout import table_map
+from capbem.apps.roughout import TableStore, table_map
 from capbem.rough.gw import Gaussian, direct_sum, statistical_sum
 from capbem.scene.scene import Scene, load_scene
 
@@ -107,16 +111,23 @@ def humidity_timings(points, workers):
     rows += [(f"the Kelvin family (exact, simplified) over its {len(scene.surface.humidity)} humidities, serial "
               f"({nodes})", t_s, c_s),
              (f"the same on {workers} local processes (identical nodes: {_same(ref, got)})", t_p, c_p)]
+    built = {k: id(f) for k, f in rough_api._FAMILIES.items()}
     inside = Scene.from_dict(dict(raw, sweep=dict(raw["sweep"], range=[0.3, 0.6], points=7)), source=path)
     cpu0, t0 = _cpu(), time.perf_counter()
     humidity_tables(inside, None)
     rows.append(("then a sweep of 7 humidities inside the range (30-60 %): its laws from the families (rebuilt: "
-                 f"{rough_api._FAMILIES != ref})", time.perf_counter() - t0, _cpu() - cpu0))
+                 f"{built != {k: id(f) for k, f in rough_api._FAMILIES.items()}})", time.perf_counter() - t0, _cpu() - cpu0))
     other = Scene.from_dict(dict(raw, surface=dict(raw["surface"], asperity_radius=0.5e-6)), source=path)
     cpu0, t0 = _cpu(), time.perf_counter()
     humidity_tables(other, None)
     rows.append(("then a surface of 0.5 um summits, same humidities: its laws from the families (grown over the new "
-                 f"range: {rough_api._FAMILIES != ref})", time.perf_counter() - t0, _cpu() - cpu0))
+                 f"range: {built != {k: id(f) for k, f in rough_api._FAMILIES.items()}})", time.perf_counter() - t0, _cpu() - cpu0))
+    with tempfile.TemporaryDirectory() as folder:
+        for step in ("built over the store's range (--tables DIR)", "read back by a later run"):
+            rough_api._FAMILIES.clear()
+            cpu0, t0 = _cpu(), time.perf_counter()
+            humidity_tables(scene, None, TableStore(folder))
+            rows.append((f"the example's families {step}", time.perf_counter() - t0, _cpu() - cpu0))
     cpu0, t0 = _cpu(), time.perf_counter()
     list(results(_started, None, [(i,) for i in range(workers)], workers=workers))
     rows.append((f"{workers}-process pool start-up alone (spawn, import capbem)", time.perf_counter() - t0,

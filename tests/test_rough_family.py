@@ -33,7 +33,7 @@ def family(request):
 def test_the_measured_error_is_below_the_tolerance(family):
     assert len(family.errors) == len(family.nodes) - 1
     assert 0 < family.error <= 1e-6
-    assert family.m_lo <= M_LO and family.m_hi >= M_HI
+    assert (family.m_lo, family.m_hi) == pytest.approx((M_LO, M_HI), rel=1e-12)  # nodes span the range exactly
 
 
 def test_between_its_nodes_the_family_equals_fresh_solves(family):
@@ -116,13 +116,29 @@ def test_three_humidities_share_one_family_and_match_their_own_tables(caches):
     assert all(law.family is None for law in two.values())
 
 
-def test_a_process_pool_builds_the_serial_family(caches):
-    serial = build_family(False, 1e-2, 2e-2, 5e-3)
-    pooled = build_family(False, 1e-2, 2e-2, 5e-3, map_tasks=table_map(workers=2))
-    assert [n.x for n in serial.nodes] == [n.x for n in pooled.nodes]
-    for a, b in zip(serial.nodes, pooled.nodes):
-        assert np.array_equal(a.bridge, b.bridge) and np.array_equal(a.contact, b.contact)
-    assert serial.errors == pooled.errors
+@pytest.fixture(scope="module")
+def small():
+    """The reference for the executors: a small simplified family built here."""
+    return build_family(False, 1e-2, 2e-2, 5e-3)
+
+
+def assert_same_family(a, b):
+    assert [n.x for n in a.nodes] == [n.x for n in b.nodes]
+    for p, q in zip(a.nodes, b.nodes):
+        assert np.array_equal(p.bridge, q.bridge) and np.array_equal(p.contact, q.contact)
+    assert a.errors == b.errors and a.midpoints == b.midpoints
+
+
+def test_a_process_pool_builds_the_serial_family(small):
+    assert_same_family(small, build_family(False, 1e-2, 2e-2, 5e-3, map_tasks=table_map(workers=2)))
+
+
+def test_a_dask_cluster_builds_the_serial_family(small):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                                  silence_logs=50) as cluster:
+        got = build_family(False, 1e-2, 2e-2, 5e-3, map_tasks=table_map(scheduler=cluster.scheduler_address))
+    assert_same_family(small, got)
 
 
 def test_a_family_survives_its_arrays_bit_for_bit(family):

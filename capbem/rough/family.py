@@ -143,7 +143,10 @@ def check_task(family, x):
     # the midpoints, and two points nearer the fold than the first node
     t_mid = np.r_[grid.t[1] * np.array([1e-4, 1e-2]), t_mid]
     q_t, c_fold, bridge, contact = _solve(grid, x, t_mid, g_mid)
-    table = family.reference_table(math.exp(x))
+    try:
+        table = family.reference_table(math.exp(x))
+    except (NoEquilibrium, ConvergenceError):  # the interpolant is too coarse to be a law here: bisect
+        return x, math.inf, len(t_mid) + len(g_mid)
     bridge, contact = bridge + [c_fold, 0, 0, 0], contact + [c_fold, 0, 0, 0]
     # on the retract branch: the bridge below the contact's start (the simplified law leaves its bridge
     # there), the contact within the reach
@@ -321,9 +324,11 @@ def build_family(outer_deformation, m_lo, m_hi, c_cap, tol=1e-6, map_tasks=None,
     run = map_tasks or _serial
     grid = _grid(outer_deformation, m_lo, m_hi, c_cap, tol / 4)
     x_lo, x_hi = math.log(m_lo), math.log(m_hi)
+    # nodes within the range (beyond it the law may not exist); a narrow range gets closer nodes
+    widen = max(0.0, 0.5 * (STENCIL * _FINEST - (x_hi - x_lo)))
+    x_lo, x_hi = x_lo - widen, x_hi + widen
     n = max(STENCIL, math.ceil((x_hi - x_lo) / _SPACING) + 1)
-    half = 0.5 * _SPACING * (n - 1) - 0.5 * (x_hi - x_lo)  # a narrow range is widened about its middle
-    nodes = list(run(node_task, grid, [(x,) for x in np.linspace(x_lo - half, x_hi + half, n)]))
+    nodes = list(run(node_task, grid, [(x,) for x in np.linspace(x_lo, x_hi, n)]))
     errors, solves = {}, 0
     for _ in range(max_rounds):
         family = LawFamily(grid, nodes)
