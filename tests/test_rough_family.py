@@ -98,8 +98,10 @@ def summits(p0s):
     return [Summit(1e-6, 72e9, 0.072, 1.0, p0) for p0 in p0s]
 
 
-def test_three_humidities_share_one_family_and_match_their_own_tables(caches):
-    # p0 = 2 sigma / h_K for h_K = 1.4, 2.0, 2.8 nm on a 1 um summit: m from 0.011 to 0.031
+def test_several_humidities_share_one_family_and_match_their_own_tables(caches, monkeypatch):
+    # p0 = 2 sigma / h_K for h_K = 1.4, 2.0, 2.8 nm on a 1 um summit: m from 0.011 to 0.031; three humidities
+    # stand for FAMILY_FROM of them (12: the build is the family's, whatever the count)
+    monkeypatch.setattr(rough_api, "FAMILY_FROM", 3)
     needs = [("exact", s, 3e-9) for s in summits([2 * 0.072 / h for h in (1.4e-9, 2.0e-9, 2.8e-9)])]
     laws = rough_api.build_laws(needs)
     families = {id(law.family) for law in laws.values()}
@@ -208,3 +210,18 @@ def test_tables_on_a_scene_without_a_surface_are_refused(tmp_path, capsys):
     assert main(["solve", str(scene), "--tables", str(tmp_path / "t")]) == 2
     assert "this scene has no [surface]" in capsys.readouterr().err
     assert not (tmp_path / "t").exists()
+
+
+def test_a_humidity_sweep_through_the_family_equals_its_one_humidity_tables(tmp_path, caches, monkeypatch):
+    scene = tmp_path / "rh.toml"
+    scene.write_text(SCENE.split("[sweep]")[0] + '[sweep]\nquantity = "relative_humidity"\nrange = [0.3, 0.6]\n'
+                     'points = 3\nseparation = [-0.5e-9, 2e-9]\nseparation_points = 11\n')
+    monkeypatch.setattr(rough_api, "FAMILY_FROM", 3)
+    through = capbem.sweep(str(scene)).rows
+    assert len(rough_api._FAMILIES) == 1
+    monkeypatch.setattr(rough_api, "FAMILY_FROM", 4)
+    monkeypatch.setattr(rough_api, "_CACHE", {})
+    own = capbem.sweep(str(scene)).rows
+    for a, b in zip(through, own):
+        assert a[:4] == b[:4] and a[5:8] == b[5:8]  # law, RH, h_K, its flag; separation, end flag, flooding
+        assert a[4] == pytest.approx(b[4], rel=2e-6)  # the pull-off, within the two tables' errors

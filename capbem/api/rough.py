@@ -33,8 +33,9 @@ _CACHE = {}
 _FAMILIES = {}  # (law, tol) -> the LawFamily over the Kelvin parameter
 _MAX_RADII = 16
 #: A tabulated law needed at this many distinct Kelvin parameters (humidities, radii, moduli) or more comes
-#: from one LawFamily (capbem.rough.family) instead of a table per summit.
-FAMILY_FROM = 3
+#: from one LawFamily (capbem.rough.family) instead of a table per summit. A family over the humidity example's
+#: range costs about as much as 25 one-summit tables (docs/rough.md), and serves any Kelvin parameter in it after.
+FAMILY_FROM = 12
 #: With a store, a family is built over at least these Kelvin parameters and reference approaches (C / h_K up to
 #: 100), so that it serves later runs: about 99 % RH to 5 % RH on a 1 um silica summit.
 STORE_RANGE, STORE_REACH = (1e-4, 0.15), 0.1
