@@ -22,8 +22,12 @@ across the JSON's records). Two kinds get the scale their error has:
   (the records under ``pulloff`` and the rows of a humidity sweep) is compared
   to max(2 tol, 2e-7). Its load, flat in the radius there, keeps 2 tol.
 
+A rough surface's numbers come from its asperity tables, whose measured error
+is at most 1e-6 (``ROUGH_TABLE_TOL``), so they are compared to 2e-6.
+
 The solver's diagnostics (estimates, residuals, iterations, degrees, rings,
-table and quadrature errors, timings) may move freely.
+table and quadrature errors, table facts, timings) may move freely, and new
+ones may appear.
 """
 
 import argparse
@@ -38,7 +42,10 @@ IGNORED = {"elapsed_s"}
 LOADS = {"Q", "q", "Fa", "fa", "force", "pulloff", "pulloff_force", "dissipated_work"}
 PULLOFF_XATOL = 1e-7
 DIAGNOSTICS = {"error_estimate", "residuals", "iterations", "degree", "rings", "history", "evaluations",
-               "seconds", "table_seconds", "elapsed_s", "table_error", "quadrature_error"}
+               "seconds", "table_seconds", "elapsed_s", "table_error", "quadrature_error", "table_nodes",
+               "table_midpoints", "table_kind", "family_nodes", "family_m_range", "family_seconds", "family_error"}
+#: A rough surface's numbers come from asperity tables whose measured error is at most 1e-6 (docs/rough.md).
+ROUGH_TABLE_TOL = 1e-6
 
 
 def run(scene, module):
@@ -98,7 +105,7 @@ def csv_rows(text):
 def within_tol(old, new, tol, scale, path="", key="", pulloff=False):
     """Differences beyond the allowance of the module docstring."""
     if isinstance(old, dict) and isinstance(new, dict):
-        if old.keys() != new.keys():
+        if old.keys() - DIAGNOSTICS != new.keys() - DIAGNOSTICS:
             yield f"{path}: keys {sorted(old)} != {sorted(new)}"
         for k in old.keys() & new.keys():
             if k not in DIAGNOSTICS:
@@ -141,7 +148,10 @@ def _distinct_rows(rows, tol):
 def _parsed_table(text):
     """A written table: JSON (rough-surface outputs) or CSV columns."""
     if text and text.lstrip().startswith("{"):
-        return json.loads(text)
+        out = json.loads(text)
+        if isinstance(out.get("rows"), list) and isinstance(out.get("columns"), list):  # rows by column name
+            out["rows"] = [dict(zip(out["columns"], r)) for r in out["rows"]]
+        return out
     cols = csv_rows(text)
     if {"position", "direction"} <= cols.keys():  # a force-distance curve: compared row by row
         return {"curve": [dict(zip(cols, vals)) for vals in zip(*cols.values())]}
@@ -151,6 +161,8 @@ def _parsed_table(text):
 def compare_within_tol(old, new):
     """within_tol over a scene's JSON and its written table."""
     tol = scene_tol(old)
+    if "surface" in ((old.get("json") or {}).get("scene") or {}) or '"kind": "rough' in (old.get("csv") or ""):
+        tol = max(tol, ROUGH_TABLE_TOL)
     humidity = ((old.get("json") or {}).get("quantity") == "relative_humidity")
     for part, o, n in (("json", old.get("json"), new.get("json")),
                        ("csv", _parsed_table(old.get("csv")), _parsed_table(new.get("csv")))):
