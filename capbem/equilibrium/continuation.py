@@ -263,21 +263,19 @@ def equilibria_at_load(problem, curve=None, points=24):
 
 
 def _near_pulloff(curve, Q):
-    """Whether the load Q reaches the loads around the pull-off, where only its refined value decides.
+    """Whether the load Q comes near the lowest load of the curve, where only the refined pull-off decides.
 
-    An unrefined pull-off is the lowest traced point; the true minimum lies
-    between its neighbours, so a load above both of them has its roots on the
-    monotone pieces beyond, whatever the minimum is.
+    An unrefined pull-off is the lowest traced point i; the true minimum lies
+    between its neighbours and below it. A load above q_i crosses each of
+    the pieces [i - 1, i] and [i, i + 1] at most once, with a sign change at
+    its ends, wherever the minimum is; below q_i both roots can lie in one
+    piece, or none exist. The margin, 1e-3 of the scale of q, is far above the
+    error of the traced loads.
     """
     pull = curve.pulloff
     if pull is None:
         return False
-    if not curve.pulloff_refined and not curve.pulloff_at_vanishing_contact:
-        sols = curve.solutions
-        i = next((k for k, sol in enumerate(sols) if sol is pull), None)
-        if i is not None and 0 < i < len(sols) - 1:
-            return Q < max(sols[i - 1].q, sols[i + 1].q)
-    return Q < pull.q + 1e-3 * abs(pull.q)
+    return Q < pull.q + 1e-3 * max(abs(pull.q), pull.error_scales()[QUANTITIES.index("q")])
 
 
 def _root_between(problem, s0, s1, Q):
