@@ -242,14 +242,17 @@ def equilibria_at_load(problem, curve=None, points=24):
             and not any(sol is pull for sol in sols):
         nodes = sorted(sols + [pull], key=lambda s: s.a)
     found = []
-    for s0, s1 in zip(nodes[:-1], nodes[1:]):
+    for k, (s0, s1) in enumerate(zip(nodes[:-1], nodes[1:])):
         f0, f1 = s0.q - Q, s1.q - Q
         if f0 == 0.0:
             found.append((s0, s1.q > s0.q))
             continue
         if f0 * f1 > 0:
             continue
-        found.append((_root_between(problem, s0, s1, Q), s1.q > s0.q))
+        # the third point of the start's parabola lies beyond the lower end, toward a fold
+        j = k + 2 if s1.q < s0.q else k - 1
+        s2 = nodes[j] if 0 <= j < len(nodes) else None
+        found.append((_root_between(problem, s0, s1, Q, s2), s1.q > s0.q))
     if nodes[-1].q == Q:
         found.append((nodes[-1], True))
     if not found:
@@ -278,8 +281,61 @@ def _near_pulloff(curve, Q):
     return Q < pull.q + 1e-3 * max(abs(pull.q), pull.error_scales()[QUANTITIES.index("q")])
 
 
-def _root_between(problem, s0, s1, Q):
-    """The solve at load Q between two points of the curve whose loads straddle it (Brent on log a)."""
+def _root_between(problem, s0, s1, Q, s2=None):
+    """The solve at load Q between two points of the curve whose loads straddle it.
+
+    First Newton at the load itself, on the mesh of s0, from the start
+    interpolated in log a between the two (through s2 too, when given): one
+    solve where a root search takes many. A root that Newton leaves the bracket for, or misses,
+    is searched for by Brent's method on log a instead.
+    """
+    near = dict(check=False, stability=False, mesh=s0.mesh)  # the search shares one discretisation
+    try:
+        sol = solve_at(problem, _interpolated_start(s0, s1, Q, s2), **near)
+    except CapbemError:
+        sol = None
+    if sol is not None and s0.a <= sol.a <= s1.a:
+        return sol
+    return _brent_between(problem, s0, s1, Q)
+
+
+def _interpolated_start(s0, s1, Q, s2=None):
+    """The start (a, delta, p0) where q meets Q between s0 and s1, interpolated in log a.
+
+    With a third point s2 of the curve, q is the parabola through the three,
+    which follows the curve into a fold that a secant would cut across;
+    delta and p0 are linear between s0 and s1.
+    """
+    x0, x1 = s0.start(), s1.start()
+    if not min(x0 + x1) > 0:
+        return x0
+    l0, l1 = math.log(s0.a), math.log(s1.a)
+    t = (Q - s0.q) / (s1.q - s0.q)
+    if s2 is not None and s2.a > 0:
+        t = _parabola_root((0.0, 1.0, (math.log(s2.a) - l0) / (l1 - l0)), (s0.q, s1.q, s2.q), Q, t)
+    return tuple(math.exp((1 - t) * math.log(v0) + t * math.log(v1)) for v0, v1 in zip(x0, x1))
+
+
+def _parabola_root(t, q, Q, fallback):
+    """The root in [0, 1] of the parabola through the points (t_k, q_k) minus Q; ``fallback`` if none."""
+    t0, t1, t2 = t
+    c0, c1, c2 = q
+    d01, d12 = (c1 - c0) / (t1 - t0), (c2 - c1) / (t2 - t1)
+    A = (d12 - d01) / (t2 - t0)
+    B = d01 - A * (t0 + t1)
+    C = c0 - Q - t0 * (d01 - A * t1)
+    if A == 0.0:
+        return fallback
+    disc = B * B - 4 * A * C
+    if not disc >= 0:
+        return fallback
+    roots = [(-B + sgn * math.sqrt(disc)) / (2 * A) for sgn in (1.0, -1.0)]
+    inside = [r for r in roots if 0.0 <= r <= 1.0]
+    return inside[0] if len(inside) == 1 else fallback
+
+
+def _brent_between(problem, s0, s1, Q):
+    """The root of q(a) = Q between s0 and s1 by Brent's method on log a."""
     seed = s0.start()
     near = dict(jacobian=s0.state.jacobian, mesh=s0.mesh)  # the search shares one discretisation
 
