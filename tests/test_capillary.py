@@ -119,6 +119,19 @@ def test_both_roots_in_the_non_unique_range(n):
         assert s.q == pytest.approx(Q, rel=1e-8)
 
 
+@pytest.mark.parametrize("n, fraction", [(1, 0.9999), (2, 0.9999), (2, 0.999)])
+def test_roots_near_the_fold_meet_their_estimates(n, fraction):
+    # near pull-off q is flat in a, so the final mesh's miss of the load moves a far: one Newton
+    # step onto the load left a 100-600 times its estimate here at tol 1e-4
+    Q = fraction * analytic.pulloff(n, K, V).Q
+    sols = equilibria_at_load(Problem(PowerProfile(n), "Q", Q, K=K, V=V, numerics=Numerics(tol=1e-4)))
+    refs = analytic.solve_load(Q, n, K, V)
+    assert len(sols) == len(refs) == 2
+    for s, r in zip(sols, refs):
+        assert abs(s.a / r.alpha - 1) <= s.error_estimate["a"]
+        assert abs(s.b / r.beta - 1) <= s.error_estimate["b"]
+
+
 def test_load_beyond_pulloff_raises_with_the_pulloff_force():
     ref = analytic.pulloff(1, K, V)
     prob = Problem(PowerProfile(1), "Q", 1.5 * ref.Q, K=K, V=V)

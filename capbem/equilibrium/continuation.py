@@ -17,10 +17,13 @@ import numpy as np
 
 from capbem.calculus.roots import find_root, minimise
 from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium
-from capbem.equilibrium.ladder import QUANTITIES, initial_state, solve_at
+from capbem.equilibrium.ladder import QUANTITIES, initial_state, slope_at, solve_at
+from capbem.equilibrium.residuals import check_residuals
 
 __all__ = ["Trace", "trace", "solve_at_radius", "root_solution", "find_pulloff", "bracketing_curve", "refine_pulloff", "equilibria_at_load",
            "default_range"]
+
+_TARGET_STEPS = 4  # Newton steps in a onto the load, at most
 
 
 @dataclass(frozen=True)
@@ -362,7 +365,8 @@ def root_solution(problem, sol, stable, control="Q", stiffness=None):
     dimensionless ``stiffness``). The final solve re-checks the residuals.
     """
     prob = problem.replace(control="alpha", value=sol.a, stiffness=None)
-    full = solve_at(prob, sol.start(), check=True, stability=False)
+    # only the solve returned is re-checked: the others are replaced
+    full = solve_at(prob, sol.start(), check=False, stability=False)
     prob, full, est = _onto_target(problem, prob, full, control, stiffness)
     tol = problem.numerics.tol
     for _ in range(3):
@@ -374,9 +378,9 @@ def root_solution(problem, sol, stable, control="Q", stiffness=None):
         if tighter >= prob.numerics.tol:
             break
         prob = prob.replace(numerics=dataclasses.replace(prob.numerics, tol=tighter))
-        full = solve_at(prob, full.start(), check=True, stability=False)
+        full = solve_at(prob, full.start(), check=False, stability=False)
         prob, full, est = _onto_target(problem, prob, full, control, stiffness)
-    return dataclasses.replace(full, stable=stable, error_estimate=est)
+    return dataclasses.replace(full, stable=stable, error_estimate=est, residuals=check_residuals(prob, full.state))
 
 
 def _onto_target(problem, prob, full, control, stiffness):
@@ -384,17 +388,29 @@ def _onto_target(problem, prob, full, control, stiffness):
 
     A load root is searched on the mesh of the bracket's end (one discretisation
     for the whole search), so on the final solve's own mesh q misses Q by up to
-    the discretisation error. One Newton step in a, with the slope of the
-    propagation on that mesh, removes the miss to second order; the step's
-    solve keeps the mesh. Approach roots are searched on their own meshes.
+    the discretisation error. A Newton step in a, with the slope dq/da of that
+    discretisation, removes the miss to second order; the step's solve keeps
+    the mesh. Near a fold the slope is small and one step is not enough: more
+    follow while the miss exceeds a tenth of the estimate of q and halves.
+    Approach roots are searched on their own meshes.
     """
-    est, slope = _propagate(prob, full, control, stiffness)
-    miss = full.q - problem.value
-    if control != "Q" or miss == 0.0 or not (math.isfinite(slope) and slope != 0.0):
-        return prob, full, est
-    prob = prob.replace(value=full.a - miss / slope)
-    full = solve_at(prob, full.start(), check=True, stability=False, jacobian=full.state.jacobian, mesh=full.mesh)
-    return prob, full, _propagate(prob, full, control, stiffness)[0]
+    if control == "Q":
+        scale_q = full.error_scales()[QUANTITIES.index("q")]
+        miss = full.q - problem.value
+        for _ in range(_TARGET_STEPS):
+            slope = slope_at(full) if miss != 0.0 else math.nan
+            if not (math.isfinite(slope) and slope != 0.0):
+                break
+            step = prob.replace(value=full.a - miss / slope)
+            moved = solve_at(step, full.start(), check=False, stability=False, jacobian=full.state.jacobian,
+                             mesh=full.mesh)
+            last, miss = miss, moved.q - problem.value
+            if abs(miss) > abs(last):
+                break  # the step overshot: the root before it is the nearer
+            prob, full = step, moved
+            if abs(miss) <= 0.1 * full.error_estimate["q"] * scale_q or abs(miss) > 0.5 * abs(last):
+                break
+    return prob, full, _propagate(prob, full, control, stiffness)
 
 
 def _control(sol, control, stiffness):
@@ -410,6 +426,7 @@ def _control(sol, control, stiffness):
 
 
 def _propagate(prob, full, control="Q", stiffness=None):
+    """The error estimate of a root of the control: the control's error carried into a, and on into the rest."""
     h = 1e-5 * full.a
     # the difference quotient on one discretisation: no mesh change enters the slope
     near = dict(check=False, stability=False, jacobian=full.state.jacobian, mesh=full.mesh)
@@ -428,4 +445,4 @@ def _propagate(prob, full, control="Q", stiffness=None):
         dx = abs(getattr(hi, name) - getattr(lo, name)) / (2 * h) * da
         scale = scale_q if name == "q" else abs(getattr(full, name))
         est[name] = max(est[name], dx / max(scale, 1e-300))
-    return est, slope
+    return est

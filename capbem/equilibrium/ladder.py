@@ -19,11 +19,12 @@ from capbem.bem.basis import RingBasis
 from capbem.bem.mesh import contact_mesh
 from capbem.equilibrium.newton import Evaluator, solve_state
 from capbem.equilibrium.residuals import check_residuals
-from capbem.equilibrium.stability import is_stable
+from capbem.equilibrium.stability import is_stable, load_slope
 from capbem.errors import ConvergenceError, NoEquilibrium
 from capbem.model import meniscus
 
-__all__ = ["Solution", "QUANTITIES", "DEGREES", "solve_at", "initial_state", "gamma_start", "mesh_delta"]
+__all__ = ["Solution", "QUANTITIES", "DEGREES", "solve_at", "initial_state", "gamma_start", "mesh_delta",
+           "slope_at"]
 
 QUANTITIES = ("a", "b", "p0", "c", "q", "fa")
 DEGREES = (2, 4, 6, 8, 10, 12, 14, 16, 20, 24, 28, 32)
@@ -244,6 +245,18 @@ def _climb(problem, start, jacobian=None, mesh=None):
 def _mesh(problem, a, b):
     """The ring mesh graded to the state (a, b), with the scene's ring count if it gives one."""
     return contact_mesh(problem.numerics.rings, mesh_delta(problem, a, b), origin_layers=_origin_layers(problem))
+
+
+def slope_at(sol):
+    """dq/da along the curve at fixed liquid at a contact-radius solve, on its own discretisation.
+
+    Implicit differentiation on the converged level (a few affine evaluations,
+    not the two solves of a difference quotient); NaN when unresolved.
+    """
+    prob = sol.problem
+    if not prob.effects.meniscus:
+        return math.nan
+    return load_slope(prob, _evaluator(prob, sol.mesh, sol.degree), sol.state)
 
 
 def _evaluator(problem, mesh, degree):

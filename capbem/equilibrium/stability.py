@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 
-__all__ = ["is_stable"]
+__all__ = ["is_stable", "load_slope"]
 
 
 def is_stable(problem, evaluator, state):
@@ -15,21 +15,30 @@ def is_stable(problem, evaluator, state):
     """
     if not problem.effects.meniscus:
         return True
-    try:
-        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            slope = _slope(problem, evaluator, state)
-    except (ArithmeticError, np.linalg.LinAlgError):
-        return None
+    slope = load_slope(problem, evaluator, state)
     return bool(slope > 0) if math.isfinite(slope) else None
 
 
+def load_slope(problem, evaluator, state):
+    """dq/da along the curve at fixed liquid, on the evaluator's discretisation; NaN when unresolved.
+
+    ``problem`` is the contact-radius control of the state (its equations are
+    those of the liquid alone).
+    """
+    try:
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            return _slope(problem, evaluator, state) / state.a
+    except (ArithmeticError, np.linalg.LinAlgError):
+        return math.nan
+
+
 def _slope(problem, evaluator, state):
-    """dq/da along the curve at fixed liquid, by implicit differentiation.
+    """dq/d(log a) along the curve at fixed liquid, by implicit differentiation.
 
     With x the free meniscus unknowns (log delta, and log p0 under the volume
     control) and F(a, x) = 0 the equations (1.2) [and (1.6)], the slope is
-    dq/da = q_a - q_x F_x^{-1} F_a. F_x and the a-derivatives are forward
-    differences on the converged state: two extra linear solves.
+    q_a - q_x F_x^{-1} F_a, derivatives in log a. F_x and the a-derivatives
+    are forward differences on the converged state: two extra linear solves.
     """
     a, p0 = state.a, state.p0
     d = state.b / a - 1.0
