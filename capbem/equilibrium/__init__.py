@@ -3,11 +3,12 @@
 Owns the residuals of (1.2), (1.6), (1.7) on one discretisation and their
 damped Newton loop (``newton``), the ladder of rising degree with its error
 estimate and the ``Solution`` it returns (``ladder``), the independent residual
-re-check (``residuals``), the sign of dq/da (``stability``), load curves, all
-roots at a load and the pull-off (``continuation``), the separated liquid
-bridge (``bridge``), the bridge and contact branches as one force-approach
-curve with approach and spring controls (``approach``) and the approach-retract
-path with its jumps (``path``). It may import ``capbem.bem``, ``capbem.model``,
+re-check (``residuals``), dq/da and its sign (``stability``), load curves, all
+roots at a load and the pull-off (``continuation``), the final solve at a root
+of a control with its error carried into the radius (``rootsolve``), the
+separated liquid bridge (``bridge``), the bridge and contact branches as one
+force-approach curve with approach and spring controls (``approach``) and the
+approach-retract path with its jumps (``path``). It may import ``capbem.bem``, ``capbem.model``,
 ``capbem.calculus`` and ``capbem.errors``, never ``capbem.series`` or
 ``capbem.reference``: the BEM answer must stay independent of what it is
 checked against.

@@ -26,7 +26,8 @@ import numpy as np
 from capbem.calculus.roots import find_root, minimise
 from capbem.errors import NoEquilibrium
 from capbem.equilibrium.bridge import bridge_at_radius, touchdown
-from capbem.equilibrium.continuation import root_solution, solve_at_radius
+from capbem.equilibrium.continuation import solve_at_radius
+from capbem.equilibrium.rootsolve import root_solution
 from capbem.equilibrium.ladder import Solution
 
 __all__ = ["CurvePoint", "ApproachCurve", "trace_approach", "equilibria_at_position", "equilibria_at_approach",
