@@ -23,6 +23,8 @@ from capbem.equilibrium.rootsolve import root_solution
 __all__ = ["Trace", "trace", "solve_at_radius", "find_pulloff", "bracketing_curve", "refine_pulloff", "equilibria_at_load",
            "default_range"]
 
+_STRIDE = 2  # a load control's bracketing curve traces every other point of its grid first
+
 
 @dataclass(frozen=True)
 class Trace:
@@ -87,7 +89,7 @@ def default_range(problem):
     return 1e-3 * b0, min(5.0 * b0, 0.5 * problem.profile.r_max)
 
 
-def trace(problem, lo=None, hi=None, points=60, stability=True, grid=None, refine=True):
+def trace(problem, lo=None, hi=None, points=60, stability=True, grid=None, refine=True, stride=1):
     """Trace q(a) on a geometric grid of ``points`` contact radii in [lo, hi].
 
     ``grid`` gives the contact radii explicitly instead. Without an upper
@@ -96,7 +98,8 @@ def trace(problem, lo=None, hi=None, points=60, stability=True, grid=None, refin
     Returns a :class:`Trace`; a failed point ends the trace with
     ``complete = False`` and the part traced. ``refine=False`` leaves the
     pull-off at the lowest traced point (``pulloff_refined`` False), for a
-    caller that refines it only when it needs it.
+    caller that refines it only when it needs it. ``stride`` traces only
+    every stride-th point of the grid and of its extensions (and their last).
     """
     auto = grid is None and hi is None
     if grid is not None:
@@ -107,7 +110,8 @@ def trace(problem, lo=None, hi=None, points=60, stability=True, grid=None, refin
         hi = dhi if hi is None else hi
     if not (0 < lo < hi):
         raise ValueError(f"contact-radius range must satisfy 0 < lo < hi, got [{lo}, {hi}]")
-    alphas = list(np.geomspace(lo, hi, points) if grid is None else np.sort(np.asarray(grid, dtype=float)))
+    alphas = _strided(list(np.geomspace(lo, hi, points) if grid is None else np.sort(np.asarray(grid, dtype=float))),
+                      stride)
     sols = []
     prev = None
     extensions = 0
@@ -125,10 +129,15 @@ def trace(problem, lo=None, hi=None, points=60, stability=True, grid=None, refin
         if i == len(alphas) and auto and len(sols) > 1 and sols[-1].q <= min(s.q for s in sols[:-1]) \
                 and extensions < 8 and 4.0 * a < problem.profile.r_max:
             # the load still falls at the end of the range: go on to the turning point
-            alphas += list(np.geomspace(a, 4.0 * a, max(6, points // 4) + 1)[1:])
+            alphas += _strided(list(np.geomspace(a, 4.0 * a, max(6, points // 4) + 1)), stride)[1:]
             extensions += 1
     pull, vanishing = _pulloff_from(problem, sols, refine)
     return Trace(tuple(sols), pull, True, "", vanishing, pulloff_refined=refine)
+
+
+def _strided(alphas, stride):
+    """Every stride-th of the contact radii, from the first, and the last."""
+    return alphas[::stride] + alphas[-1:] if (len(alphas) - 1) % stride else alphas[::stride]
 
 
 def _broken(problem, sols, a, exc):
@@ -180,18 +189,29 @@ def bracketing_curve(problem, points=24):
     Traced at a looser tolerance (max(tol, 1e-6)): it only brackets the roots;
     they, and the pull-off when a load comes near it, are refined at the full
     tolerance by :func:`equilibria_at_load`. Extended to the right until the
-    load exceeds ``problem.value``.
+    load exceeds ``problem.value``. Only every other point of the grid is
+    traced: a piece between two points holds at most one root unless it holds
+    the minimum, and the pieces beside the lowest point are what
+    :func:`equilibria_at_load` refines. A curve that breaks off is traced again
+    on the full grid, whose shorter steps may pass where the longer failed.
     """
-    Q = problem.value
     num = problem.numerics
     coarse = problem.replace(numerics=dataclasses.replace(num, tol=max(num.tol, 1e-6)))
-    lo = default_range(problem)[0]
-    curve = trace(coarse, lo, None, points, stability=False, refine=False)
+    curve = _bracketing(coarse, problem.value, points, _STRIDE)
+    if not curve.complete:
+        curve = _bracketing(coarse, problem.value, points, 1)
+    return curve
+
+
+def _bracketing(coarse, Q, points, stride):
+    """The bracketing curve of :func:`bracketing_curve` on every stride-th point of its grid."""
+    lo = default_range(coarse)[0]
+    curve = trace(coarse, lo, None, points, stability=False, refine=False, stride=stride)
     hi = curve.solutions[-1].a if curve.solutions else lo
     while (curve.complete and curve.solutions and curve.solutions[-1].q < Q and hi < 1e8 * lo
-           and hi * 4.0 < problem.profile.r_max):
+           and hi * 4.0 < coarse.profile.r_max):
         lo2, hi = hi, hi * 4.0
-        more = trace(coarse, lo2, hi, max(8, points // 4), stability=False, refine=False)
+        more = trace(coarse, lo2, hi, max(8, points // 4), stability=False, refine=False, stride=stride)
         curve = Trace(curve.solutions + more.solutions[1:], curve.pulloff, more.complete, more.message,
                       curve.pulloff_at_vanishing_contact, more.error, curve.pulloff_refined)
     return curve
@@ -285,18 +305,21 @@ def _near_pulloff(curve, Q):
 def _root_between(problem, s0, s1, Q, s2=None):
     """The solve at load Q between two points of the curve whose loads straddle it.
 
-    First Newton at the load itself, on the mesh of s0, from the start
-    interpolated in log a between the two (through s2 too, when given): one
-    solve where a root search takes many. A root that Newton leaves the bracket for, or misses,
-    is searched for by Brent's method on log a instead.
+    Newton at the load itself, on the mesh of s0: one solve where a root
+    search takes many. It starts where the parabola of q through s0, s1 (and
+    s2, when given) meets Q, and again, if that lands on another root, at the
+    end with the higher load: past a fold the root lies on that end's branch.
+    A root that Newton misses both times is searched for by Brent's method on
+    log a instead.
     """
     near = dict(check=False, stability=False, mesh=s0.mesh)  # the search shares one discretisation
-    try:
-        sol = solve_at(problem, _interpolated_start(s0, s1, Q, s2), **near)
-    except CapbemError:
-        sol = None
-    if sol is not None and s0.a <= sol.a <= s1.a:
-        return sol
+    for start in (_interpolated_start(s0, s1, Q, s2), max(s0, s1, key=lambda s: s.q).start()):
+        try:
+            sol = solve_at(problem, start, **near)
+        except CapbemError:
+            continue
+        if s0.a <= sol.a <= s1.a:
+            return sol
     return _brent_between(problem, s0, s1, Q)
 
 
