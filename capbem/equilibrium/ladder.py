@@ -19,12 +19,12 @@ from capbem.bem.basis import RingBasis
 from capbem.bem.mesh import contact_mesh
 from capbem.equilibrium.newton import Evaluator, solve_state
 from capbem.equilibrium.residuals import check_residuals
-from capbem.equilibrium.stability import is_stable, load_slope
+from capbem.equilibrium.stability import curve_derivatives, is_stable
 from capbem.errors import ConvergenceError, NoEquilibrium
 from capbem.model import meniscus
 
 __all__ = ["Solution", "QUANTITIES", "DEGREES", "solve_at", "initial_state", "gamma_start", "mesh_delta",
-           "slope_at"]
+           "derivatives_at"]
 
 QUANTITIES = ("a", "b", "p0", "c", "q", "fa")
 DEGREES = (2, 4, 6, 8, 10, 12, 14, 16, 20, 24, 28, 32)
@@ -247,16 +247,13 @@ def _mesh(problem, a, b):
     return contact_mesh(problem.numerics.rings, mesh_delta(problem, a, b), origin_layers=_origin_layers(problem))
 
 
-def slope_at(sol):
-    """dq/da along the curve at fixed liquid at a contact-radius solve, on its own discretisation.
+def derivatives_at(sol):
+    """d/da of b, p0, c, q and F_a along the curve at fixed liquid at a contact-radius solve, on its own discretisation.
 
     Implicit differentiation on the converged level (a few affine evaluations,
-    not the two solves of a difference quotient); NaN when unresolved.
+    not the two solves of a difference quotient); NaN where unresolved.
     """
-    prob = sol.problem
-    if not prob.effects.meniscus:
-        return math.nan
-    return load_slope(prob, _evaluator(prob, sol.mesh, sol.degree), sol.state)
+    return curve_derivatives(sol.problem, _evaluator(sol.problem, sol.mesh, sol.degree), sol.state)
 
 
 def _evaluator(problem, mesh, degree):

@@ -10,7 +10,7 @@ moves with a.
 import dataclasses
 import math
 
-from capbem.equilibrium.ladder import QUANTITIES, slope_at, solve_at
+from capbem.equilibrium.ladder import QUANTITIES, derivatives_at, solve_at
 from capbem.equilibrium.residuals import check_residuals
 
 __all__ = ["root_solution"]
@@ -61,7 +61,7 @@ def _onto_target(problem, prob, full, control, stiffness):
         scale_q = full.error_scales()[QUANTITIES.index("q")]
         miss = full.q - problem.value
         for _ in range(_TARGET_STEPS):
-            slope = slope_at(full) if miss != 0.0 else math.nan
+            slope = derivatives_at(full)["q"] if miss != 0.0 else math.nan
             if not (math.isfinite(slope) and slope != 0.0):
                 break
             step = prob.replace(value=full.a - miss / slope)
@@ -90,13 +90,9 @@ def _control(sol, control, stiffness):
 
 def _propagate(prob, full, control="Q", stiffness=None):
     """The error estimate of a root of the control: the control's error carried into a, and on into the rest."""
-    h = 1e-5 * full.a
-    # the difference quotient on one discretisation: no mesh change enters the slope
-    near = dict(check=False, stability=False, jacobian=full.state.jacobian, mesh=full.mesh)
-    lo = solve_at(prob.replace(value=full.a - h), full.start(), **near)
-    hi = solve_at(prob.replace(value=full.a + h), full.start(), **near)
+    slopes = _slopes(prob, full)
     _, dz = _control(full, control, stiffness)
-    slope = (_control(hi, control, stiffness)[0] - _control(lo, control, stiffness)[0]) / (2 * h)
+    slope = slopes["q"] if control == "Q" else slopes["c"] + (0.0 if stiffness is None else slopes["q"] / stiffness)
     da = dz / abs(slope) if slope != 0 else math.inf
     est = dict(full.error_estimate)
     est["a"] = da / full.a
@@ -104,8 +100,25 @@ def _propagate(prob, full, control="Q", stiffness=None):
     held = {"Q": "q", "C": "c" if stiffness is None else None}[control]
     # q is relative to the magnitudes of its dry and capillary parts, as in the solver (it crosses 0)
     scale_q = full.error_scales()[QUANTITIES.index("q")]
-    for name in (n for n in ("b", "p0", "c", "q", "fa") if n != held):
-        dx = abs(getattr(hi, name) - getattr(lo, name)) / (2 * h) * da
+    for name in (n for n in slopes if n != held):
+        dx = abs(slopes[name]) * da
         scale = scale_q if name == "q" else abs(getattr(full, name))
         est[name] = max(est[name], dx / max(scale, 1e-300))
     return est
+
+
+def _slopes(prob, full):
+    """d/da of b, p0, c, q and F_a along the curve at a root, on its own discretisation.
+
+    By implicit differentiation on the root's level; where that does not
+    resolve (no meniscus, a singular system), the difference quotient of two
+    solves on the root's mesh, so that no mesh change enters the slope.
+    """
+    slopes = derivatives_at(full)
+    if all(math.isfinite(v) for v in slopes.values()):
+        return slopes
+    h = 1e-5 * full.a
+    near = dict(check=False, stability=False, jacobian=full.state.jacobian, mesh=full.mesh)
+    lo = solve_at(prob.replace(value=full.a - h), full.start(), **near)
+    hi = solve_at(prob.replace(value=full.a + h), full.start(), **near)
+    return {name: (getattr(hi, name) - getattr(lo, name)) / (2 * h) for name in slopes}

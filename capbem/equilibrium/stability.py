@@ -1,10 +1,12 @@
-"""Stability of an equilibrium at fixed liquid: the sign of dq/da along the load curve."""
+"""Stability of an equilibrium at fixed liquid: the sign of dq/da along the load curve, and the slopes of the curve."""
 
 import math
 
 import numpy as np
 
-__all__ = ["is_stable", "load_slope"]
+__all__ = ["is_stable", "curve_derivatives"]
+
+_MOVING = ("b", "p0", "c", "q", "fa")  # the quantities that move with a along a curve
 
 
 def is_stable(problem, evaluator, state):
@@ -15,45 +17,56 @@ def is_stable(problem, evaluator, state):
     """
     if not problem.effects.meniscus:
         return True
-    slope = load_slope(problem, evaluator, state)
+    slope = curve_derivatives(problem, evaluator, state)["q"]
     return bool(slope > 0) if math.isfinite(slope) else None
 
 
-def load_slope(problem, evaluator, state):
-    """dq/da along the curve at fixed liquid, on the evaluator's discretisation; NaN when unresolved.
+def curve_derivatives(problem, evaluator, state):
+    """d/da of b, p0, c, q and F_a along the curve at fixed liquid, on the evaluator's discretisation.
 
-    ``problem`` is the contact-radius control of the state (its equations are
-    those of the liquid alone).
+    Implicit differentiation: with x the free meniscus unknowns (log delta,
+    and log p0 under the volume control) and F(a, x) = 0 the equations (1.2)
+    [and (1.6)], dx/d(log a) = -F_x^{-1} F_a, and a quantity X moves by
+    X_a + X_x dx/d(log a). F_x and the a-derivatives are forward differences on
+    the converged state: two extra linear solves. NaN where unresolved (a
+    singular F_x, values beyond double precision, no meniscus).
     """
-    try:
-        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            return _slope(problem, evaluator, state) / state.a
-    except (ArithmeticError, np.linalg.LinAlgError):
-        return math.nan
+    if problem.effects.meniscus:
+        try:
+            with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+                return _derivatives(problem, evaluator, state)
+        except (ArithmeticError, np.linalg.LinAlgError):
+            pass
+    return dict.fromkeys(_MOVING, math.nan)
 
 
-def _slope(problem, evaluator, state):
-    """dq/d(log a) along the curve at fixed liquid, by implicit differentiation.
-
-    With x the free meniscus unknowns (log delta, and log p0 under the volume
-    control) and F(a, x) = 0 the equations (1.2) [and (1.6)], the slope is
-    q_a - q_x F_x^{-1} F_a, derivatives in log a. F_x and the a-derivatives
-    are forward differences on the converged state: two extra linear solves.
-    """
+def _derivatives(problem, evaluator, state):
     a, p0 = state.a, state.p0
     d = state.b / a - 1.0
     h = 1e-7
+
+    def loads(aff):
+        # c, q and the dry load q_dry of an affine evaluation
+        r = aff.response
+        return np.array([r.c(p0), r.q(p0), r.q_dry])
+
     f0, aff0 = evaluator.residuals(a, d, p0)
-    q0 = aff0.response.q(p0)
+    x0 = loads(aff0)
     fa, affa = evaluator.residuals(a * (1 + h), d, p0)
-    cols = [(evaluator.residuals(a, d * (1 + h), p0)[0] - f0) / h]
-    qx = [(evaluator.affine(a, d * (1 + h)).response.q(p0) - q0) / h]
+    fd, affd = evaluator.residuals(a, d * (1 + h), p0)
+    cols = [(fd - f0) / h]
+    xx = [(loads(affd) - x0) / h]
     if problem.P0 is None:
         cols.append((evaluator.residuals(a, d, p0 * (1 + h), aff0)[0] - f0) / h)
-        qx.append(aff0.response.q_p * p0)
+        r = aff0.response
+        xx.append(np.array([r.c_p, r.q_p, 0.0]) * p0)  # exact: every load is affine in p0
     Fx = np.column_stack(cols)
     rhs = -(fa - f0) / h
     if not (np.all(np.isfinite(Fx)) and np.all(np.isfinite(rhs))):
-        return math.nan
+        return dict.fromkeys(_MOVING, math.nan)
     dx = np.linalg.solve(Fx, rhs)
-    return (affa.response.q(p0) - q0) / h + float(np.dot(qx, dx))
+    dc, dq, dq_dry = (loads(affa) - x0) / h + np.column_stack(xx) @ dx
+    dlog_p0 = float(dx[1]) if problem.P0 is None else 0.0
+    # per unit a, not log a; b = a (1 + delta)
+    return {"b": (state.b + a * d * float(dx[0])) / a, "p0": p0 * dlog_p0 / a, "c": dc / a, "q": dq / a,
+            "fa": (dq_dry - dq) / a}
