@@ -4,9 +4,10 @@ The curve is parametrised by the contact radius a, which increases
 monotonically along it, so the turning point of q (the pull-off force, where
 dq/da = 0) is passed without any special treatment. Each point is a
 tolerance-driven solve warm-started from its neighbour. A load control is
-answered from the traced curve: the curve is cut at its extrema into monotone
-pieces, and in each piece that straddles the load one root is found by Brent's
-method on a; the piece's slope gives the stability flag.
+answered from a traced curve: the curve is cut at its extrema into monotone
+pieces, and in each piece that straddles the load one root is found by Newton
+at the load (Brent's method on a where Newton leaves the piece); the piece's
+slope gives the stability flag.
 """
 
 import dataclasses

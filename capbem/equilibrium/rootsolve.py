@@ -23,7 +23,8 @@ def root_solution(problem, sol, stable, control="Q", stiffness=None):
 
     At a fixed load the contact radius is found from q(a) = Q, so an error dq
     in the load shifts it by da = dq / (dq/da), and every other quantity X by
-    (dX/da) da; the slopes come from two neighbouring solves. The same holds
+    (dX/da) da; the slopes come from implicit differentiation on the root's
+    discretisation (``ladder.derivatives_at``). The same holds
     for the approach control ("C": Z = c, or c + q/k on a spring of
     dimensionless ``stiffness``). The final solve re-checks the residuals.
     """
