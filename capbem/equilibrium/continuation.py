@@ -4,9 +4,10 @@ The curve is parametrised by the contact radius a, which increases
 monotonically along it, so the turning point of q (the pull-off force, where
 dq/da = 0) is passed without any special treatment. Each point is a
 tolerance-driven solve warm-started from its neighbour. A load control is
-answered from the traced curve: the curve is cut at its extrema into monotone
-pieces, and in each piece that straddles the load one root is found by Brent's
-method on a; the piece's slope gives the stability flag.
+answered from a traced curve: the curve is cut at its extrema into monotone
+pieces, and in each piece that straddles the load one root is found by Newton
+at the load (Brent's method on a where Newton leaves the piece); the piece's
+slope gives the stability flag.
 """
 
 import dataclasses
@@ -18,9 +19,12 @@ import numpy as np
 from capbem.calculus.roots import find_root, minimise
 from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium
 from capbem.equilibrium.ladder import QUANTITIES, initial_state, solve_at
+from capbem.equilibrium.rootsolve import root_solution
 
-__all__ = ["Trace", "trace", "solve_at_radius", "root_solution", "find_pulloff", "bracketing_curve", "refine_pulloff", "equilibria_at_load",
+__all__ = ["Trace", "trace", "solve_at_radius", "find_pulloff", "bracketing_curve", "refine_pulloff", "equilibria_at_load",
            "default_range"]
+
+_STRIDE = 2  # a load control's bracketing curve traces every other point of its grid first
 
 
 @dataclass(frozen=True)
@@ -86,7 +90,7 @@ def default_range(problem):
     return 1e-3 * b0, min(5.0 * b0, 0.5 * problem.profile.r_max)
 
 
-def trace(problem, lo=None, hi=None, points=60, stability=True, grid=None, refine=True):
+def trace(problem, lo=None, hi=None, points=60, stability=True, grid=None, refine=True, stride=1):
     """Trace q(a) on a geometric grid of ``points`` contact radii in [lo, hi].
 
     ``grid`` gives the contact radii explicitly instead. Without an upper
@@ -95,7 +99,8 @@ def trace(problem, lo=None, hi=None, points=60, stability=True, grid=None, refin
     Returns a :class:`Trace`; a failed point ends the trace with
     ``complete = False`` and the part traced. ``refine=False`` leaves the
     pull-off at the lowest traced point (``pulloff_refined`` False), for a
-    caller that refines it only when it needs it.
+    caller that refines it only when it needs it. ``stride`` traces only
+    every stride-th point of the grid and of its extensions (and their last).
     """
     auto = grid is None and hi is None
     if grid is not None:
@@ -106,7 +111,8 @@ def trace(problem, lo=None, hi=None, points=60, stability=True, grid=None, refin
         hi = dhi if hi is None else hi
     if not (0 < lo < hi):
         raise ValueError(f"contact-radius range must satisfy 0 < lo < hi, got [{lo}, {hi}]")
-    alphas = list(np.geomspace(lo, hi, points) if grid is None else np.sort(np.asarray(grid, dtype=float)))
+    alphas = _strided(list(np.geomspace(lo, hi, points) if grid is None else np.sort(np.asarray(grid, dtype=float))),
+                      stride)
     sols = []
     prev = None
     extensions = 0
@@ -124,10 +130,15 @@ def trace(problem, lo=None, hi=None, points=60, stability=True, grid=None, refin
         if i == len(alphas) and auto and len(sols) > 1 and sols[-1].q <= min(s.q for s in sols[:-1]) \
                 and extensions < 8 and 4.0 * a < problem.profile.r_max:
             # the load still falls at the end of the range: go on to the turning point
-            alphas += list(np.geomspace(a, 4.0 * a, max(6, points // 4) + 1)[1:])
+            alphas += _strided(list(np.geomspace(a, 4.0 * a, max(6, points // 4) + 1)), stride)[1:]
             extensions += 1
     pull, vanishing = _pulloff_from(problem, sols, refine)
     return Trace(tuple(sols), pull, True, "", vanishing, pulloff_refined=refine)
+
+
+def _strided(alphas, stride):
+    """Every stride-th of the contact radii, from the first, and the last."""
+    return alphas[::stride] + alphas[-1:] if (len(alphas) - 1) % stride else alphas[::stride]
 
 
 def _broken(problem, sols, a, exc):
@@ -179,18 +190,29 @@ def bracketing_curve(problem, points=24):
     Traced at a looser tolerance (max(tol, 1e-6)): it only brackets the roots;
     they, and the pull-off when a load comes near it, are refined at the full
     tolerance by :func:`equilibria_at_load`. Extended to the right until the
-    load exceeds ``problem.value``.
+    load exceeds ``problem.value``. Only every other point of the grid is
+    traced: a piece between two points holds at most one root unless it holds
+    the minimum, and the pieces beside the lowest point are what
+    :func:`equilibria_at_load` refines. A curve that breaks off is traced again
+    on the full grid, whose shorter steps may pass where the longer failed.
     """
-    Q = problem.value
     num = problem.numerics
     coarse = problem.replace(numerics=dataclasses.replace(num, tol=max(num.tol, 1e-6)))
-    lo = default_range(problem)[0]
-    curve = trace(coarse, lo, None, points, stability=False, refine=False)
+    curve = _bracketing(coarse, problem.value, points, _STRIDE)
+    if not curve.complete:
+        curve = _bracketing(coarse, problem.value, points, 1)
+    return curve
+
+
+def _bracketing(coarse, Q, points, stride):
+    """The bracketing curve of :func:`bracketing_curve` on every stride-th point of its grid."""
+    lo = default_range(coarse)[0]
+    curve = trace(coarse, lo, None, points, stability=False, refine=False, stride=stride)
     hi = curve.solutions[-1].a if curve.solutions else lo
     while (curve.complete and curve.solutions and curve.solutions[-1].q < Q and hi < 1e8 * lo
-           and hi * 4.0 < problem.profile.r_max):
+           and hi * 4.0 < coarse.profile.r_max):
         lo2, hi = hi, hi * 4.0
-        more = trace(coarse, lo2, hi, max(8, points // 4), stability=False, refine=False)
+        more = trace(coarse, lo2, hi, max(8, points // 4), stability=False, refine=False, stride=stride)
         curve = Trace(curve.solutions + more.solutions[1:], curve.pulloff, more.complete, more.message,
                       curve.pulloff_at_vanishing_contact, more.error, curve.pulloff_refined)
     return curve
@@ -242,14 +264,17 @@ def equilibria_at_load(problem, curve=None, points=24):
             and not any(sol is pull for sol in sols):
         nodes = sorted(sols + [pull], key=lambda s: s.a)
     found = []
-    for s0, s1 in zip(nodes[:-1], nodes[1:]):
+    for k, (s0, s1) in enumerate(zip(nodes[:-1], nodes[1:])):
         f0, f1 = s0.q - Q, s1.q - Q
         if f0 == 0.0:
             found.append((s0, s1.q > s0.q))
             continue
         if f0 * f1 > 0:
             continue
-        found.append((_root_between(problem, s0, s1, Q), s1.q > s0.q))
+        # the third point of the start's parabola lies beyond the lower end, toward a fold
+        j = k + 2 if s1.q < s0.q else k - 1
+        s2 = nodes[j] if 0 <= j < len(nodes) else None
+        found.append((_root_between(problem, s0, s1, Q, s2), s1.q > s0.q))
     if nodes[-1].q == Q:
         found.append((nodes[-1], True))
     if not found:
@@ -263,25 +288,79 @@ def equilibria_at_load(problem, curve=None, points=24):
 
 
 def _near_pulloff(curve, Q):
-    """Whether the load Q reaches the loads around the pull-off, where only its refined value decides.
+    """Whether the load Q comes near the lowest load of the curve, where only the refined pull-off decides.
 
-    An unrefined pull-off is the lowest traced point; the true minimum lies
-    between its neighbours, so a load above both of them has its roots on the
-    monotone pieces beyond, whatever the minimum is.
+    An unrefined pull-off is the lowest traced point i; the true minimum lies
+    between its neighbours and below it. A load above q_i crosses each of
+    the pieces [i - 1, i] and [i, i + 1] at most once, with a sign change at
+    its ends, wherever the minimum is; below q_i both roots can lie in one
+    piece, or none exist. The margin, 1e-3 of the scale of q, is far above the
+    error of the traced loads.
     """
     pull = curve.pulloff
     if pull is None:
         return False
-    if not curve.pulloff_refined and not curve.pulloff_at_vanishing_contact:
-        sols = curve.solutions
-        i = next((k for k, sol in enumerate(sols) if sol is pull), None)
-        if i is not None and 0 < i < len(sols) - 1:
-            return Q < max(sols[i - 1].q, sols[i + 1].q)
-    return Q < pull.q + 1e-3 * abs(pull.q)
+    return Q < pull.q + 1e-3 * max(abs(pull.q), pull.error_scales()[QUANTITIES.index("q")])
 
 
-def _root_between(problem, s0, s1, Q):
-    """The solve at load Q between two points of the curve whose loads straddle it (Brent on log a)."""
+def _root_between(problem, s0, s1, Q, s2=None):
+    """The solve at load Q between two points of the curve whose loads straddle it.
+
+    Newton at the load itself, on the mesh of s0: one solve where a root
+    search takes many. It starts where the parabola of q through s0, s1 (and
+    s2, when given) meets Q, and again, if that lands on another root, at the
+    end with the higher load: past a fold the root lies on that end's branch.
+    A root that Newton misses both times is searched for by Brent's method on
+    log a instead.
+    """
+    near = dict(check=False, stability=False, mesh=s0.mesh)  # the search shares one discretisation
+    for start in (_interpolated_start(s0, s1, Q, s2), max(s0, s1, key=lambda s: s.q).start()):
+        try:
+            sol = solve_at(problem, start, **near)
+        except CapbemError:
+            continue
+        if s0.a <= sol.a <= s1.a:
+            return sol
+    return _brent_between(problem, s0, s1, Q)
+
+
+def _interpolated_start(s0, s1, Q, s2=None):
+    """The start (a, delta, p0) where q meets Q between s0 and s1, interpolated in log a.
+
+    With a third point s2 of the curve, q is the parabola through the three,
+    which follows the curve into a fold that a secant would cut across;
+    delta and p0 are linear between s0 and s1.
+    """
+    x0, x1 = s0.start(), s1.start()
+    if not min(x0 + x1) > 0:
+        return x0
+    l0, l1 = math.log(s0.a), math.log(s1.a)
+    t = (Q - s0.q) / (s1.q - s0.q)
+    if s2 is not None and s2.a > 0:
+        t = _parabola_root((0.0, 1.0, (math.log(s2.a) - l0) / (l1 - l0)), (s0.q, s1.q, s2.q), Q, t)
+    return tuple(math.exp((1 - t) * math.log(v0) + t * math.log(v1)) for v0, v1 in zip(x0, x1))
+
+
+def _parabola_root(t, q, Q, fallback):
+    """The root in [0, 1] of the parabola through the points (t_k, q_k) minus Q; ``fallback`` if none."""
+    t0, t1, t2 = t
+    c0, c1, c2 = q
+    d01, d12 = (c1 - c0) / (t1 - t0), (c2 - c1) / (t2 - t1)
+    A = (d12 - d01) / (t2 - t0)
+    B = d01 - A * (t0 + t1)
+    C = c0 - Q - t0 * (d01 - A * t1)
+    if A == 0.0:
+        return fallback
+    disc = B * B - 4 * A * C
+    if not disc >= 0:
+        return fallback
+    roots = [(-B + sgn * math.sqrt(disc)) / (2 * A) for sgn in (1.0, -1.0)]
+    inside = [r for r in roots if 0.0 <= r <= 1.0]
+    return inside[0] if len(inside) == 1 else fallback
+
+
+def _brent_between(problem, s0, s1, Q):
+    """The root of q(a) = Q between s0 and s1 by Brent's method on log a."""
     seed = s0.start()
     near = dict(jacobian=s0.state.jacobian, mesh=s0.mesh)  # the search shares one discretisation
 
@@ -296,82 +375,3 @@ def _root_between(problem, s0, s1, Q):
         raise ConvergenceError(f"the equilibrium at Q = {Q:.6g} between a = {s0.a:.6g} and {s1.a:.6g}: "
                                f"{exc}") from None
     return solve_at_radius(problem, math.exp(la), seed, **near)
-
-
-def root_solution(problem, sol, stable, control="Q", stiffness=None):
-    """The final solve at a root of a control, with the error of a propagated from the control's.
-
-    At a fixed load the contact radius is found from q(a) = Q, so an error dq
-    in the load shifts it by da = dq / (dq/da), and every other quantity X by
-    (dX/da) da; the slopes come from two neighbouring solves. The same holds
-    for the approach control ("C": Z = c, or c + q/k on a spring of
-    dimensionless ``stiffness``). The final solve re-checks the residuals.
-    """
-    prob = problem.replace(control="alpha", value=sol.a, stiffness=None)
-    full = solve_at(prob, sol.start(), check=True, stability=False)
-    prob, full, est = _onto_target(problem, prob, full, control, stiffness)
-    tol = problem.numerics.tol
-    for _ in range(3):
-        if max(est.values()) <= tol or problem.numerics.degree is not None:
-            break
-        # a flat curve amplifies the control's error into the radius: tighten, but not below the
-        # ladder's accuracy floor (2e-13), which no solve can meet; past it the larger estimate stands
-        tighter = max(prob.numerics.tol * 0.5 * tol / max(est.values()), 1e-12)
-        if tighter >= prob.numerics.tol:
-            break
-        prob = prob.replace(numerics=dataclasses.replace(prob.numerics, tol=tighter))
-        full = solve_at(prob, full.start(), check=True, stability=False)
-        prob, full, est = _onto_target(problem, prob, full, control, stiffness)
-    return dataclasses.replace(full, stable=stable, error_estimate=est)
-
-
-def _onto_target(problem, prob, full, control, stiffness):
-    """(prob, full, estimate) with a load control's root moved onto the load on the final mesh.
-
-    A load root is searched on the mesh of the bracket's end (one discretisation
-    for the whole search), so on the final solve's own mesh q misses Q by up to
-    the discretisation error. One Newton step in a, with the slope of the
-    propagation on that mesh, removes the miss to second order; the step's
-    solve keeps the mesh. Approach roots are searched on their own meshes.
-    """
-    est, slope = _propagate(prob, full, control, stiffness)
-    miss = full.q - problem.value
-    if control != "Q" or miss == 0.0 or not (math.isfinite(slope) and slope != 0.0):
-        return prob, full, est
-    prob = prob.replace(value=full.a - miss / slope)
-    full = solve_at(prob, full.start(), check=True, stability=False, jacobian=full.state.jacobian, mesh=full.mesh)
-    return prob, full, _propagate(prob, full, control, stiffness)[0]
-
-
-def _control(sol, control, stiffness):
-    """The control's value at a solution, and its absolute error from the solution's estimates."""
-    scales = dict(zip(QUANTITIES, sol.error_scales()))
-    dq = sol.error_estimate["q"] * scales["q"]
-    if control == "Q":
-        return sol.q, dq
-    dc = sol.error_estimate["c"] * scales["c"]
-    if stiffness is None:
-        return sol.c, dc
-    return sol.c + sol.q / stiffness, dc + dq / stiffness
-
-
-def _propagate(prob, full, control="Q", stiffness=None):
-    h = 1e-5 * full.a
-    # the difference quotient on one discretisation: no mesh change enters the slope
-    near = dict(check=False, stability=False, jacobian=full.state.jacobian, mesh=full.mesh)
-    lo = solve_at(prob.replace(value=full.a - h), full.start(), **near)
-    hi = solve_at(prob.replace(value=full.a + h), full.start(), **near)
-    _, dz = _control(full, control, stiffness)
-    slope = (_control(hi, control, stiffness)[0] - _control(lo, control, stiffness)[0]) / (2 * h)
-    da = dz / abs(slope) if slope != 0 else math.inf
-    est = dict(full.error_estimate)
-    est["a"] = da / full.a
-    # the controlled quantity keeps its own estimate; the others move with a
-    held = {"Q": "q", "C": "c" if stiffness is None else None}[control]
-    # q is relative to the magnitudes of its dry and capillary parts, as in the solver (it crosses 0)
-    scale_q = full.error_scales()[QUANTITIES.index("q")]
-    for name in (n for n in ("b", "p0", "c", "q", "fa") if n != held):
-        dx = abs(getattr(hi, name) - getattr(lo, name)) / (2 * h) * da
-        scale = scale_q if name == "q" else abs(getattr(full, name))
-        est[name] = max(est[name], dx / max(scale, 1e-300))
-    return est, slope

@@ -19,11 +19,12 @@ from capbem.bem.basis import RingBasis
 from capbem.bem.mesh import contact_mesh
 from capbem.equilibrium.newton import Evaluator, solve_state
 from capbem.equilibrium.residuals import check_residuals
-from capbem.equilibrium.stability import is_stable
+from capbem.equilibrium.stability import curve_derivatives, is_stable
 from capbem.errors import ConvergenceError, NoEquilibrium
 from capbem.model import meniscus
 
-__all__ = ["Solution", "QUANTITIES", "DEGREES", "solve_at", "initial_state", "gamma_start", "mesh_delta"]
+__all__ = ["Solution", "QUANTITIES", "DEGREES", "solve_at", "initial_state", "gamma_start", "mesh_delta",
+           "derivatives_at"]
 
 QUANTITIES = ("a", "b", "p0", "c", "q", "fa")
 DEGREES = (2, 4, 6, 8, 10, 12, 14, 16, 20, 24, 28, 32)
@@ -244,6 +245,15 @@ def _climb(problem, start, jacobian=None, mesh=None):
 def _mesh(problem, a, b):
     """The ring mesh graded to the state (a, b), with the scene's ring count if it gives one."""
     return contact_mesh(problem.numerics.rings, mesh_delta(problem, a, b), origin_layers=_origin_layers(problem))
+
+
+def derivatives_at(sol):
+    """d/da of b, p0, c, q and F_a along the curve at fixed liquid at a contact-radius solve, on its own discretisation.
+
+    Implicit differentiation on the converged level (a few affine evaluations,
+    not the two solves of a difference quotient); NaN where unresolved.
+    """
+    return curve_derivatives(sol.problem, _evaluator(sol.problem, sol.mesh, sol.degree), sol.state)
 
 
 def _evaluator(problem, mesh, degree):
