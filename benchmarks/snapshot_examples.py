@@ -38,7 +38,7 @@ import sys
 import tempfile
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-IGNORED = {"elapsed_s"}
+IGNORED = {"elapsed_s", "seconds", "table_seconds", "family_seconds"}  # wall times
 LOADS = {"Q", "q", "Fa", "fa", "force", "pulloff", "pulloff_force", "dissipated_work"}
 PULLOFF_XATOL = 1e-7
 DIAGNOSTICS = {"error_estimate", "residuals", "iterations", "degree", "rings", "history", "evaluations",
@@ -158,6 +158,33 @@ def _parsed_table(text):
     return cols
 
 
+def differences(old, new, rtol, path=""):
+    """Every difference beyond ``rtol`` (relative; 0: exact), wall times aside."""
+    if isinstance(old, dict) and isinstance(new, dict):
+        if old.keys() != new.keys():
+            yield f"{path}: keys {sorted(old)} != {sorted(new)}"
+        for k in old.keys() & new.keys():
+            if k not in IGNORED:
+                yield from differences(old[k], new[k], rtol, f"{path}.{k}")
+    elif isinstance(old, list) and isinstance(new, list):
+        if len(old) != len(new):
+            yield f"{path}: {len(old)} items != {len(new)}"
+        for i, (a, b) in enumerate(zip(old, new)):
+            yield from differences(a, b, rtol, f"{path}[{i}]")
+    elif isinstance(old, (int, float)) and isinstance(new, (int, float)) and not isinstance(old, bool):
+        if abs(old - new) > rtol * max(abs(old), abs(new)):
+            yield f"{path}: {old!r} != {new!r}"
+    elif old != new:
+        yield f"{path}: {old!r} != {new!r}"
+
+
+def compare_exactly(old, new, rtol):
+    """differences over a scene's JSON and its written table (parsed, so that its timings are left aside)."""
+    for part, o, n in (("json", old.get("json"), new.get("json")),
+                       ("csv", _parsed_table(old.get("csv")), _parsed_table(new.get("csv")))):
+        yield from differences(o, n, rtol, part)
+
+
 def compare_within_tol(old, new):
     """within_tol over a scene's JSON and its written table."""
     tol = scene_tol(old)
@@ -195,8 +222,14 @@ def main():
     else:
         results = {s.name: run(s, args.cli_module) for s in scenes}
     if args.store:
+        target = args.store / "examples.json"
+        if target.exists():
+            print(f"{target} exists: store into another directory, or remove it first", file=sys.stderr)
+            return 2
         args.store.mkdir(parents=True, exist_ok=True)
-        (args.store / "examples.json").write_text(json.dumps(results, indent=1))
+        tmp = target.with_suffix(".json.tmp")
+        tmp.write_text(json.dumps(results, indent=1))
+        tmp.replace(target)  # whole or absent
         print(f"stored {len(results)} scenes in {args.store / 'examples.json'}")
         return 0
     bad = 0
@@ -204,7 +237,7 @@ def main():
         if args.within_tol:
             diffs = list(compare_within_tol(stored[name], results.get(name)))
         else:
-            diffs = list(differences(stored[name], results.get(name), args.rtol))
+            diffs = list(compare_exactly(stored[name], results.get(name) or {}, args.rtol))
         bad += bool(diffs)
         print(f"{name}: {'same' if not diffs else 'DIFFERENT'}")
         for d in diffs[:10]:
