@@ -59,7 +59,9 @@ def test_exact_interpolation_stays_the_default(tmp_path):
     assert s.input_profile.smoothing is None and s.input_profile.fit_rms == 0.0
     assert s.to_dict()["punch"] == {"profile": "table", "file": str(tmp_path / "t.csv")}
     r, f = paraboloid(41)
-    assert np.allclose(s.input_profile(r), f, rtol=1e-12, atol=0)
+    # at its nodes the interpolant gives the table back to rounding of the spline's evaluation (scipy 1.17
+    # returns 1e-28 rather than 0 at the apex), so relative to the profile's scale
+    assert np.allclose(s.input_profile(r), f, rtol=1e-12, atol=1e-14 * np.max(np.abs(f)))
 
 
 def test_a_dense_noisy_table_is_rejected_exactly_and_solved_smoothed(tmp_path, clean):
