@@ -83,3 +83,18 @@ def test_hertz_convergence_with_unweighted_rings(degree, power, slope_lo, slope_
     slope = -loglog_slope(ns, errs)
     assert slope_lo < slope < slope_hi
     assert errs[-1] < ceiling
+
+
+def test_the_cached_check_rows_equal_the_displacement_anywhere():
+    # the residual check's rows (midpoints, contact edge) are built once per mesh; they must give what
+    # ContactOperator.displacement gives at the same radii, with a meniscus and without
+    from capbem.bem.operator import contact_operator
+    from capbem.model.profiles import PowerProfile
+
+    op = contact_operator(RingBasis(graded_mesh(4, 2.0), 3, weighted=True))
+    for gamma in (None, 0.6):
+        resp = op.solve(PowerProfile(2), 0.13, gamma)
+        for _ in range(2):  # the second call takes the stored matrix
+            u = op.midpoint_displacement(resp, 2e-3)
+            assert np.allclose(u, op.displacement(resp, 2e-3, 0.13 * op.midpoints), rtol=1e-14, atol=0)
+        assert op.edge_displacement(resp, 2e-3) == pytest.approx(op.displacement(resp, 2e-3, [0.13])[0], rel=1e-14)

@@ -98,6 +98,7 @@ class ContactOperator:
         # int p_j r u_1 dr: the beta-independent half of the reciprocity volume
         self.edge_moment = edge[:, 1]
         self.edge_row = M[-1]
+        self._midpoint_matrix = None  # built by the first residual check on this mesh
 
     def _solve(self, rhs):
         lu, piv = self._lu
@@ -130,11 +131,28 @@ class ContactOperator:
         """Surface displacement u(r) anywhere, r in the same units as a."""
         r = np.asarray(r, dtype=float)
         rho = r.ravel() / response.a
-        M = self.basis.displacement_matrix(rho)
+        return self._at_rho(self.basis.displacement_matrix(rho), rho, response, p0).reshape(r.shape)
+
+    @property
+    def midpoints(self):
+        """rho midway between consecutive collocation points, where a residual check looks (units of a)."""
+        return 0.5 * (self.points[:-1] + self.points[1:])
+
+    def midpoint_displacement(self, response, p0):
+        """u(a rho) at :attr:`midpoints`; their matrix depends on the mesh alone and is built once."""
+        if self._midpoint_matrix is None:
+            self._midpoint_matrix = self.basis.displacement_matrix(self.midpoints)
+        return self._at_rho(self._midpoint_matrix, self.midpoints, response, p0)
+
+    def edge_displacement(self, response, p0):
+        """u(a), from the collocation row of the contact edge."""
+        return float(self._at_rho(self.edge_row[None, :], np.ones(1), response, p0)[0])
+
+    def _at_rho(self, M, rho, response, p0):
         u = M @ response.coef(p0)
         if response.gamma:
             u = u - p0 * disk_displacement(rho, 1.0 / response.gamma)
-        return (response.a * u).reshape(r.shape)
+        return response.a * u
 
     def annulus_edge_displacement(self, beta):
         """u(b) - u(a) of a unit uniform pressure on the disk of radius beta (units of a): 4 (D(beta) - D(1))."""

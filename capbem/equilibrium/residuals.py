@@ -38,9 +38,8 @@ def _residuals(problem, state):
     prof = problem.profile
     out = {}
     # midway between consecutive collocation points, where the residual is largest
-    pts = op.points
-    rho = 0.5 * (pts[:-1] + pts[1:])
-    u = op.displacement(resp, p0, a * rho)
+    rho = op.midpoints
+    u = op.midpoint_displacement(resp, p0)
     target = state.c - prof(a * rho)
     out["contact"] = float(np.max(np.abs(u - target)) / max(abs(state.c), np.max(np.abs(target)), 1e-300))
     out["edge"] = float(abs(op.pressure(resp, p0, np.array([a]))[0] + p0) / max(p0, abs(resp.q_dry) / (a * a), 1e-300))
@@ -56,7 +55,7 @@ def _residuals(problem, state):
     if problem.effects.meniscus:
         rr = a + (b - a) * x
         if problem.effects.outer_deformation:
-            u_a = op.displacement(resp, p0, np.array([a]))[0]
+            u_a = op.edge_displacement(resp, p0)
             u_b = op.displacement(resp, p0, np.array([b]))[0]
             h = gap(prof, a, rr, op.displacement(resp, p0, rr), u_a)
             # u(b) - u(a) differenced first: this rounding is the one the residual was always reported with
