@@ -18,7 +18,6 @@ import numpy as np
 from capbem.apps.executors import results
 from capbem.apps.output import replace_atomically
 from capbem.errors import CapbemError
-from capbem.rough.family import LawFamily
 
 __all__ = ["rough_output", "table_map", "TableStore"]
 
@@ -44,6 +43,8 @@ class TableStore:
         path = self.path(name, tol)
         if not os.path.exists(path):
             return None
+        from capbem.rough.family import LawFamily  # here: every CLI run imports this module, few read tables
+
         try:
             with np.load(path, allow_pickle=False) as arrays:
                 family = LawFamily.from_arrays(dict(arrays))
