@@ -540,3 +540,15 @@ def test_fuzzed_invalid_scenes_exit_2(capsys, tmp_path, scene):
     out, err = capsys.readouterr()
     assert code == 2, (scene, out, err)
     assert out == "" and err.startswith("capbem: SceneError: ")
+
+
+def test_a_plain_solve_loads_no_rough_surface_code():
+    # a cold `capbem solve` pays for what it imports: the rough-surface layer brings scipy.interpolate (0.5 s)
+    import subprocess
+    import sys
+
+    code = ("import sys\nfrom capbem.apps.cli import main\n"
+            f"main(['solve', {str(Path(__file__).parents[1] / 'examples' / 'paper_fig2.toml')!r}])\n"
+            "print(sorted(m for m in sys.modules if m.startswith(('capbem.rough', 'scipy.interpolate'))))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip().splitlines()[-1] == "[]"
