@@ -113,9 +113,11 @@ def test_several_humidities_share_one_family_and_match_their_own_tables(caches, 
         q1, q2 = law.evaluate(c)[0], own.evaluate(c)[0]
         scale = own.table.q_scale * summit.force_unit
         assert np.max(np.abs(q1 - q2) / np.maximum(np.abs(q2), scale)) <= 2e-6
-    # fewer than FAMILY_FROM Kelvin parameters: a table per summit
-    two = rough_api.build_laws(needs[:2])
-    assert all(law.family is None for law in two.values())
+    # fewer than FAMILY_FROM Kelvin parameters: the family while this process holds one that covers them,
+    # else a table per summit
+    assert all(law.family is not None for law in rough_api.build_laws(needs[:2]).values())
+    monkeypatch.setattr(rough_api, "_FAMILIES", {})
+    assert all(law.family is None for law in rough_api.build_laws(needs[:2]).values())
 
 
 @pytest.fixture(scope="module")
@@ -221,6 +223,7 @@ def test_a_humidity_sweep_through_the_family_equals_its_one_humidity_tables(tmp_
     assert len(rough_api._FAMILIES) == 1
     monkeypatch.setattr(rough_api, "FAMILY_FROM", 4)
     monkeypatch.setattr(rough_api, "_CACHE", {})
+    monkeypatch.setattr(rough_api, "_FAMILIES", {})
     own = capbem.sweep(str(scene)).rows
     for a, b in zip(through, own):
         assert a[:4] == b[:4] and a[5:8] == b[5:8]  # law, RH, h_K, its flag; separation, end flag, flooding

@@ -115,7 +115,10 @@ def build_laws(needs, map_tasks=None, tol=1e-6, store=None):
 
 
 def _family_laws(reach, map_tasks, tol, store):
-    """{(name, Summit): law} of the tabulated laws needed at FAMILY_FROM or more Kelvin parameters (any, with a store).
+    """{(name, Summit): law} of the tabulated laws that a family serves.
+
+    That is every law a family of this process or of the store covers, and
+    otherwise those needed at FAMILY_FROM or more Kelvin parameters (any, with a store).
 
     One LawFamily per law serves them all: this process's, else the store's,
     else one built over the union of the need (reference approach up to half
@@ -126,11 +129,13 @@ def _family_laws(reach, map_tasks, tol, store):
     for name in TABULATED:
         mine = {s: c for (n, s), c in reach.items() if n == name}
         scaled = {s: kelvin_parameter(*s.paper(), s.cos_theta) for s in mine}
-        if not mine or (store is None and len({m for m, _ in scaled.values()}) < FAMILY_FROM):
+        if not mine:
             continue
         need = {s: (m, max(mine[s] / s.length, 0.0) / l2) for s, (m, l2) in scaled.items()}
         family = _covering(name, tol, store, need.values())
         if family is None:
+            if store is None and len({m for m, _ in scaled.values()}) < FAMILY_FROM:
+                continue
             family = _grown(name, tol, store, need.values(), map_tasks)
         out.update({(name, s): family_law(name, s, family) for s in mine})
     return out
