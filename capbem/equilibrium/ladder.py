@@ -5,9 +5,10 @@ discretisations of rising polynomial degree on one graded mesh. The pressure
 converges geometrically in the degree (the basis carries the edge
 singularity, the mesh grading the nearby singularity at r = b), so with three
 successive levels x_{k-2}, x_{k-1}, x_k the error of x_k is estimated as
-|x_k - x_{k-1}|**2 / |x_{k-1} - x_{k-2}| (the geometric tail, Aitken), reported
-with a safety factor 2. The sequence stops when this estimate is below ``tol``
-for a, b, p0, c, q and F_a.
+|x_k - x_{k-1}| times the contraction per level (the geometric tail, Aitken),
+reported with a safety factor 2. The contraction is one for the discretisation,
+shared by a, b, p0, c, q and F_a (see :func:`_tail_estimates`). The sequence
+stops when this estimate is below ``tol`` for all of them.
 """
 
 from dataclasses import dataclass, field
@@ -31,6 +32,7 @@ DEGREES = (2, 4, 6, 8, 10, 12, 14, 16, 20, 24, 28, 32)
 # the geometric-tail estimate runs 1.1-1.5 times below the true error in the
 # cross-check against the series (benchmarks/accuracy_vs_time.py); reported x2
 _SAFETY = 2.0
+_BAND = 10.0  # the estimate promises the true error within this factor, over and under
 _FLOOR = 2e-13  # Newton stops at relative residuals ~1e-13 (times the conditioning): the accuracy floor
 _LOCATE = 1e-7  # residual floor, relative, of the solve that only locates the state for its mesh
 
@@ -165,15 +167,35 @@ def _error_scales(state):
     ])
 
 
-def _estimate(x2, x1, x0, scale):
-    """Geometric-tail error estimate of the newest value x0 from three levels."""
-    d1 = abs(x0 - x1)
-    d2 = abs(x1 - x2)
-    scale = max(scale, 1e-300)
-    if d2 <= _FLOOR * scale:
-        return max(d1, _FLOOR * scale) / scale
-    ratio = min(d1 / d2, 1.0)
-    return max(_SAFETY * d1 * ratio, _FLOOR * scale) / scale
+def _tail_estimates(values, scales):
+    """Geometric-tail error estimates of the newest of three levels, relative, one per quantity.
+
+    Every quantity is a functional of one discretised pressure, so the levels
+    contract at one rate: the median over the quantities of their own ratios
+    |x_k - x_{k-1}| / |x_{k-1} - x_{k-2}|. A single quantity's ratio is a poor
+    measure of it: a pre-asymptotic lowest level makes it too large, and an error
+    that changes sign between levels makes its middle level agree with the newest
+    by chance, and the ratio far too small (an under-estimate, a wrong answer).
+    A quantity whose own ratio lies more than the factor the estimate promises
+    (_BAND) below the shared rate does not follow the tail: it takes no credit for
+    contraction, and its estimate is its last difference.
+    """
+    x2, x1, x0 = values[-3:]
+    scales = np.maximum(scales, 1e-300)
+    d1 = np.abs(x0 - x1) / scales
+    d2 = np.abs(x1 - x2) / scales
+    with np.errstate(divide="ignore", invalid="ignore"):
+        own = np.minimum(d1 / d2, 1.0)
+    resolved = (d1 > _FLOOR) & (d2 > 0)
+    rate = float(np.median(own[resolved])) if resolved.any() else None
+    est = np.empty(len(d1))
+    for i, (last, own_i) in enumerate(zip(d1, own)):
+        if d2[i] <= _FLOOR:
+            est[i] = max(last, _FLOOR)
+            continue
+        r = own_i if rate is None else rate
+        est[i] = max(_SAFETY * last * (1.0 if own_i < r / _BAND else r), _FLOOR)
+    return est
 
 
 def _estimates(problem, values, scales, factor=1.0):
@@ -182,8 +204,7 @@ def _estimates(problem, values, scales, factor=1.0):
     From two, the difference of the last value from the other, times ``factor``.
     """
     if len(values) >= 3:
-        est = {q: _estimate(values[-3][i], values[-2][i], values[-1][i], scales[i])
-               for i, q in enumerate(QUANTITIES)}
+        est = dict(zip(QUANTITIES, (float(e) for e in _tail_estimates(values, scales))))
     else:
         est = {q: max(factor * abs(values[-1][i] - values[-2][i]), _FLOOR * scales[i]) / max(scales[i], 1e-300)
                for i, q in enumerate(QUANTITIES)}
