@@ -1,24 +1,28 @@
-"""The error estimate is honest: below tol, and within a factor 10 of the true error.
+"""The error estimate is honest: below tol, and within a factor 10 of the true error, over and under.
 
 True errors against the corrected series (capbem.analytic, audited in
-docs/errata.md). benchmarks/accuracy_vs_time.py checks the same on 36 cases.
+docs/errata.md). benchmarks/accuracy_vs_time.py checks the same on its 40 rows;
+here they are checked quantity by quantity, and on the roots of a load near
+pull-off, whose radius carries the estimate of the load alone.
 Below ~1e-12 the true error is rounding, and only the first condition is asked.
 """
 
 import pytest
 
 from capbem.series import equilibria as analytic
+from capbem.equilibrium.continuation import equilibria_at_load
 from capbem.model.problem import Numerics, Problem
 from capbem.model.profiles import PowerProfile
-from capbem.equilibrium.ladder import initial_state, solve_at
+from capbem.equilibrium.ladder import QUANTITIES, initial_state, solve_at
 
 K = V = 1e-4
 FLOOR = 1e-12
+# the cases of benchmarks/accuracy_vs_time.py (CASES, TOLS)
+BENCHMARK = [(n, alpha) for n in (1, 2, 3) for alpha in (0.03, 0.1, 0.3)] + [(2, 0.13)]
 
 
-@pytest.mark.parametrize("n,alpha", [(1, 0.1), (2, 0.3), (3, 0.1)])
-@pytest.mark.parametrize("tol", [1e-4, 1e-7, 1e-10])
-def test_estimate_is_honest(n, alpha, tol):
+def _alpha_errors(n, alpha, tol):
+    """(true, estimate) per quantity b, p0, c, q, F_a of a contact-radius solve, true from the series."""
     prob = Problem(PowerProfile(n), "alpha", alpha, K=K, V=V, numerics=Numerics(tol=tol))
     sol = solve_at(prob, initial_state(prob, alpha), check=False, stability=False)
     ref = analytic.solve_alpha(alpha, n, K, V)
@@ -26,9 +30,50 @@ def test_estimate_is_honest(n, alpha, tol):
     scale = {"b": sol.b, "p0": sol.p0, "fa": abs(sol.fa),
              "c": abs(r.c_dry) + abs(sol.p0 * r.c_p), "q": abs(r.q_dry) + abs(sol.p0 * r.q_p)}
     vals = {"b": ref.beta, "p0": ref.P0, "c": ref.C, "q": ref.Q, "fa": ref.Fa}
-    true = max(abs(getattr(sol, k) - vals[k]) / scale[k] for k in vals)
-    est = max(sol.error_estimate[k] for k in vals)
+    return {k: (abs(getattr(sol, k) - vals[k]) / scale[k], sol.error_estimate[k]) for k in vals}
+
+
+def _honest(true, est):
+    return est <= 10 * true and (true <= FLOOR or true / 10 <= est)
+
+
+@pytest.mark.parametrize("n,alpha", [(1, 0.1), (2, 0.3), (3, 0.1)])
+@pytest.mark.parametrize("tol", [1e-4, 1e-7, 1e-10])
+def test_estimate_is_honest(n, alpha, tol):
+    errors = _alpha_errors(n, alpha, tol)
+    true = max(t for t, _ in errors.values())
+    est = max(e for _, e in errors.values())
     assert true <= tol
     assert est <= tol
     if true > FLOOR:
         assert true / 10 <= est <= 10 * true
+
+
+@pytest.mark.parametrize("n,alpha", BENCHMARK)
+@pytest.mark.parametrize("tol", [1e-4, 1e-6, 1e-8, 1e-10])
+def test_each_estimate_is_honest_on_the_benchmark_rows(n, alpha, tol):
+    # each quantity on its own: a load root carries the estimate of q alone into its radius, so
+    # an estimate that is honest only as the largest of the six would not do (n = 2, alpha = 0.13
+    # at tol 1e-6 reported 3.2e-8 for a true 2.2e-9 before the rate was shared)
+    for name, (true, est) in _alpha_errors(n, alpha, tol).items():
+        assert true <= tol, name
+        assert _honest(true, est), (name, true, est)
+
+
+@pytest.mark.parametrize("n", [1, 2])
+@pytest.mark.parametrize("fraction", [0.999, 0.9999])
+@pytest.mark.parametrize("tol", [1e-4, 1e-6])
+def test_roots_near_pulloff_are_estimated_within_ten_over_and_under(n, fraction, tol):
+    # near the fold dq/da is small, and the radius's estimate is the load's divided by it: for
+    # n = 1 at 0.999 pull-off the levels of q agreed by chance, and the stable root's a was
+    # reported at 6.3e-12 for a true 3.1e-9. True values: the series (capbem.series solve_load).
+    Q = fraction * analytic.pulloff(n, K, V).Q
+    sols = equilibria_at_load(Problem(PowerProfile(n), "Q", Q, K=K, V=V, numerics=Numerics(tol=tol)))
+    refs = analytic.solve_load(Q, n, K, V)
+    assert len(sols) == len(refs) == 2
+    for s, r in zip(sols, refs):
+        scale = dict(zip(QUANTITIES, s.error_scales()))
+        vals = {"a": r.alpha, "b": r.beta, "p0": r.P0, "c": r.C, "fa": r.Fa}
+        true = {k: abs(getattr(s, k) - v) / scale[k] for k, v in vals.items()}
+        assert _honest(true["a"], s.error_estimate["a"]), (true["a"], s.error_estimate["a"])
+        assert _honest(max(true.values()), max(s.error_estimate[k] for k in vals))
