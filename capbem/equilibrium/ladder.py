@@ -29,8 +29,8 @@ __all__ = ["Solution", "QUANTITIES", "DEGREES", "solve_at", "initial_state", "ga
 
 QUANTITIES = ("a", "b", "p0", "c", "q", "fa")
 DEGREES = (2, 4, 6, 8, 10, 12, 14, 16, 20, 24, 28, 32)
-# the geometric-tail estimate runs 1.1-1.5 times below the true error in the
-# cross-check against the series (benchmarks/accuracy_vs_time.py); reported x2
+# the geometric-tail estimate with the shared rate runs up to ~3 times below the true error
+# (each quantity of the rows of benchmarks/accuracy_vs_time.py, against the series); reported x2
 _SAFETY = 2.0
 _BAND = 10.0  # the estimate promises the true error within this factor, over and under
 _FLOOR = 2e-13  # Newton stops at relative residuals ~1e-13 (times the conditioning): the accuracy floor
