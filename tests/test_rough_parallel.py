@@ -31,6 +31,7 @@ def cache(monkeypatch):
     """An empty table cache for the test (the tables are cached for the life of the process)."""
     fresh = {}
     monkeypatch.setattr(rough_api, "_CACHE", fresh)
+    monkeypatch.setattr(rough_api, "_FAMILIES", {})  # a family left by another test would serve these laws
     return fresh
 
 
@@ -46,6 +47,7 @@ def serial(tmp_path_factory):
     with pytest.MonkeyPatch.context() as mp:
         fresh = {}
         mp.setattr(rough_api, "_CACHE", fresh)
+        mp.setattr(rough_api, "_FAMILIES", {})
         rows = capbem.sweep(str(scene)).rows
         assert main(["sweep", str(scene), "-o", str(folder / "serial.csv")]) == 0  # the tables are cached now
         return scene, tables(fresh), rows, (folder / "serial.csv").read_bytes()
