@@ -112,19 +112,25 @@ def _curve():
 
 
 def _map_points(count=6):
-    """``count`` points of examples/maps/n1_QK.toml along its diagonal, as `capbem map` evaluates them."""
-    from capbem.apps.maps import evaluate_point
+    """(``count`` points of examples/maps/n1_QK.toml along its diagonal, all its points), as `capbem map` runs them.
+
+    On the diagonal no two points share a K, so none shares another's bracketing curve; the whole map
+    has 12 points per K, which share theirs (capbem.apps.maps._shared_curve). Both start from empty caches.
+    """
+    import capbem.apps.maps as maps
     from capbem.scene.scene import load_scene
 
     scene = load_scene(os.path.join(os.path.dirname(__file__), "..", "examples", "maps", "n1_QK.toml"))
     xs, ys = scene.map.x.values(), scene.map.y.values()
     picks = np.linspace(0, len(xs) - 1, count).round().astype(int)
 
-    def run():
+    def run(points):
         _fresh_operators()
-        return [evaluate_point(scene, xs[i], ys[i]) for i in picks]
+        maps._SHARED.clear()
+        return [maps.evaluate_point(scene, x, y) for x, y in points]
 
-    return run, len(xs) * len(ys)
+    every = [(x, y) for y in ys for x in xs]
+    return (lambda: run([(xs[i], ys[i]) for i in picks])), (lambda: run(every)), len(every)
 
 
 def goals_table(repeat):
@@ -148,11 +154,13 @@ def goals_table(repeat):
     row("the same, tol 1e-3", "10 ms", lambda: _solve_radius(1e-3), 0.3e-3)
     row("load control with every root (n = 2, Q = 0, tol 1e-6)", "496 ms", _load_control, 20e-3)
     row("100-point curve with its pull-off, tol 1e-6 (n = 2)", "1.1 s", _curve, 0.1, unit="s")
-    run, total = _map_points()
-    t = row("map point (exact + simplified at a load), examples/maps/n1_QK.toml, 6 of its points", "0.8 s",
-            run, 20e-3, per=6, unit="s")
-    rows.append(f"| the whole map, {total} points serial (extrapolated from the above) | 113 s | "
-                f"{t * total:.3g} s | <= 5 s | {'yes' if t * total <= 5 else 'no'} |")
+    diagonal, whole, total = _map_points()
+    row("map point (exact + simplified at a load), examples/maps/n1_QK.toml, 6 of its points, no two "
+        "with the same K", "0.8 s", diagonal, 20e-3, per=6, unit="s")
+    t = row(f"the whole map, {total} points serial (the 12 points of each K share their bracketing curve)",
+            "113 s", whole, 5.0, unit="s")
+    rows.append(f"| the same, per point | 0.8 s | {1e3 * t / total:.3g} ms | <= 20 ms | "
+                f"{'yes' if t / total <= 20e-3 else 'no'} |")
     head = ["| work | at the issue's start | now (median) | goal | met |", "|---|---|---|---|---|"]
     return "\n".join(head + rows)
 

@@ -343,3 +343,24 @@ def test_bad_quantity_axes_are_scene_errors(x, y, key, words):
     with pytest.raises(SceneError) as info:
         Scene.from_dict(kelvin_map(x, y))
     assert info.value.key == key and key in str(info.value) and words in str(info.value), str(info.value)
+
+
+def test_points_along_a_load_axis_share_one_curve_and_find_their_own_roots(tmp_path, monkeypatch):
+    # the points of one K share the bracketing curve traced to the axis' largest load; a curve traced to a
+    # larger load begins with each point's own, so every row equals the one the point computes alone
+    import capbem.apps.maps as maps
+
+    q = {"quantity": "Q", "range": [-5e-4, 3e-3], "count": 4, "spacing": "linear"}
+    k = {"quantity": "K", "range": [5e-5, 1e-4], "count": 2, "spacing": "log"}
+    path = tmp_path / "q.toml"
+    path.write_text(toml_text(q, k, ["alpha", "q", "fa_rel_diff", "p0_rel_diff"]))
+    from capbem.scene.scene import load_scene
+
+    scene = load_scene(path)
+    monkeypatch.setattr(maps, "_SHARED", {})
+    run_map(scene, tmp_path / "shared.csv", workers=1)
+    assert len(maps._SHARED) == 4  # two K, exact and simplified
+    monkeypatch.setattr(maps, "_shared_curve", lambda *args: None)
+    run_map(scene, tmp_path / "alone.csv", workers=1)
+    shared, alone = (read_map(tmp_path / f)[1] for f in ("shared.csv", "alone.csv"))
+    assert shared == alone and sum(r["status"] == "ok" for r in shared) >= 6

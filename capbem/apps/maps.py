@@ -49,7 +49,7 @@ import time
 
 from capbem.apps.executors import Progress, results
 from capbem.apps.output import refuse_existing, write_text
-from capbem.errors import ConvergenceError, NoEquilibrium, SceneError
+from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium, SceneError
 from capbem.model.units import quantity, scene_key
 from capbem.scene.sections import record_solves
 
@@ -104,11 +104,15 @@ def _point(scene, x, y):
     return scene.map_problem(x, y, point=point), point.scaling
 
 
-def stable_solution(problem):
-    """The BEM equilibrium of a problem; under a load control the stable one (the larger radius of several)."""
-    from capbem.api.run import bem_solutions
+def stable_solution(problem, curve=None):
+    """The BEM equilibrium of a problem; under a load control the stable one (the larger radius of several).
 
-    sols = bem_solutions(problem)
+    ``curve``: a bracketing curve of the same problem traced to this load or a larger one (:func:`_shared_curve`).
+    """
+    from capbem.api.run import bem_solutions
+    from capbem.equilibrium.continuation import equilibria_at_load
+
+    sols = bem_solutions(problem) if curve is None else equilibria_at_load(problem, curve)
     if problem.control != "Q":
         return sols[0]
     stable = [s for s in sols if s.stable is not False]
@@ -116,6 +120,39 @@ def stable_solution(problem):
         raise NoEquilibrium(f"no stable equilibrium at {problem.control} = {problem.value:.6g} "
                             f"({len(sols)} unstable)")
     return max(stable, key=lambda s: s.a)
+
+
+_SHARED = {}  # repr(the problem at its load axis' largest load) -> its bracketing curve, the newest _SHARED_MAX
+_SHARED_MAX = 32
+
+
+def _shared_curve(scene, x, y, outer_deformation):
+    """The bracketing curve that the points of a load axis share, or None (no load axis, dry, or it broke off).
+
+    It is traced once, at the axis' largest load, for every point that differs
+    only in its load. Its segments do not depend on the load, so each point's own
+    curve is its beginning, and each point's roots are the ones it would find alone
+    (:func:`capbem.equilibrium.continuation.bracketing_curve`). A curve that breaks
+    off is not shared, since a point's own curve is then traced again on the full grid.
+    """
+    from capbem.equilibrium.continuation import bracketing_curve
+
+    axis = next((name for name, ax in (("x", scene.map.x), ("y", scene.map.y))
+                 if ax.quantity == scene_key(scene.units, "Q")), None)
+    if axis is None:
+        return None
+    top = max(getattr(scene.map, axis).values())
+    problem = _point(scene, top, y)[0] if axis == "x" else _point(scene, x, top)[0]
+    if problem.control != "Q" or not problem.effects.meniscus:
+        return None
+    problem = with_outer_deformation(problem, outer_deformation)
+    key = repr(problem)
+    if key not in _SHARED:
+        if len(_SHARED) >= _SHARED_MAX:
+            del _SHARED[next(iter(_SHARED))]
+        _SHARED[key] = bracketing_curve(problem, retrace=False)
+    curve = _SHARED[key]
+    return curve if curve.complete else None
 
 
 def _pulloff(problem):
@@ -146,6 +183,14 @@ def _message(exc):
     return " ".join(str(exc).split())
 
 
+def _shared(scene, x, y, outer_deformation):
+    """:func:`_shared_curve`, or None when its trace fails (the point then traces and reports its own)."""
+    try:
+        return _shared_curve(scene, x, y, outer_deformation)
+    except CapbemError:  # the point's own trace meets the same failure and names it
+        return None
+
+
 def evaluate_point(scene, x, y):
     """The recorded values at one map point: (dict name -> float or int, status, message)."""
     record = scene.map.record
@@ -167,9 +212,10 @@ def evaluate_point(scene, x, y):
     exact = simple = None
     if "exact" in solves:
         exact = attempt("exact", lambda: stable_solution(with_outer_deformation(problem, True) if meniscus
-                                                         else problem))
+                                                         else problem, _shared(scene, x, y, True)))
     if "simplified" in solves:
-        simple = attempt("simplified", lambda: stable_solution(with_outer_deformation(problem, False)))
+        simple = attempt("simplified", lambda: stable_solution(with_outer_deformation(problem, False),
+                                                               _shared(scene, x, y, False)))
     if exact is not None:
         values = {name: _in_scene_units(sc, name, exact) for name in _SCALED}
         values["iterations"] = exact.iterations

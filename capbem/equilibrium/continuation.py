@@ -184,7 +184,7 @@ def find_pulloff(problem, lo=None, hi=None, points=40):
     return curve
 
 
-def bracketing_curve(problem, points=24):
+def bracketing_curve(problem, points=24, retrace=True):
     """The curve that brackets the equilibria at loads up to ``problem.value``.
 
     Traced at a looser tolerance (max(tol, 1e-6)): it only brackets the roots;
@@ -194,12 +194,17 @@ def bracketing_curve(problem, points=24):
     traced: a piece between two points holds at most one root unless it holds
     the minimum, and the pieces beside the lowest point are what
     :func:`equilibria_at_load` refines. A curve that breaks off is traced again
-    on the full grid, whose shorter steps may pass where the longer failed.
+    on the full grid, whose shorter steps may pass where the longer failed
+    (``retrace=False``: returned as it broke off).
+
+    The curve traced to a larger load begins with the points of the one traced
+    to a smaller load (its segments do not depend on the load), so one curve can
+    serve the loads below its own.
     """
     num = problem.numerics
     coarse = problem.replace(numerics=dataclasses.replace(num, tol=max(num.tol, 1e-6)))
     curve = _bracketing(coarse, problem.value, points, _STRIDE)
-    if not curve.complete:
+    if not curve.complete and retrace:
         curve = _bracketing(coarse, problem.value, points, 1)
     return curve
 
