@@ -128,35 +128,34 @@ def _family_laws(reach, map_tasks, tol, store):
     out = {}
     for name in TABULATED:
         mine = {s: c for (n, s), c in reach.items() if n == name}
-        scaled = {s: kelvin_parameter(*s.paper(), s.cos_theta) for s in mine}
         if not mine:
             continue
+        scaled = {s: kelvin_parameter(*s.paper(), s.cos_theta) for s in mine}
         need = {s: (m, max(mine[s] / s.length, 0.0) / l2) for s, (m, l2) in scaled.items()}
-        family = _covering(name, tol, store, need.values())
+        held = [f for f in (_FAMILIES.get((name, tol)),) if f is not None]
+        family = _covering(held, need.values())
+        if family is None and store is not None:  # the store is read only when this process has no family that serves
+            held += [f for f in (store.load(name, tol),) if f is not None]
+            family = _covering(held, need.values())
         if family is None:
             if store is None and len({m for m, _ in scaled.values()}) < FAMILY_FROM:
                 continue
-            family = _grown(name, tol, store, need.values(), map_tasks)
+            family = _grown(name, tol, store, need.values(), held, map_tasks)
+        _FAMILIES[name, tol] = family
         out.update({(name, s): family_law(name, s, family) for s in mine})
     return out
 
 
-def _covering(name, tol, store, need):
-    """This process's family of the law, else the store's, if it covers every (m, reference approach) of need."""
-    for source in (lambda: _FAMILIES.get((name, tol)), lambda: store.load(name, tol) if store else None):
-        family = source()
-        if family is not None and all(family.covers(m, c) for m, c in need):
-            _FAMILIES[name, tol] = family
-            return family
-    return None
+def _covering(families, need):
+    """The first of the families that covers every (Kelvin parameter, reference approach) of need, or None."""
+    return next((f for f in families if all(f.covers(m, c) for m, c in need)), None)
 
 
-def _grown(name, tol, store, need, map_tasks):
-    """The family built over the need and what it grows from (:func:`_family_laws`), saved to the store."""
+def _grown(name, tol, store, need, held, map_tasks):
+    """The family built over the need and the families ``held`` it grows from (:func:`_family_laws`), saved to the store."""
     lo, hi = min(m for m, _ in need), max(m for m, _ in need)
     cap = 1.5 * max(c for _, c in need) + 1e-12
-    old = [f for f in (_FAMILIES.get((name, tol)), store.load(name, tol) if store else None) if f is not None]
-    ranges = [(f.m_lo, f.m_hi, f.grid.c_cap) for f in old] + ([(*STORE_RANGE, STORE_REACH)] if store else [])
+    ranges = [(f.m_lo, f.m_hi, f.grid.c_cap) for f in held] + ([(*STORE_RANGE, STORE_REACH)] if store else [])
     for f_lo, f_hi, f_cap in ranges:
         lo, hi, cap = min(lo, f_lo), max(hi, f_hi), max(cap, f_cap)
     t0 = time.perf_counter()
@@ -165,7 +164,6 @@ def _grown(name, tol, store, need, map_tasks):
     except (NoEquilibrium, ConvergenceError) as exc:
         raise type(exc)(f"the {name} law over the Kelvin parameter m in [{lo:.6g}, {hi:.6g}]: {exc}") from None
     family.seconds = time.perf_counter() - t0
-    _FAMILIES[name, tol] = family
     if store is not None:
         store.save(name, tol, family)
     return family

@@ -68,7 +68,8 @@ def humidity_tables(scene, map_tasks=None, store=None):
     """(scenes, plans, laws): the scene at each humidity, what its curve needs, and every law of the sweep.
 
     All the tables are built here, through one ``map_tasks`` (:mod:`capbem.api.rough`; None: serially);
-    with three or more humidities each tabulated law is one family over the Kelvin parameter.
+    each tabulated law is one family over the Kelvin parameter when one is at hand or there are
+    ``capbem.api.rough.FAMILY_FROM`` humidities or more.
     """
     from capbem.api.rough import build_laws
 

@@ -261,6 +261,12 @@ def _positive_int(text):
     return value
 
 
+def _tables_arg(s):
+    s.add_argument("--tables", metavar="DIR",
+                   help="keep a [surface] scene's asperity laws, tabulated over the Kelvin parameter, in DIR and reuse "
+                        "them in later runs (created if missing; see docs/rough.md)")
+
+
 def _executor_args(s, workers_help):
     s.add_argument("--workers", type=_positive_int, metavar="N", help=workers_help)
     s.add_argument("--scheduler", metavar="ADDRESS",
@@ -334,9 +340,7 @@ def _parser():
     s.add_argument("--fields", action="store_true", help="include p(r), u(r), h(r)")
     s.add_argument("--force", action="store_true", help="overwrite an existing output file")
     _executor_args(s, "build a [surface] scene's asperity tables on N local processes (default 1: here)")
-    s.add_argument("--tables", metavar="DIR",
-                   help="keep a [surface] scene's asperity laws, tabulated over the Kelvin parameter, in DIR and reuse "
-                        "them in later runs (created if missing; see docs/rough.md)")
+    _tables_arg(s)
     s.set_defaults(func=_cmd_solve)
 
     s = sub.add_parser("sweep", help="trace a [sweep] scene, write the curve, print the pull-off")
@@ -346,9 +350,7 @@ def _parser():
     s.add_argument("--json", action="store_true")
     s.add_argument("--force", action="store_true")
     _executor_args(s, "build a [surface] scene's asperity tables on N local processes (default 1: here)")
-    s.add_argument("--tables", metavar="DIR",
-                   help="keep a [surface] scene's asperity laws, tabulated over the Kelvin parameter, in DIR and reuse "
-                        "them in later runs (created if missing; see docs/rough.md)")
+    _tables_arg(s)
     s.set_defaults(func=_cmd_sweep)
 
     s = sub.add_parser("compare", help="BEM against the analytic exact and simplified solutions")

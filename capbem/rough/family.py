@@ -39,7 +39,8 @@ from capbem.errors import ConvergenceError, NoEquilibrium
 from capbem.equilibrium.bridge import bridge_at_radius, touchdown
 from capbem.model.problem import Effects, Numerics, Problem
 from capbem.model.profiles import PowerProfile
-from capbem.rough.table import LawTable, Piece, _bridge_range, _contact_top, _nodes, _refine
+from capbem.rough.table import (LawTable, Piece, _bridge_range, _contact_top, _nodes, _refine,
+                                starts_below_touchdown)
 
 __all__ = ["H_REF", "STENCIL", "LawFamily", "kelvin_parameter", "reference_problem", "build_family"]
 
@@ -236,7 +237,7 @@ class LawFamily:
             c, q, a, b = cols.T
             pieces.append(Piece(branch, b if branch == "bridge" else a, c_fold + c, q * q_t, a, b))
         bridge, contact = pieces
-        if contact.c_lo < bridge.c_hi - 1e-12 * abs(bridge.c_hi):  # as capbem.rough.table.build_table
+        if starts_below_touchdown(bridge, contact):
             bridge = _cut(bridge, contact.c_lo)
         return LawTable((bridge, contact), q_t, self.error, self.midpoints, self.grid.c_cap)
 
@@ -333,9 +334,9 @@ def build_family(outer_deformation, m_lo, m_hi, c_cap, tol=1e-6, map_tasks=None,
     for _ in range(max_rounds):
         family = LawFamily(grid, nodes)
         keys = [_fingerprint(family, lo, hi) for lo, hi in zip(family.x[:-1], family.x[1:])]
-        todo = [k for k in keys if k not in errors]
-        for x, err, count in run(check_task, family, [(0.5 * (k[0] + k[1]),) for k in todo]):
-            errors[next(k for k in todo if abs(0.5 * (k[0] + k[1]) - x) <= 1e-15 * max(1.0, abs(x)))] = err
+        todo = {0.5 * (k[0] + k[1]): k for k in keys if k not in errors}  # each check returns its midpoint
+        for x, err, count in run(check_task, family, [(x,) for x in todo]):
+            errors[todo[x]] = err
             solves += count
         errors = {k: errors[k] for k in keys}
         bad = [k for k in keys if errors[k] > tol]

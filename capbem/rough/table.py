@@ -248,9 +248,14 @@ def build_table(problem, c_max, tol=1e-6, nodes=24):
     # rigid touch-down C = 0, so the retract branch leaves it there for the bridge
     grid = np.geomspace(a0, a_hi, 2 * nodes) if folded else np.r_[1e-6 * b_t, np.geomspace(1e-3 * b_t, a_hi, 2 * nodes)]
     contact, e2, m2 = _refine(problem, "contact", _nodes(problem, "contact", grid), q_scale, tol)
-    if contact.c_lo < bridge.c_hi - 1e-12 * abs(bridge.c_hi):  # below the touch-down, beyond rounding
+    if starts_below_touchdown(bridge, contact):
         bridge = _cut_bridge(problem, bridge, contact.c_lo, q_scale, tol)
     return LawTable((bridge, contact), q_scale, max(e1, e2), m1 + m2, contact.c_hi)
+
+
+def starts_below_touchdown(bridge, contact):
+    """Whether the contact piece starts below the bridge's end beyond rounding: the retract branch then cuts the bridge."""
+    return contact.c_lo < bridge.c_hi - 1e-12 * abs(bridge.c_hi)
 
 
 def _cut_bridge(problem, bridge, c_cut, q_scale, tol):
