@@ -153,3 +153,33 @@ def test_numba_lu_factor_solves_like_numpy():
     b = rng.normal(size=(40, 2))
     lu, piv = linalg.lu_factor(A)
     assert np.allclose(linalg.lu_solve(lu, piv, b), np.linalg.solve(A, b), rtol=1e-11, atol=1e-11)
+
+
+@pytest.mark.parametrize("weighted", [True, False])
+@pytest.mark.parametrize("delta", [0.3, 1e-2, 1e-4])
+@pytest.mark.parametrize("degree", [2, 4, 6, 8, 12])
+def test_each_degree_s_quadrature_rule_agrees_with_a_rule_twice_as_fine(weighted, delta, degree):
+    # the basis picks its Gauss and tanh-sinh rules by degree (coarser for low degrees); reference:
+    # the same kernels with 30 Gauss points per panel and tanh-sinh at step 1/16 to |t| = 4.5, which
+    # converge to rounding independently of the rule under test
+    from capbem.bem.mesh import contact_mesh
+
+    basis = RingBasis(contact_mesh(None, delta, origin_layers=6), degree, weighted=weighted)
+    pts = np.append(basis.collocation_points(), 1.0)
+    pts = np.concatenate([pts, 0.5 * (pts[1:] + pts[:-1]), [1.0 + delta, 1.0 + 3.0 * delta]])
+    gx, gw = gauss_legendre(30)
+    dx, dw = tanh_sinh(1.0 / 16.0, 4.5)
+    e, mode = basis.mesh.array(), basis.mode
+    fine = 4.0 * kernels.influence_matrix(pts, mode, e, degree, gx, gw, dx, dw, 1.0)
+    got = basis.displacement_matrix(pts)
+    assert np.max(np.abs(got - fine)) <= 1e-14 * np.max(np.abs(fine))
+    beta = 1.0 + delta
+    fine_m = kernels.weighted_moments(mode, e, degree, beta, gx, gw, dx, dw)
+    got_m = basis.moments(beta)
+    for col, scale in ((0, 1.0), (1, 4.0)):
+        ref = scale * fine_m[:, col]
+        assert np.max(np.abs(got_m[:, col] - ref)) <= 1e-14 * np.max(np.abs(ref))
+    row, recip, self_int = basis.annulus_terms(beta)
+    refs = (4.0 * v for v in kernels.annulus_terms(mode, e, degree, beta, gx, gw, dx, dw, 1.0))
+    for name, value, ref in zip(("row", "recip", "self"), (row, recip, self_int), refs):
+        assert np.max(np.abs(value - ref)) <= 1e-14 * np.max(np.abs(ref)), name

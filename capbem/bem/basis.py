@@ -18,13 +18,20 @@ from capbem.calculus.quadrature import gauss_legendre, legendre_nodes, tanh_sinh
 
 __all__ = ["RingBasis", "disk_displacement", "ellipk", "ellipe"]
 
-_GL = 20  # Gauss-Legendre points per well-separated panel
 _ETA = 1.0  # near-field threshold in panel lengths
+# (highest degree, Gauss-Legendre points per well-separated panel, tanh-sinh step): the coarsest rules
+# that reproduce the kernels of a rule twice as fine to rounding (2e-15 of the largest entry) on meshes
+# graded to delta = 0.3 ... 1e-4; finer ones only cost time (tests/test_kernels.py checks each rule)
+_RULES = ((4, 14, 1.0 / 8.0), (8, 16, 1.0 / 10.0), (None, 20, 1.0 / 12.0))
+# tanh-sinh nodes beyond |t| = 3.4 weigh below 1e-19: they add nothing to a log-singular integrand
+_DE_RANGE = 3.4
 
 
-def _rules():
-    gx, gw = gauss_legendre(_GL)
-    dx, dw = tanh_sinh()
+def _rules(degree):
+    """(Gauss nodes, weights, tanh-sinh nodes, weights) for the elements of polynomial degree ``degree``."""
+    n, h = next((n, h) for top, n, h in _RULES if top is None or degree <= top)
+    gx, gw = gauss_legendre(n)
+    dx, dw = tanh_sinh(h, _DE_RANGE)
     return gx, gw, dx, dw
 
 
@@ -84,7 +91,7 @@ class RingBasis:
         pts = np.ascontiguousarray(np.asarray(points, dtype=float).ravel())
         if np.any(pts < 0):
             raise ValueError("evaluation radii must be non-negative")
-        gx, gw, dx, dw = _rules()
+        gx, gw, dx, dw = _rules(self.degree)
         # threads pay off only for large assemblies; small ones are faster serial
         kernel = kernels.influence_matrix_parallel if pts.size * self.size >= 200_000 else kernels.influence_matrix
         return 4.0 * kernel(pts, self.mode, self.mesh.array(), self.degree, gx, gw, dx, dw, _ETA)
@@ -96,7 +103,7 @@ class RingBasis:
         disk of radius beta. By reciprocity int_1^beta r u_j dr equals
         int_0^1 r p_j (u_beta - u_1) dr.
         """
-        gx, gw, dx, dw = _rules()
+        gx, gw, dx, dw = _rules(self.degree)
         m = kernels.weighted_moments(self.mode, self.mesh.array(), self.degree, float(beta), gx, gw, dx, dw)
         m[:, 1] *= 4.0
         return m
@@ -109,7 +116,7 @@ class RingBasis:
         int p_j r u_beta dr (column 1 of :meth:`moments`) and
         4 int_1^beta r D(r, beta) dr, the annulus' own share of the reciprocity volume.
         """
-        gx, gw, dx, dw = _rules()
+        gx, gw, dx, dw = _rules(self.degree)
         row, recip, self_int = kernels.annulus_terms(self.mode, self.mesh.array(), self.degree, float(beta),
                                                      gx, gw, dx, dw, _ETA)
         return 4.0 * row, 4.0 * recip, 4.0 * self_int

@@ -1,0 +1,107 @@
+"""The quadrature rules of the ring kernels by degree: what each rule costs and how far it is from converged.
+
+Plain script (not part of CI):
+
+    python benchmarks/quadrature_rules.py [--repeat 5]
+
+The basis takes its Gauss-Legendre points per panel and its tanh-sinh step from
+``capbem.bem.basis._RULES`` by polynomial degree. For each candidate rule, each
+degree and meshes graded to delta = 0.3, 1e-2, 1e-4, this prints the largest
+deviation of the kernels from the same kernels under a rule twice as fine
+(30 Gauss points, tanh-sinh step 1/16 to |t| = 4.5), relative to the largest
+entry: the collocation matrix, the displacement midway between the collocation
+points, and the three meniscus terms of ``annulus_terms``. A rule whose row
+stays at rounding (a few 1e-15) is converged for that degree. A second table
+gives the time of one collocation matrix and one ``annulus_terms`` call under
+each rule (median of ``--repeat`` runs, warm JIT).
+"""
+
+import argparse
+import timeit
+
+import numpy as np
+
+from capbem.bem import kernels
+from capbem.bem.basis import RingBasis
+from capbem.bem.mesh import contact_mesh
+from capbem.calculus.quadrature import gauss_legendre, tanh_sinh
+
+FINE = (30, 1.0 / 16.0, 4.5)
+CANDIDATES = [(20, 1.0 / 12.0, 4.5), (20, 1.0 / 12.0, 3.4), (16, 1.0 / 10.0, 3.4), (14, 1.0 / 8.0, 3.4),
+              (12, 1.0 / 8.0, 3.4)]
+DELTAS = (0.3, 1e-2, 1e-4)
+DEGREES = (2, 4, 6, 8, 12, 16)
+
+
+def _label(rule):
+    n, h, tmax = rule
+    return f"GL {n}, h 1/{round(1 / h)}, t {tmax}"
+
+
+def _kernels(basis, rule, delta):
+    """The kernels of ``basis`` under ``rule`` = (Gauss points, tanh-sinh step, tanh-sinh range)."""
+    gx, gw = gauss_legendre(rule[0])
+    dx, dw = tanh_sinh(rule[1], rule[2])
+    e, deg, mode = basis.mesh.array(), basis.degree, basis.mode
+    pts = np.append(basis.collocation_points(), 1.0)
+    mid = 0.5 * (pts[1:] + pts[:-1])
+    row, recip, self_int = kernels.annulus_terms(mode, e, deg, 1.0 + delta, gx, gw, dx, dw, 1.0)
+    return (kernels.influence_matrix(pts, mode, e, deg, gx, gw, dx, dw, 1.0),
+            kernels.influence_matrix(mid, mode, e, deg, gx, gw, dx, dw, 1.0), row, recip, np.array([self_int]))
+
+
+def deviation_table():
+    lines = ["| delta | degree | " + " | ".join(_label(r) for r in CANDIDATES) + " |",
+             "|---|---|" + "---|" * len(CANDIDATES)]
+    for delta in DELTAS:
+        mesh = contact_mesh(None, delta, origin_layers=6)
+        for deg in DEGREES:
+            basis = RingBasis(mesh, deg, weighted=True)
+            ref = _kernels(basis, FINE, delta)
+            cells = []
+            for rule in CANDIDATES:
+                got = _kernels(basis, rule, delta)
+                cells.append(max(float(np.max(np.abs(g - r)) / np.max(np.abs(r))) for g, r in zip(got, ref)))
+            lines.append(f"| {delta:g} | {deg} | " + " | ".join(f"{c:.0e}" for c in cells) + " |")
+    return "\n".join(lines)
+
+
+def time_table(repeat):
+    lines = ["| delta | degree | rings | rule | collocation matrix [us] | annulus_terms [us] |",
+             "|---|---|---|---|---|---|"]
+    for delta in (0.3, 1e-2):
+        mesh = contact_mesh(None, delta, origin_layers=0)
+        for deg in (2, 6):
+            basis = RingBasis(mesh, deg, weighted=True)
+            pts = np.append(basis.collocation_points(), 1.0)
+            e = mesh.array()
+            for rule in CANDIDATES[:1] + CANDIDATES[2:4]:
+                gx, gw = gauss_legendre(rule[0])
+                dx, dw = tanh_sinh(rule[1], rule[2])
+
+                def matrix():
+                    return kernels.influence_matrix(pts, 1, e, deg, gx, gw, dx, dw, 1.0)
+
+                def annulus():
+                    return kernels.annulus_terms(1, e, deg, 1.0 + delta, gx, gw, dx, dw, 1.0)
+
+                matrix(), annulus()
+                t_m = np.median(timeit.repeat(matrix, number=50, repeat=repeat)) / 50
+                t_a = np.median(timeit.repeat(annulus, number=500, repeat=repeat)) / 500
+                lines.append(f"| {delta:g} | {deg} | {mesh.rings} | {_label(rule)} | {1e6 * t_m:.0f} | "
+                             f"{1e6 * t_a:.1f} |")
+    return "\n".join(lines)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=5)
+    args = parser.parse_args()
+    print(f"### Deviation from the rule twice as fine ({_label(FINE)}), relative to the largest entry\n")
+    print(deviation_table())
+    print("\n### Time per call (median, warm JIT)\n")
+    print(time_table(args.repeat))
+
+
+if __name__ == "__main__":
+    main()
