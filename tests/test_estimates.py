@@ -7,6 +7,9 @@ pull-off, whose radius carries the estimate of the load alone.
 Below ~1e-12 the true error is rounding, and only the first condition is asked.
 """
 
+import math
+
+import numpy as np
 import pytest
 
 from capbem.series import equilibria as analytic
@@ -14,6 +17,7 @@ from capbem.equilibrium.continuation import equilibria_at_load
 from capbem.model.problem import Numerics, Problem
 from capbem.model.profiles import PowerProfile
 from capbem.equilibrium.ladder import QUANTITIES, initial_state, solve_at
+from capbem.equilibrium.rootsolve import _combined_estimates
 
 K = V = 1e-4
 FLOOR = 1e-12
@@ -67,13 +71,53 @@ def test_roots_near_pulloff_are_estimated_within_ten_over_and_under(n, fraction,
     # near the fold dq/da is small, and the radius's estimate is the load's divided by it: for
     # n = 1 at 0.999 pull-off the levels of q agreed by chance, and the stable root's a was
     # reported at 6.3e-12 for a true 3.1e-9. True values: the series (capbem.series solve_load).
+    # Each quantity on its own (q is the control): the error at fixed a and the shift of a cancel
+    # in c there, so adding their sizes over-estimated c x11-21 (rootsolve._combined_estimates).
     Q = fraction * analytic.pulloff(n, K, V).Q
     sols = equilibria_at_load(Problem(PowerProfile(n), "Q", Q, K=K, V=V, numerics=Numerics(tol=tol)))
     refs = analytic.solve_load(Q, n, K, V)
     assert len(sols) == len(refs) == 2
-    for s, r in zip(sols, refs):
+    for root, (s, r) in enumerate(zip(sols, refs)):
         scale = dict(zip(QUANTITIES, s.error_scales()))
         vals = {"a": r.alpha, "b": r.beta, "p0": r.P0, "c": r.C, "fa": r.Fa}
-        true = {k: abs(getattr(s, k) - v) / scale[k] for k, v in vals.items()}
-        assert _honest(true["a"], s.error_estimate["a"]), (true["a"], s.error_estimate["a"])
-        assert _honest(max(true.values()), max(s.error_estimate[k] for k in vals))
+        for name, v in vals.items():
+            true = abs(getattr(s, name) - v) / scale[name]
+            assert _honest(true, s.error_estimate[name]), (root, name, true, s.error_estimate[name])
+
+
+RHO, SCALE = 0.05, 2.0
+
+
+def _synthetic_levels(x_err, z_err):
+    """Three levels at fixed a = 1 whose quantities err by x_err[i] rho^k, the load q by z_err rho^k."""
+    star = np.array([1.0, 1.5, 0.3, 0.8, 0.4, -0.2])
+    err = np.array(x_err, dtype=float)
+    err[QUANTITIES.index("q")] = z_err
+    return tuple(star + err * RHO ** k for k in range(3))
+
+
+def test_combined_levels_cancel_the_shift_of_the_radius():
+    # X_k = X* + A rho^k, q_k = q* + B rho^k: at the root X errs by (A - s B) rho^2 with s = X'/q'.
+    # b: s = A/B, an exact cancellation, so the floor (the sum of sizes would give ~|A| rho^2);
+    # p0: slope 0, its own error; c: s = -A/B, the two parts add; F_a: a partial cancellation.
+    A, B, qslope = 1e-3, 4e-3, 0.5
+    slopes = {"b": A / B * qslope, "p0": 0.0, "c": -A / B * qslope, "q": qslope, "fa": 0.25 * A / B * qslope}
+    weights = np.zeros(len(QUANTITIES))
+    weights[QUANTITIES.index("q")] = 1.0
+    moving = ["b", "p0", "c", "fa"]
+    est = _combined_estimates(_synthetic_levels([0.0, A, A, A, 0.0, A], B), np.full(6, SCALE), weights, slopes,
+                              moving)
+    tail = 2.0 * RHO ** 2 * (1 - RHO) / SCALE  # the tail estimate per unit error: 2 |x2 - x1| rho
+    assert est["b"] == 2e-13
+    assert est["p0"] == pytest.approx(A * tail, rel=1e-9)
+    assert est["c"] == pytest.approx(2 * A * tail, rel=1e-9)
+    assert est["fa"] == pytest.approx(0.75 * A * tail, rel=1e-9)
+
+
+def test_combined_estimates_need_three_levels_and_finite_slopes():
+    slopes = dict.fromkeys(("b", "p0", "c", "q", "fa"), 1.0)
+    weights = np.eye(len(QUANTITIES))[QUANTITIES.index("q")]
+    levels = _synthetic_levels([1e-3] * 6, 1e-3)
+    assert _combined_estimates(levels[:2], np.ones(6), weights, slopes, ["b"]) is None
+    assert _combined_estimates(levels, np.ones(6), weights, {**slopes, "c": math.nan}, ["b"]) is None
+    assert _combined_estimates(levels, np.ones(6), weights, {**slopes, "q": 0.0}, ["b"]) is None

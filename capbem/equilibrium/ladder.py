@@ -46,7 +46,11 @@ class Solution:
     used, keyed contact (1.3), edge (1.4), load (1.7), laplace (1.2) and
     volume (1.6) (:func:`capbem.equilibrium.residuals.check_residuals`). The
     fields p(r), u(r), h(r) are read through the methods below (BEM solutions
-    only: a series solution carries no operator in ``state``).
+    only: a series solution carries no operator in ``state``). ``levels`` holds
+    the ladder's values (a, b, p0, c, q, F_a), coarsest first, from which the
+    estimate was taken, the last of them this solution's; empty where the
+    estimate does not come from the tail of the levels (the lowest level
+    answering, two levels of an explicit degree, a solution not from the ladder).
     """
 
     a: float
@@ -65,6 +69,7 @@ class Solution:
     history: tuple
     state: object = field(repr=False, compare=False)
     problem: object = field(default=None, repr=False, compare=False)
+    levels: tuple = field(default=(), repr=False, compare=False)
 
     @property
     def gamma(self):
@@ -217,13 +222,14 @@ def _estimates(problem, values, scales, factor=1.0):
 
 
 def _climb(problem, start, jacobian=None, mesh=None):
-    """The degree ladder from ``start``: (evaluator, state, error estimate, Newton iterations).
+    """The degree ladder from ``start``: (evaluator, state, error estimate, Newton iterations, levels).
 
     Stops at the first level whose estimate meets the tolerance, or at the
     last level of an explicit degree. A tolerance that the lowest level already
     meets, measured against the next one (twice their difference), is answered
     by the lowest level: its error is measured directly, where a tail estimate
-    of the finer level would exceed its true error many times over.
+    of the finer level would exceed its true error many times over. The levels
+    returned are those of the tail estimate (see :class:`Solution`), else empty.
     """
     tol = problem.numerics.tol
     degrees, explicit = _levels(problem)
@@ -247,14 +253,14 @@ def _climb(problem, start, jacobian=None, mesh=None):
             with np.errstate(over="ignore", invalid="ignore"):
                 est = _estimates(problem, values[::-1], _error_scales(coarse[1]), _SAFETY)
             if all(math.isfinite(e) for e in est.values()) and max(est.values()) < tol:
-                return coarse[0], coarse[1], est, total_it
+                return coarse[0], coarse[1], est, total_it, ()
         with np.errstate(over="ignore", invalid="ignore"):
             est = _estimates(problem, values, _error_scales(state))
         if not all(math.isfinite(e) for e in est.values()):
             raise ConvergenceError("the error estimate is not finite: the state is beyond what double "
                                    "precision resolves", state.history)
         if (explicit and k == len(degrees) - 1) or (not explicit and len(values) >= 3 and max(est.values()) < tol):
-            return ev, state, est, total_it
+            return ev, state, est, total_it, tuple(values) if len(values) >= 3 else ()
     raise ConvergenceError(
         f"the error estimate {max(est.values()):.2e} did not reach tol = {tol:g} by degree "
         f"{degrees[-1]}; loosen tol or give rings",
@@ -323,7 +329,7 @@ def solve_at(problem, start, check=True, stability=True, jacobian=None, mesh=Non
             f"a dry smooth punch carries no tensile load (Q = {problem.value:g}); the pull-off force is 0",
             pulloff=0.0,
         )
-    ev, state, est, iterations = _climb(problem, start, jacobian, mesh)
+    ev, state, est, iterations, levels = _climb(problem, start, jacobian, mesh)
     stable = is_stable(problem, ev, state) if stability else None
     residuals = check_residuals(problem, state) if check else {}
     return Solution(
@@ -343,4 +349,5 @@ def solve_at(problem, start, check=True, stability=True, jacobian=None, mesh=Non
         history=state.history,
         state=state,
         problem=problem,
+        levels=levels,
     )

@@ -3,14 +3,16 @@
 A load root (``continuation.equilibria_at_load``) or an approach root
 (``approach``) is located on one discretisation; :func:`root_solution` solves
 it again on its own mesh, moves it onto the control's value there, and turns
-the control's error estimate into the estimates of a and of everything that
-moves with a.
+the control's error estimate into the estimate of a, and the errors at fixed a
+together with the shift of a into the estimates of everything that moves with a.
 """
 
 import dataclasses
 import math
 
-from capbem.equilibrium.ladder import QUANTITIES, derivatives_at, solve_at
+import numpy as np
+
+from capbem.equilibrium.ladder import QUANTITIES, _tail_estimates, derivatives_at, solve_at
 from capbem.equilibrium.residuals import check_residuals
 
 __all__ = ["root_solution"]
@@ -22,8 +24,9 @@ def root_solution(problem, sol, stable, control="Q", stiffness=None):
     """The final solve at a root of a control, with the error of a propagated from the control's.
 
     At a fixed load the contact radius is found from q(a) = Q, so an error dq
-    in the load shifts it by da = dq / (dq/da), and every other quantity X by
-    (dX/da) da; the slopes come from implicit differentiation on the root's
+    in the load shifts it by da = -dq / (dq/da), and every other quantity X by
+    (dX/da) da on top of its own error at fixed a, signed (:func:`_combined_estimates`);
+    the slopes come from implicit differentiation on the root's
     discretisation (``ladder.derivatives_at``). The same holds
     for the approach control ("C": Z = c, or c + q/k on a spring of
     dimensionless ``stiffness``). The final solve re-checks the residuals.
@@ -77,35 +80,68 @@ def _onto_target(problem, prob, full, control, stiffness):
     return prob, full, _propagate(prob, full, control, stiffness)
 
 
-def _control(sol, control, stiffness):
-    """The control's value at a solution, and its absolute error from the solution's estimates."""
-    scales = dict(zip(QUANTITIES, sol.error_scales()))
-    dq = sol.error_estimate["q"] * scales["q"]
+def _weights(control, stiffness):
+    """The control Z as a combination of the quantities: Z = weights . (a, b, p0, c, q, F_a)."""
+    w = np.zeros(len(QUANTITIES))
     if control == "Q":
-        return sol.q, dq
-    dc = sol.error_estimate["c"] * scales["c"]
-    if stiffness is None:
-        return sol.c, dc
-    return sol.c + sol.q / stiffness, dc + dq / stiffness
+        w[QUANTITIES.index("q")] = 1.0
+        return w
+    w[QUANTITIES.index("c")] = 1.0
+    if stiffness is not None:
+        w[QUANTITIES.index("q")] = 1.0 / stiffness
+    return w
 
 
 def _propagate(prob, full, control="Q", stiffness=None):
     """The error estimate of a root of the control: the control's error carried into a, and on into the rest."""
     slopes = _slopes(prob, full)
-    _, dz = _control(full, control, stiffness)
-    slope = slopes["q"] if control == "Q" else slopes["c"] + (0.0 if stiffness is None else slopes["q"] / stiffness)
+    weights = _weights(control, stiffness)
+    scales = full.error_scales()
+    dz = float(weights @ (np.array([full.error_estimate[n] for n in QUANTITIES]) * scales))
+    slope = sum(w * slopes[n] for n, w in zip(QUANTITIES, weights) if w)
     da = dz / abs(slope) if slope != 0 else math.inf
     est = dict(full.error_estimate)
     est["a"] = da / full.a
     # the controlled quantity keeps its own estimate; the others move with a
     held = {"Q": "q", "C": "c" if stiffness is None else None}[control]
+    moving = [n for n in slopes if n != held]
+    combined = _combined_estimates(full.levels, scales, weights, slopes, moving)
+    if combined is not None:
+        est.update(combined)
+        return est
+    # no tail of levels to combine (the lowest level answered, an explicit degree's two levels,
+    # unresolved slopes): the error at fixed a and the shift of a, taken as if they added up;
     # q is relative to the magnitudes of its dry and capillary parts, as in the solver (it crosses 0)
-    scale_q = full.error_scales()[QUANTITIES.index("q")]
-    for name in (n for n in slopes if n != held):
+    scale_q = scales[QUANTITIES.index("q")]
+    for name in moving:
         dx = abs(slopes[name]) * da
         scale = scale_q if name == "q" else abs(getattr(full, name))
         est[name] = max(est[name], dx / max(scale, 1e-300))
     return est
+
+
+def _combined_estimates(levels, scales, weights, slopes, moving):
+    """Relative error estimates at a root of Z = weights . x of the quantities ``moving``, from the levels.
+
+    The levels are at the root's fixed a, where the discretisation errs by dX in
+    each quantity and by dZ in the control; the root then lies off by
+    da = -dZ / (dZ/da), and X by dX - s_X dZ with s_X = (dX/da) / (dZ/da),
+    signed: the two parts cancel where the discretisation moves the state
+    along the curve. That is the error of Y = X - s_X Z, whose levels contract
+    as the others do; its tail estimate (the rate shared with Z's own levels)
+    is taken relative to the scale of X. None where the levels cannot say:
+    fewer than three, or slopes not finite.
+    """
+    per_a = np.array([1.0] + [slopes[n] for n in QUANTITIES[1:]])  # d/da of each quantity
+    zslope = float(weights @ per_a)
+    if len(levels) < 3 or not (np.all(np.isfinite(per_a)) and math.isfinite(zslope) and zslope != 0.0):
+        return None
+    x = np.asarray(levels[-3:], dtype=float)
+    idx = [QUANTITIES.index(n) for n in moving]
+    z = x @ weights
+    y = x[:, idx] - np.outer(z, per_a[idx] / zslope)
+    est = _tail_estimates(np.column_stack([y, z]), np.append(scales[idx], np.abs(weights) @ scales))
+    return {n: float(e) for n, e in zip(moving, est[:-1])}
 
 
 def _slopes(prob, full):
