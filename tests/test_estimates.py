@@ -114,10 +114,43 @@ def test_combined_levels_cancel_the_shift_of_the_radius():
     assert est["fa"] == pytest.approx(0.75 * A * tail, rel=1e-9)
 
 
-def test_combined_estimates_need_three_levels_and_finite_slopes():
-    slopes = dict.fromkeys(("b", "p0", "c", "q", "fa"), 1.0)
+def test_combined_estimates_from_two_levels_and_where_slopes_do_not_resolve():
+    # where the lowest level answers, its levels are (the next, the lowest): Y = X - s Z by the
+    # two-level rule, twice the difference. b errs by 2e-3 rho^k, q by 1e-3 rho^k, and s_b = 2, so
+    # Y_b's levels agree exactly and the floor stands; p0 (slope 0) keeps 2 |dp0| / scale
+    slopes = {"b": 2.0, "p0": 0.0, "c": 1.0, "q": 1.0, "fa": 1.0}
     weights = np.eye(len(QUANTITIES))[QUANTITIES.index("q")]
+    finer, lowest = _synthetic_levels([1e-3, 2e-3, 1e-3, 1e-3, 0.0, 1e-3], 1e-3)[:2][::-1]
+    est = _combined_estimates((finer, lowest), np.full(6, SCALE), weights, slopes, ["b", "p0"])
+    assert est["b"] == 2e-13
+    assert est["p0"] == pytest.approx(2.0 * 1e-3 * (1.0 - RHO) / SCALE, rel=1e-12)
     levels = _synthetic_levels([1e-3] * 6, 1e-3)
-    assert _combined_estimates(levels[:2], np.ones(6), weights, slopes, ["b"]) is None
     assert _combined_estimates(levels, np.ones(6), weights, {**slopes, "c": math.nan}, ["b"]) is None
     assert _combined_estimates(levels, np.ones(6), weights, {**slopes, "q": 0.0}, ["b"]) is None
+
+
+@pytest.mark.parametrize("n,alpha", [(1, 0.03), (2, 0.3)])
+@pytest.mark.parametrize("stiffness", [None, 0.01])
+@pytest.mark.parametrize("tol", [1e-4, 1e-6])
+def test_approach_roots_are_estimated_within_ten_over_and_under(n, alpha, stiffness, tol):
+    # the approach (or the spring's base) at the series state of contact radius alpha; the root is
+    # found by a search on trial solves' own meshes, so the final solve had missed its approach by
+    # up to the search's tolerance: n = 1, alpha = 0.03 at tol 1e-6 reported a at 7.4e-11 for a true
+    # 1.8e-6 before the root was moved onto it. True values: the series (capbem.series solve_alpha).
+    from capbem.equilibrium.approach import equilibria_at_approach
+
+    ref = analytic.solve_alpha(alpha, n, K, V)
+    z = ref.C + (0.0 if stiffness is None else ref.Q / stiffness)
+    extra = {} if stiffness is None else {"stiffness": stiffness}
+    sols = equilibria_at_approach(Problem(PowerProfile(n), "C", z, K=K, V=V, numerics=Numerics(tol=tol), **extra))
+    s = min((s for s in sols if s.a > 0), key=lambda s: abs(s.a - alpha))
+    assert abs(s.a - alpha) < 1e-3 * alpha
+    scale = dict(zip(QUANTITIES, s.error_scales()))
+    vals = {"a": ref.alpha, "b": ref.beta, "p0": ref.P0, "c": ref.C, "q": ref.Q, "fa": ref.Fa}
+    held = "c" if stiffness is None else None
+    for name, v in vals.items():
+        true = abs(getattr(s, name) - v) / scale[name]
+        if name == held or true <= FLOOR:
+            continue  # the control keeps its own estimate; below the floor only rounding is left
+        assert true <= tol, name
+        assert _honest(true, s.error_estimate[name]), (name, true, s.error_estimate[name])

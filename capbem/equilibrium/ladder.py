@@ -25,7 +25,7 @@ from capbem.errors import ConvergenceError, NoEquilibrium
 from capbem.model import meniscus
 
 __all__ = ["Solution", "QUANTITIES", "DEGREES", "solve_at", "initial_state", "gamma_start", "mesh_delta",
-           "derivatives_at"]
+           "derivatives_at", "level_estimates"]
 
 QUANTITIES = ("a", "b", "p0", "c", "q", "fa")
 DEGREES = (2, 4, 6, 8, 10, 12, 14, 16, 20, 24, 28, 32)
@@ -47,10 +47,11 @@ class Solution:
     volume (1.6) (:func:`capbem.equilibrium.residuals.check_residuals`). The
     fields p(r), u(r), h(r) are read through the methods below (BEM solutions
     only: a series solution carries no operator in ``state``). ``levels`` holds
-    the ladder's values (a, b, p0, c, q, F_a), coarsest first, from which the
-    estimate was taken, the last of them this solution's; empty where the
-    estimate does not come from the tail of the levels (the lowest level
-    answering, two levels of an explicit degree, a solution not from the ladder).
+    the ladder's values (a, b, p0, c, q, F_a) from which the estimate was taken,
+    the last of them this solution's (:func:`level_estimates` turns them into
+    the estimate): the tail of three or more levels, coarsest first, or, where
+    the lowest level answers, the next level and then the lowest; empty for the
+    two levels of an explicit degree below 4 and a solution not from the ladder.
     """
 
     a: float
@@ -172,6 +173,19 @@ def _error_scales(state):
     ])
 
 
+def level_estimates(levels, scales, factor=_SAFETY):
+    """Relative error estimates of the last of ``levels`` (each an array of quantities), as the ladder gives them.
+
+    From three or more levels the geometric tail (:func:`_tail_estimates`); from
+    two, their difference times ``factor`` (_SAFETY where the coarser level
+    answers, measured against the next).
+    """
+    if len(levels) >= 3:
+        return _tail_estimates(levels, scales)
+    scales = np.maximum(scales, 1e-300)
+    return np.maximum(factor * np.abs(levels[-1] - levels[-2]) / scales, _FLOOR)
+
+
 def _tail_estimates(values, scales):
     """Geometric-tail error estimates of the newest of three levels, relative, one per quantity.
 
@@ -208,11 +222,7 @@ def _estimates(problem, values, scales, factor=1.0):
 
     From two, the difference of the last value from the other, times ``factor``.
     """
-    if len(values) >= 3:
-        est = dict(zip(QUANTITIES, (float(e) for e in _tail_estimates(values, scales))))
-    else:
-        est = {q: max(factor * abs(values[-1][i] - values[-2][i]), _FLOOR * scales[i]) / max(scales[i], 1e-300)
-               for i, q in enumerate(QUANTITIES)}
+    est = dict(zip(QUANTITIES, (float(e) for e in level_estimates(values, scales, factor))))
     if problem.control == "alpha":
         est["a"] = 0.0
     if not problem.effects.meniscus:
@@ -253,7 +263,7 @@ def _climb(problem, start, jacobian=None, mesh=None):
             with np.errstate(over="ignore", invalid="ignore"):
                 est = _estimates(problem, values[::-1], _error_scales(coarse[1]), _SAFETY)
             if all(math.isfinite(e) for e in est.values()) and max(est.values()) < tol:
-                return coarse[0], coarse[1], est, total_it, ()
+                return coarse[0], coarse[1], est, total_it, (values[1], values[0])
         with np.errstate(over="ignore", invalid="ignore"):
             est = _estimates(problem, values, _error_scales(state))
         if not all(math.isfinite(e) for e in est.values()):

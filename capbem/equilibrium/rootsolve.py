@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from capbem.equilibrium.ladder import QUANTITIES, _tail_estimates, derivatives_at, solve_at
+from capbem.equilibrium.ladder import QUANTITIES, derivatives_at, level_estimates, solve_at
 from capbem.equilibrium.residuals import check_residuals
 
 __all__ = ["root_solution"]
@@ -51,33 +51,45 @@ def root_solution(problem, sol, stable, control="Q", stiffness=None):
 
 
 def _onto_target(problem, prob, full, control, stiffness):
-    """(prob, full, estimate) with a load control's root moved onto the load on the final mesh.
+    """(prob, full, estimate) with the root moved onto the control's value on the final mesh.
 
-    A load root is searched on the mesh of the bracket's end (one discretisation
-    for the whole search), so on the final solve's own mesh q misses Q by up to
-    the discretisation error. A Newton step in a, with the slope dq/da of that
+    A root is searched on other discretisations than the final solve's (a load
+    root on the mesh of the bracket's end, an approach root on each trial's
+    own), so on the final solve's own mesh the control Z misses its value by up
+    to the discretisation error, and an approach root by the search's
+    tolerance besides. A Newton step in a, with the slope dZ/da of that
     discretisation, removes the miss to second order; the step's solve keeps
     the mesh. Near a fold the slope is small and one step is not enough: more
-    follow while the miss exceeds a tenth of the estimate of q and halves.
-    Approach roots are searched on their own meshes.
+    follow while the miss exceeds a tenth of the estimate of Z and halves.
     """
-    if control == "Q":
-        scale_q = full.error_scales()[QUANTITIES.index("q")]
-        miss = full.q - problem.value
-        for _ in range(_TARGET_STEPS):
-            slope = derivatives_at(full)["q"] if miss != 0.0 else math.nan
-            if not (math.isfinite(slope) and slope != 0.0):
-                break
-            step = prob.replace(value=full.a - miss / slope)
-            moved = solve_at(step, full.start(), check=False, stability=False, jacobian=full.state.jacobian,
-                             mesh=full.mesh)
-            last, miss = miss, moved.q - problem.value
-            if abs(miss) > abs(last):
-                break  # the step overshot: the root before it is the nearer
-            prob, full = step, moved
-            if abs(miss) <= 0.1 * full.error_estimate["q"] * scale_q or abs(miss) > 0.5 * abs(last):
-                break
+    weights = _weights(control, stiffness)
+    miss = _control(full, weights)[0] - problem.value
+    for _ in range(_TARGET_STEPS):
+        slope = _control_slope(derivatives_at(full), weights) if miss != 0.0 else math.nan
+        if not (math.isfinite(slope) and slope != 0.0):
+            break
+        step = prob.replace(value=full.a - miss / slope)
+        moved = solve_at(step, full.start(), check=False, stability=False, jacobian=full.state.jacobian,
+                         mesh=full.mesh)
+        last, miss = miss, _control(moved, weights)[0] - problem.value
+        if abs(miss) > abs(last):
+            break  # the step overshot: the root before it is the nearer
+        prob, full = step, moved
+        if abs(miss) <= 0.1 * _control(full, weights)[1] or abs(miss) > 0.5 * abs(last):
+            break
     return prob, full, _propagate(prob, full, control, stiffness)
+
+
+def _control(sol, weights):
+    """The control's value at a solution, and its absolute error from the solution's estimates."""
+    values = np.array([getattr(sol, n) for n in QUANTITIES])
+    errors = np.array([sol.error_estimate[n] for n in QUANTITIES]) * sol.error_scales()
+    return float(weights @ values), float(np.abs(weights) @ errors)
+
+
+def _control_slope(slopes, weights):
+    """dZ/da from the slopes d/da of b, p0, c, q, F_a."""
+    return sum(w * slopes[n] for n, w in zip(QUANTITIES, weights) if w)
 
 
 def _weights(control, stiffness):
@@ -97,8 +109,8 @@ def _propagate(prob, full, control="Q", stiffness=None):
     slopes = _slopes(prob, full)
     weights = _weights(control, stiffness)
     scales = full.error_scales()
-    dz = float(weights @ (np.array([full.error_estimate[n] for n in QUANTITIES]) * scales))
-    slope = sum(w * slopes[n] for n, w in zip(QUANTITIES, weights) if w)
+    dz = _control(full, weights)[1]
+    slope = _control_slope(slopes, weights)
     da = dz / abs(slope) if slope != 0 else math.inf
     est = dict(full.error_estimate)
     est["a"] = da / full.a
@@ -109,8 +121,7 @@ def _propagate(prob, full, control="Q", stiffness=None):
     if combined is not None:
         est.update(combined)
         return est
-    # no tail of levels to combine (the lowest level answered, an explicit degree's two levels,
-    # unresolved slopes): the error at fixed a and the shift of a, taken as if they added up;
+    # no levels to combine (an explicit degree's two levels, unresolved slopes): the error at fixed a and the shift of a, taken as if they added up;
     # q is relative to the magnitudes of its dry and capillary parts, as in the solver (it crosses 0)
     scale_q = scales[QUANTITIES.index("q")]
     for name in moving:
@@ -129,18 +140,19 @@ def _combined_estimates(levels, scales, weights, slopes, moving):
     signed: the two parts cancel where the discretisation moves the state
     along the curve. That is the error of Y = X - s_X Z, whose levels contract
     as the others do; its tail estimate (the rate shared with Z's own levels)
-    is taken relative to the scale of X. None where the levels cannot say:
-    fewer than three, or slopes not finite.
+    is taken relative to the scale of X; where the lowest level answers, the
+    two levels' rule. None where the levels cannot say: an explicit degree's
+    two levels (none kept), or slopes not finite.
     """
     per_a = np.array([1.0] + [slopes[n] for n in QUANTITIES[1:]])  # d/da of each quantity
     zslope = float(weights @ per_a)
-    if len(levels) < 3 or not (np.all(np.isfinite(per_a)) and math.isfinite(zslope) and zslope != 0.0):
+    if len(levels) < 2 or not (np.all(np.isfinite(per_a)) and math.isfinite(zslope) and zslope != 0.0):
         return None
     x = np.asarray(levels[-3:], dtype=float)
     idx = [QUANTITIES.index(n) for n in moving]
     z = x @ weights
     y = x[:, idx] - np.outer(z, per_a[idx] / zslope)
-    est = _tail_estimates(np.column_stack([y, z]), np.append(scales[idx], np.abs(weights) @ scales))
+    est = level_estimates(np.column_stack([y, z]), np.append(scales[idx], np.abs(weights) @ scales))
     return {n: float(e) for n, e in zip(moving, est[:-1])}
 
 
