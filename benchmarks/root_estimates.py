@@ -1,0 +1,121 @@
+"""The error estimates of the roots of a load or an approach against their true errors.
+
+Plain script (not part of CI, a few minutes):
+
+    python benchmarks/root_estimates.py [--load-only | --approach-only]
+
+True values come from the corrected series (capbem.series): the load roots of
+``solve_load`` at fractions of the pull-off load ``pulloff``, and the approach
+roots at the series state of a chosen contact radius (``solve_alpha``: the
+approach C, or the spring's base C + Q/k). For every root, every tolerance and
+each of a, b, p0, c, F_a (not the controlled quantity) it takes the ratio of the
+reported estimate to the true error, relative to ``Solution.error_scales()``.
+A ratio outside [0.1, 10] counts as outside the promise, except an
+over-estimate of a true error below 1e-12, which is the estimate's floor (2e-13)
+against rounding. Prints one Markdown table per control: per case the worst
+ratio over and under, and a summary line.
+"""
+
+import argparse
+
+import numpy as np
+
+from capbem.equilibrium.approach import equilibria_at_approach
+from capbem.equilibrium.continuation import equilibria_at_load
+from capbem.equilibrium.ladder import QUANTITIES
+from capbem.model.problem import Numerics, Problem
+from capbem.model.profiles import PowerProfile
+from capbem.series import equilibria as analytic
+
+K = V = 1e-4
+FLOOR = 1e-12
+TOLS = (1e-4, 1e-6, 1e-8)
+FRACTIONS = (0.5, 0.9, 0.999, 0.9999, 0.0, -0.5)
+
+
+def _ratios(sol, ref, held):
+    """(worst over, worst under, outside) of a root: (ratio, quantity) pairs and whether either breaks ×10."""
+    scale = dict(zip(QUANTITIES, sol.error_scales()))
+    vals = {"a": ref.alpha, "b": ref.beta, "p0": ref.P0, "c": ref.C, "q": ref.Q, "fa": ref.Fa}
+    over, under, outside = (0.0, "-"), (np.inf, "-"), False
+    for name in QUANTITIES:
+        if name in held:
+            continue
+        true = abs(getattr(sol, name) - vals[name]) / scale[name]
+        est = sol.error_estimate[name]
+        if true <= FLOOR:
+            continue  # rounding: the floor of the estimate stands against it
+        ratio = est / true
+        over = max(over, (ratio, name))
+        under = min(under, (ratio, name))
+        outside |= not 0.1 <= ratio <= 10.0
+    return over, under, outside
+
+
+def _row(case, tol, sol, ref, held):
+    over, under, outside = _ratios(sol, ref, held)
+    return (f"| {case} | {tol:.0e} | {sol.degree} | {over[0]:.3g} ({over[1]}) | {under[0]:.3g} ({under[1]}) | "
+            f"{'NO' if outside else 'yes'} |"), outside
+
+
+def load_table():
+    lines, counted, bad = [], 0, 0
+    for n in (1, 2, 3):
+        pull = analytic.pulloff(n, K, V).Q
+        for frac in FRACTIONS:
+            Q = frac * pull
+            refs = analytic.solve_load(Q, n, K, V)
+            for tol in TOLS:
+                sols = equilibria_at_load(Problem(PowerProfile(n), "Q", Q, K=K, V=V, numerics=Numerics(tol=tol)))
+                if len(sols) != len(refs):
+                    lines.append(f"| n = {n}, Q = {frac} pull-off | {tol:.0e} | - | {len(sols)} roots, the series "
+                                 f"{len(refs)} | | NO |")
+                    bad += 1
+                    continue
+                for k, (sol, ref) in enumerate(zip(sols, refs)):
+                    line, outside = _row(f"n = {n}, Q = {frac} pull-off, root {k}", tol, sol, ref, ("q",))
+                    lines.append(line)
+                    counted += 1
+                    bad += outside
+    return lines, counted, bad
+
+
+def approach_table():
+    lines, counted, bad = [], 0, 0
+    for n in (1, 2):
+        for alpha in (0.03, 0.1, 0.3):
+            ref = analytic.solve_alpha(alpha, n, K, V)
+            for stiffness in (None, 0.01):
+                z = ref.C + (0.0 if stiffness is None else ref.Q / stiffness)
+                extra = {} if stiffness is None else {"stiffness": stiffness}
+                for tol in TOLS:
+                    prob = Problem(PowerProfile(n), "C", z, K=K, V=V, numerics=Numerics(tol=tol), **extra)
+                    sol = min((s for s in equilibria_at_approach(prob) if s.a > 0), key=lambda s: abs(s.a - alpha))
+                    case = f"n = {n}, alpha = {alpha}, " + ("no spring" if stiffness is None else f"k = {stiffness}")
+                    line, outside = _row(case, tol, sol, ref, ("c",) if stiffness is None else ())
+                    lines.append(line)
+                    counted += 1
+                    bad += outside
+    return lines, counted, bad
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument("--load-only", action="store_true")
+    group.add_argument("--approach-only", action="store_true")
+    args = parser.parse_args()
+    head = ["| root | tol | degree | worst over | worst under | within ×10 |", "|---|---|---|---|---|---|"]
+    tables = []
+    if not args.approach_only:
+        tables.append(("Load roots", load_table()))
+    if not args.load_only:
+        tables.append(("Approach roots", approach_table()))
+    for title, (lines, counted, bad) in tables:
+        print(f"### {title}\n")
+        print("\n".join(head + lines))
+        print(f"\n{counted - bad} of {counted} roots within ×10 on each quantity above the floor.\n")
+
+
+if __name__ == "__main__":
+    main()
