@@ -64,6 +64,26 @@ def test_each_estimate_is_honest_on_the_benchmark_rows(n, alpha, tol):
         assert _honest(true, est), (name, true, est)
 
 
+# cases of a random sweep (benchmarks/estimate_replay.py) where the error fell ~1000x from degree 2 to 4
+# and ~30-50x per level after: an estimate of the finer level from the first rate was up to 100x
+# below its error, and above tol (n = 3, alpha = 0.311: 5.9e-9 at tol 1e-9, reported 5.1e-11)
+RANDOM_CASES = [(3, 1.0e-5, 9.5e-4, 0.19, 1e-6), (3, 2.25e-5, 7.43e-3, 0.311, 1e-9),
+                (3, 4.60e-4, 3.72e-5, 0.0549, 1e-9), (2, 6.99e-4, 2.77e-6, 0.0169, 1e-10)]
+
+
+@pytest.mark.parametrize("n,K_,V_,alpha,tol", RANDOM_CASES)
+def test_each_estimate_is_honest_where_the_lowest_levels_converge_fastest(n, K_, V_, alpha, tol):
+    prob = Problem(PowerProfile(n), "alpha", alpha, K=K_, V=V_, numerics=Numerics(tol=tol))
+    sol = solve_at(prob, initial_state(prob, alpha), check=False, stability=False)
+    ref = analytic.solve_alpha(alpha, n, K_, V_)
+    scale = dict(zip(QUANTITIES, sol.error_scales()))
+    vals = {"b": ref.beta, "p0": ref.P0, "c": ref.C, "q": ref.Q, "fa": ref.Fa}
+    for name, v in vals.items():
+        true = abs(getattr(sol, name) - v) / scale[name]
+        assert true <= tol, name
+        assert _honest(true, sol.error_estimate[name]), (name, true, sol.error_estimate[name])
+
+
 @pytest.mark.parametrize("n", [1, 2])
 @pytest.mark.parametrize("fraction", [0.999, 0.9999])
 @pytest.mark.parametrize("tol", [1e-4, 1e-6])
@@ -89,16 +109,18 @@ RHO, SCALE = 0.05, 2.0
 
 
 def _synthetic_levels(x_err, z_err):
-    """Three levels at fixed a = 1 whose quantities err by x_err[i] rho^k, the load q by z_err rho^k."""
+    """Two levels at fixed a = 1, (the finer, the answer), whose quantities err by x_err[i] rho^k, the load
+    q by z_err rho^k, k = 1 and 0."""
     star = np.array([1.0, 1.5, 0.3, 0.8, 0.4, -0.2])
     err = np.array(x_err, dtype=float)
     err[QUANTITIES.index("q")] = z_err
-    return tuple(star + err * RHO ** k for k in range(3))
+    return tuple(star + err * RHO ** k for k in (1, 0))
 
 
 def test_combined_levels_cancel_the_shift_of_the_radius():
-    # X_k = X* + A rho^k, q_k = q* + B rho^k: at the root X errs by (A - s B) rho^2 with s = X'/q'.
-    # b: s = A/B, an exact cancellation, so the floor (the sum of sizes would give ~|A| rho^2);
+    # X_k = X* + A rho^k, q_k = q* + B rho^k: at the root X errs by (A - s B) with s = X'/q' (k = 0),
+    # measured as twice the difference from the finer level, 2 |A - s B| (1 - rho).
+    # b: s = A/B, an exact cancellation, so the floor (the sum of sizes would give ~|A|);
     # p0: slope 0, its own error; c: s = -A/B, the two parts add; F_a: a partial cancellation.
     A, B, qslope = 1e-3, 4e-3, 0.5
     slopes = {"b": A / B * qslope, "p0": 0.0, "c": -A / B * qslope, "q": qslope, "fa": 0.25 * A / B * qslope}
@@ -107,24 +129,18 @@ def test_combined_levels_cancel_the_shift_of_the_radius():
     moving = ["b", "p0", "c", "fa"]
     est = _combined_estimates(_synthetic_levels([0.0, A, A, A, 0.0, A], B), np.full(6, SCALE), weights, slopes,
                               moving)
-    tail = 2.0 * RHO ** 2 * (1 - RHO) / SCALE  # the tail estimate per unit error: 2 |x2 - x1| rho
+    per_unit = 2.0 * (1 - RHO) / SCALE
     assert est["b"] == 2e-13
-    assert est["p0"] == pytest.approx(A * tail, rel=1e-9)
-    assert est["c"] == pytest.approx(2 * A * tail, rel=1e-9)
-    assert est["fa"] == pytest.approx(0.75 * A * tail, rel=1e-9)
+    assert est["p0"] == pytest.approx(A * per_unit, rel=1e-9)
+    assert est["c"] == pytest.approx(2 * A * per_unit, rel=1e-9)
+    assert est["fa"] == pytest.approx(0.75 * A * per_unit, rel=1e-9)
 
 
-def test_combined_estimates_from_two_levels_and_where_slopes_do_not_resolve():
-    # where the lowest level answers, its levels are (the next, the lowest): Y = X - s Z by the
-    # two-level rule, twice the difference. b errs by 2e-3 rho^k, q by 1e-3 rho^k, and s_b = 2, so
-    # Y_b's levels agree exactly and the floor stands; p0 (slope 0) keeps 2 |dp0| / scale
-    slopes = {"b": 2.0, "p0": 0.0, "c": 1.0, "q": 1.0, "fa": 1.0}
+def test_combined_estimates_need_levels_and_resolved_slopes():
+    slopes = dict.fromkeys(("b", "p0", "c", "q", "fa"), 1.0)
     weights = np.eye(len(QUANTITIES))[QUANTITIES.index("q")]
-    finer, lowest = _synthetic_levels([1e-3, 2e-3, 1e-3, 1e-3, 0.0, 1e-3], 1e-3)[:2][::-1]
-    est = _combined_estimates((finer, lowest), np.full(6, SCALE), weights, slopes, ["b", "p0"])
-    assert est["b"] == 2e-13
-    assert est["p0"] == pytest.approx(2.0 * 1e-3 * (1.0 - RHO) / SCALE, rel=1e-12)
     levels = _synthetic_levels([1e-3] * 6, 1e-3)
+    assert _combined_estimates((), np.ones(6), weights, slopes, ["b"]) is None
     assert _combined_estimates(levels, np.ones(6), weights, {**slopes, "c": math.nan}, ["b"]) is None
     assert _combined_estimates(levels, np.ones(6), weights, {**slopes, "q": 0.0}, ["b"]) is None
 

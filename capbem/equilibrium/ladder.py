@@ -3,12 +3,17 @@
 A solve runs the Newton loop of :mod:`capbem.equilibrium.newton` on a sequence of
 discretisations of rising polynomial degree on one graded mesh. The pressure
 converges geometrically in the degree (the basis carries the edge
-singularity, the mesh grading the nearby singularity at r = b), so with three
-successive levels x_{k-2}, x_{k-1}, x_k the error of x_k is estimated as
-|x_k - x_{k-1}| times the contraction per level (the geometric tail, Aitken),
-reported with a safety factor 2. The contraction is one for the discretisation,
-shared by a, b, p0, c, q and F_a (see :func:`_tail_estimates`). The sequence
-stops when this estimate is below ``tol`` for all of them.
+singularity, the mesh grading the nearby singularity at r = b). The error of a
+level x_{k-1} is measured against the next, x_k: twice |x_k - x_{k-1}|. Where
+the error contracts by r <= 1/2 from one level to the next, this lies between
+2 (1 - r) and 2 (1 + r) times the true error of x_{k-1}: a bound, and within
+x3 of it. The ladder stops at the first level so measured below ``tol`` for
+a, b, p0, c, q and F_a, and answers with that level; the finer one only
+measures it. (An estimate of the finer level from the rate of contraction
+would need that rate, which the low levels do not show: from degree 2 to 4
+the error often falls 1000x where the next levels fall 30x, and such a tail
+estimate answered 1 % of 6650 random stops beyond tol;
+``benchmarks/estimate_replay.py``.)
 """
 
 from dataclasses import dataclass, field
@@ -29,10 +34,7 @@ __all__ = ["Solution", "QUANTITIES", "DEGREES", "solve_at", "initial_state", "ga
 
 QUANTITIES = ("a", "b", "p0", "c", "q", "fa")
 DEGREES = (2, 4, 6, 8, 10, 12, 14, 16, 20, 24, 28, 32)
-# the geometric-tail estimate with the shared rate runs up to ~3 times below the true error
-# (each quantity of the rows of benchmarks/accuracy_vs_time.py, against the series); reported x2
-_SAFETY = 2.0
-_BAND = 10.0  # the estimate promises the true error within this factor, over and under
+_SAFETY = 2.0  # a level's error is twice its difference from the next level
 _FLOOR = 2e-13  # Newton stops at relative residuals ~1e-13 (times the conditioning): the accuracy floor
 _LOCATE = 1e-7  # residual floor, relative, of the solve that only locates the state for its mesh
 
@@ -47,11 +49,10 @@ class Solution:
     volume (1.6) (:func:`capbem.equilibrium.residuals.check_residuals`). The
     fields p(r), u(r), h(r) are read through the methods below (BEM solutions
     only: a series solution carries no operator in ``state``). ``levels`` holds
-    the ladder's values (a, b, p0, c, q, F_a) from which the estimate was taken,
-    the last of them this solution's (:func:`level_estimates` turns them into
-    the estimate): the tail of three or more levels, coarsest first, or, where
-    the lowest level answers, the next level and then the lowest; empty for the
-    two levels of an explicit degree below 4 and a solution not from the ladder.
+    the ladder's values (a, b, p0, c, q, F_a) from which the estimate was taken:
+    the level that measured this solution, then this solution's
+    (:func:`level_estimates` turns them into the estimate); empty for a
+    solution not from the ladder.
     """
 
     a: float
@@ -148,9 +149,8 @@ def _levels(problem):
     num = problem.numerics
     if num.degree is not None:
         d = num.degree
-        # two coarser companions give the error estimate of an explicit discretisation;
-        # below degree 4 a finer companion does, and the solution stays at degree d
-        return ((d - 4, d - 2, d) if d >= 4 else (d + 2, d)), True
+        # a finer companion measures the error of an explicit discretisation; the solution stays at degree d
+        return (d + 2, d), True
     return DEGREES, False
 
 
@@ -173,56 +173,19 @@ def _error_scales(state):
     ])
 
 
-def level_estimates(levels, scales, factor=_SAFETY):
-    """Relative error estimates of the last of ``levels`` (each an array of quantities), as the ladder gives them.
+def level_estimates(levels, scales):
+    """Relative error estimates of the last of two ``levels`` (arrays of the quantities), measured against the other.
 
-    From three or more levels the geometric tail (:func:`_tail_estimates`); from
-    two, their difference times ``factor`` (_SAFETY where the coarser level
-    answers, measured against the next).
+    Twice their difference (_SAFETY), relative to ``scales``, and not below the accuracy floor.
     """
-    if len(levels) >= 3:
-        return _tail_estimates(levels, scales)
+    finer, answer = levels[-2:]
     scales = np.maximum(scales, 1e-300)
-    return np.maximum(factor * np.abs(levels[-1] - levels[-2]) / scales, _FLOOR)
+    return np.maximum(_SAFETY * np.abs(answer - finer) / scales, _FLOOR)
 
 
-def _tail_estimates(values, scales):
-    """Geometric-tail error estimates of the newest of three levels, relative, one per quantity.
-
-    Every quantity is a functional of one discretised pressure, so the levels
-    contract at one rate: the median over the quantities of their own ratios
-    |x_k - x_{k-1}| / |x_{k-1} - x_{k-2}|. A single quantity's ratio is a poor
-    measure of it: a pre-asymptotic lowest level makes it too large, and an error
-    that changes sign between levels makes its middle level agree with the newest
-    by chance, and the ratio far too small (an under-estimate, a wrong answer).
-    A quantity whose own ratio lies more than the factor the estimate promises
-    (_BAND) below the shared rate does not follow the tail: it takes no credit for
-    contraction, and its estimate is its last difference.
-    """
-    x2, x1, x0 = values[-3:]
-    scales = np.maximum(scales, 1e-300)
-    d1 = np.abs(x0 - x1) / scales
-    d2 = np.abs(x1 - x2) / scales
-    with np.errstate(divide="ignore", invalid="ignore"):
-        own = np.minimum(d1 / d2, 1.0)
-    resolved = (d1 > _FLOOR) & (d2 > 0)
-    rate = float(np.median(own[resolved])) if resolved.any() else None
-    est = np.empty(len(d1))
-    for i, (last, own_i) in enumerate(zip(d1, own)):
-        if d2[i] <= _FLOOR:
-            est[i] = max(last, _FLOOR)
-            continue
-        r = own_i if rate is None else rate
-        est[i] = max(_SAFETY * last * (1.0 if own_i < r / _BAND else r), _FLOOR)
-    return est
-
-
-def _estimates(problem, values, scales, factor=1.0):
-    """Relative error estimates per quantity from the last two or three levels.
-
-    From two, the difference of the last value from the other, times ``factor``.
-    """
-    est = dict(zip(QUANTITIES, (float(e) for e in level_estimates(values, scales, factor))))
+def _estimates(problem, values, scales):
+    """Relative error estimates per quantity of the last of two levels, measured against the other."""
+    est = dict(zip(QUANTITIES, (float(e) for e in level_estimates(values, scales))))
     if problem.control == "alpha":
         est["a"] = 0.0
     if not problem.effects.meniscus:
@@ -234,18 +197,17 @@ def _estimates(problem, values, scales, factor=1.0):
 def _climb(problem, start, jacobian=None, mesh=None):
     """The degree ladder from ``start``: (evaluator, state, error estimate, Newton iterations, levels).
 
-    Stops at the first level whose estimate meets the tolerance, or at the
-    last level of an explicit degree. A tolerance that the lowest level already
-    meets, measured against the next one (twice their difference), is answered
-    by the lowest level: its error is measured directly, where a tail estimate
-    of the finer level would exceed its true error many times over. The levels
-    returned are those of the tail estimate (see :class:`Solution`), else empty.
+    Stops at the first level whose error, measured against the next level,
+    meets the tolerance, and answers with it; an explicit degree d is measured
+    against d + 2 (solved first, so that the mesh is located at the finer
+    level's accuracy). The levels returned are (the finer, the answer)
+    (see :class:`Solution`).
     """
     tol = problem.numerics.tol
     degrees, explicit = _levels(problem)
     values = []
     total_it = 0
-    coarse = None
+    prev = None
     for k, deg in enumerate(degrees):
         if k == 0:
             ev, state, mesh, total_it = _first_level(problem, deg, start, jacobian, mesh)
@@ -256,24 +218,20 @@ def _climb(problem, start, jacobian=None, mesh=None):
             total_it += state.iterations
         a0, d0, p00 = meniscus.start(state.a, state.b, state.p0)
         values.append(np.array([state.a, state.b, state.p0, state.c, state.q, state.fa]))
-        if len(values) < 2:
-            coarse = (ev, state)
-            continue
-        if len(values) == 2 and not explicit:
+        if prev is not None:
+            # the answer and the level that measures it
+            (answer_ev, answer), pair = ((ev, state), values[-2:]) if explicit else (prev, values[:-3:-1])
             with np.errstate(over="ignore", invalid="ignore"):
-                est = _estimates(problem, values[::-1], _error_scales(coarse[1]), _SAFETY)
-            if all(math.isfinite(e) for e in est.values()) and max(est.values()) < tol:
-                return coarse[0], coarse[1], est, total_it, (values[1], values[0])
-        with np.errstate(over="ignore", invalid="ignore"):
-            est = _estimates(problem, values, _error_scales(state))
-        if not all(math.isfinite(e) for e in est.values()):
-            raise ConvergenceError("the error estimate is not finite: the state is beyond what double "
-                                   "precision resolves", state.history)
-        if (explicit and k == len(degrees) - 1) or (not explicit and len(values) >= 3 and max(est.values()) < tol):
-            return ev, state, est, total_it, tuple(values) if len(values) >= 3 else ()
+                est = _estimates(problem, pair, _error_scales(answer))
+            if not all(math.isfinite(e) for e in est.values()):
+                raise ConvergenceError("the error estimate is not finite: the state is beyond what double "
+                                       "precision resolves", state.history)
+            if explicit or max(est.values()) < tol:
+                return answer_ev, answer, est, total_it, tuple(pair)
+        prev = (ev, state)
     raise ConvergenceError(
         f"the error estimate {max(est.values()):.2e} did not reach tol = {tol:g} by degree "
-        f"{degrees[-1]}; loosen tol or give rings",
+        f"{degrees[-2]}; loosen tol or give rings",
         state.history,
         {"a": state.a, "b": state.b, "p0": state.p0},
     )

@@ -121,7 +121,8 @@ def _propagate(prob, full, control="Q", stiffness=None):
     if combined is not None:
         est.update(combined)
         return est
-    # no levels to combine (an explicit degree's two levels, unresolved slopes): the error at fixed a and the shift of a, taken as if they added up;
+    # no levels to combine (a solution without them, unresolved slopes): the error at fixed a and the
+    # shift of a, taken as if they added up;
     # q is relative to the magnitudes of its dry and capillary parts, as in the solver (it crosses 0)
     scale_q = scales[QUANTITIES.index("q")]
     for name in moving:
@@ -138,17 +139,16 @@ def _combined_estimates(levels, scales, weights, slopes, moving):
     each quantity and by dZ in the control; the root then lies off by
     da = -dZ / (dZ/da), and X by dX - s_X dZ with s_X = (dX/da) / (dZ/da),
     signed: the two parts cancel where the discretisation moves the state
-    along the curve. That is the error of Y = X - s_X Z, whose levels contract
-    as the others do; its tail estimate (the rate shared with Z's own levels)
-    is taken relative to the scale of X; where the lowest level answers, the
-    two levels' rule. None where the levels cannot say: an explicit degree's
-    two levels (none kept), or slopes not finite.
+    along the curve. That is the error of Y = X - s_X Z, measured as the ladder
+    measures a level (``ladder.level_estimates``: against the finer level),
+    relative to the scale of X. None where the levels cannot say: a solution
+    that keeps none, or slopes not finite.
     """
     per_a = np.array([1.0] + [slopes[n] for n in QUANTITIES[1:]])  # d/da of each quantity
     zslope = float(weights @ per_a)
     if len(levels) < 2 or not (np.all(np.isfinite(per_a)) and math.isfinite(zslope) and zslope != 0.0):
         return None
-    x = np.asarray(levels[-3:], dtype=float)
+    x = np.asarray(levels, dtype=float)
     idx = [QUANTITIES.index(n) for n in moving]
     z = x @ weights
     y = x[:, idx] - np.outer(z, per_a[idx] / zslope)
