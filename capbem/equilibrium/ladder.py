@@ -12,8 +12,8 @@ a, b, p0, c, q and F_a, and answers with that level; the finer one only
 measures it. (An estimate of the finer level from the rate of contraction
 would need that rate, which the low levels do not show: from degree 2 to 4
 the error often falls 1000x where the next levels fall 30x, and such a tail
-estimate answered 1 % of 6650 random stops beyond tol;
-``benchmarks/estimate_replay.py``.)
+estimate left 38 quantities of 6650 random stops above tol and 174 under a
+tenth of their error; ``benchmarks/estimate_replay.py``.)
 """
 
 from dataclasses import dataclass, field
