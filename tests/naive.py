@@ -56,15 +56,17 @@ def displacement(pressure, r, R, breaks=()):
     return 4.0 * _quad(lambda rp: pressure(rp) * green(r, rp), 0.0, R, _breaks(r) + list(breaks))
 
 
-def sneddon_dry(fprime, a):
+def sneddon_dry(fprime, a, breaks=()):
     """Penetration and load of a smooth axisymmetric punch (Sneddon 1965).
 
     delta = a int_0^1 f'(a x) / sqrt(1 - x^2) dx,
     P = 2 E* a^2 int_0^1 x^2 f'(a x) / sqrt(1 - x^2) dx, with E* = 1/pi here.
-    Computed with the substitution x = sin(t), which removes the end singularity.
+    Computed with the substitution x = sin(t), which removes the end singularity,
+    and split at the radii ``breaks`` in (0, a) where f' is not smooth (a spline's knots).
     """
-    c = _quad(lambda t: fprime(a * math.sin(t)), 0.0, math.pi / 2) * a
-    q = 2.0 / math.pi * a * a * _quad(lambda t: math.sin(t) ** 2 * fprime(a * math.sin(t)), 0.0, math.pi / 2)
+    t = [math.asin(r / a) for r in breaks if 0.0 < r < a]
+    c = _quad(lambda t: fprime(a * math.sin(t)), 0.0, math.pi / 2, t) * a
+    q = 2.0 / math.pi * a * a * _quad(lambda t: math.sin(t) ** 2 * fprime(a * math.sin(t)), 0.0, math.pi / 2, t)
     return c, q
 
 

@@ -1,6 +1,6 @@
 """Radial ring meshes on the contact disk, in units of the contact radius.
 
-The pressure unknown lives on [0, 1]. Two features set the mesh:
+The pressure unknown lives on [0, 1]. Three features set the mesh:
 
 * the meniscus edge b = 1 + delta (delta = b/a - 1). The effective punch
   seen by the contact carries the log singularity of E(r/b) at r = b, so the
@@ -8,7 +8,11 @@ The pressure unknown lives on [0, 1]. Two features set the mesh:
   delta wide (hp-grading: each ring sits a fixed fraction of its length away
   from the singularity, so every ring converges at the same geometric rate);
 * profiles that are not smooth in r**2 (odd or fractional powers, tables),
-  whose pressure is singular at the axis; rings are graded toward rho = 0.
+  whose pressure is singular at the axis; rings are graded toward rho = 0;
+* the breakpoints of a piecewise profile (the knots of a table's spline):
+  ring edges are put on them, so that the profile is one analytic piece on
+  every ring and the pressure's kinks sit at ring edges, where a basis that is
+  discontinuous across edges does not feel them.
 
 The square-root behaviour at the contact edge itself is carried exactly by the
 weighted basis (see :mod:`capbem.bem.basis`), so it needs no grading.
@@ -19,7 +23,16 @@ import math
 
 import numpy as np
 
-__all__ = ["RingMesh", "contact_mesh", "uniform_mesh"]
+__all__ = ["RingMesh", "contact_mesh", "uniform_mesh", "unresolved"]
+
+# A breakpoint closer to a ring's edge than this fraction of the ring's width is left inside the ring: its
+# kink then spans a sliver, and the values converge as on a mesh with an edge on it (measured on the AFM
+# tip of examples/, every knot 0.01 ... 0.2 of its ring's width off its edge: q within 1e-11 at degree 12,
+# against 1e-6 for knots mid-ring); an edge there would only add a needlessly thin ring.
+_SNAP = 0.05
+# At most this many breakpoints become edges (evenly thinned beyond): each one is a ring of degree + 1
+# unknowns, and the solve's cost grows with their square. The rest are reported by :func:`unresolved`.
+_MAX_BREAKPOINTS = 64
 
 
 @dataclass(frozen=True)
@@ -47,8 +60,33 @@ def uniform_mesh(rings):
     return RingMesh(tuple(np.linspace(0.0, 1.0, int(rings) + 1)))
 
 
-def contact_mesh(rings=None, delta=None, ratio=0.35, origin_layers=0):
-    """A mesh graded toward the meniscus edge (and optionally the axis).
+def unresolved(edges, points):
+    """The ``points`` of (0, 1) that lie inside a ring of ``edges``, farther than _SNAP of its width from its edges."""
+    e = np.asarray(edges, dtype=float)
+    pts = np.asarray(points, dtype=float)
+    pts = pts[(pts > 0.0) & (pts < 1.0)]
+    j = np.clip(np.searchsorted(e, pts), 1, e.size - 1)
+    lo, hi = e[j - 1], e[j]
+    return pts[np.minimum(pts - lo, hi - pts) > _SNAP * (hi - lo)]
+
+
+def _with_breakpoints(edges, points):
+    """``edges`` with the unresolved ``points`` added, until none is left (at most _MAX_BREAKPOINTS of them)."""
+    pts = np.unique(np.asarray(points, dtype=float))
+    pts = pts[(pts > 0.0) & (pts < 1.0)]
+    if pts.size > _MAX_BREAKPOINTS:
+        pts = pts[np.round(np.linspace(0, pts.size - 1, _MAX_BREAKPOINTS)).astype(int)]
+    edges = np.asarray(edges, dtype=float)
+    while True:
+        # an edge added only narrows rings, so each pass leaves fewer points unresolved
+        new = unresolved(edges, pts)
+        if new.size == 0:
+            return [float(x) for x in edges]
+        edges = np.union1d(edges, new)
+
+
+def contact_mesh(rings=None, delta=None, ratio=0.35, origin_layers=0, breakpoints=()):
+    """A mesh graded toward the meniscus edge (and optionally the axis), with edges on ``breakpoints``.
 
     Parameters
     ----------
@@ -61,6 +99,9 @@ def contact_mesh(rings=None, delta=None, ratio=0.35, origin_layers=0):
         Geometric ratio of successive ring widths toward the singular point.
     origin_layers : int
         Rings graded toward rho = 0 (for profiles not smooth in r**2).
+    breakpoints : sequence of float
+        Radii in (0, 1) where the profile is not analytic; each becomes an edge
+        (:func:`_with_breakpoints`), so that ``rings`` is then a lower bound.
     """
     inner = [0.0]
     if origin_layers > 0:
@@ -76,6 +117,8 @@ def contact_mesh(rings=None, delta=None, ratio=0.35, origin_layers=0):
         outer = [s - s * ratio ** k for k in range(1, layers + 1)]
         outer = [x for x in outer if lo + 1e-12 < x < 1.0 - 1e-15]
     edges = sorted(set(inner + outer + [1.0]))
+    if len(breakpoints):
+        edges = _with_breakpoints(edges, breakpoints)
     if rings is not None and len(edges) - 1 < rings:
         # split the widest rings until the requested count is reached
         edges = list(edges)

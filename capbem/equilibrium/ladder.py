@@ -9,6 +9,12 @@ successive levels x_{k-2}, x_{k-1}, x_k the error of x_k is estimated as
 reported with a safety factor 2. The contraction is one for the discretisation,
 shared by a, b, p0, c, q and F_a (see :func:`_tail_estimates`). The sequence
 stops when this estimate is below ``tol`` for all of them.
+
+A piecewise profile (a table's spline) converges so only when every one of its
+breakpoints in the contact sits on a ring edge, as the graded mesh puts them
+(:func:`_mesh`); where that mesh leaves one inside a ring (beyond its cap) the
+levels converge algebraically and erratically, and the estimate takes no credit
+for contraction (:func:`_geometric`).
 """
 
 from dataclasses import dataclass, field
@@ -17,7 +23,7 @@ import math
 import numpy as np
 
 from capbem.bem.basis import RingBasis
-from capbem.bem.mesh import contact_mesh
+from capbem.bem.mesh import contact_mesh, unresolved
 from capbem.equilibrium.newton import Evaluator, solve_state
 from capbem.equilibrium.residuals import check_residuals
 from capbem.equilibrium.stability import curve_derivatives, is_stable
@@ -52,6 +58,8 @@ class Solution:
     the estimate): the tail of three or more levels, coarsest first, or, where
     the lowest level answers, the next level and then the lowest; empty for the
     two levels of an explicit degree below 4 and a solution not from the ladder.
+    ``geometric`` is False where the solve's own mesh leaves a breakpoint of the
+    profile inside a ring, so that the levels take no credit for contraction.
     """
 
     a: float
@@ -71,6 +79,7 @@ class Solution:
     state: object = field(repr=False, compare=False)
     problem: object = field(default=None, repr=False, compare=False)
     levels: tuple = field(default=(), repr=False, compare=False)
+    geometric: bool = field(default=True, repr=False, compare=False)
 
     @property
     def gamma(self):
@@ -173,16 +182,22 @@ def _error_scales(state):
     ])
 
 
-def level_estimates(levels, scales, factor=_SAFETY):
+def level_estimates(levels, scales, factor=_SAFETY, geometric=True):
     """Relative error estimates of the last of ``levels`` (each an array of quantities), as the ladder gives them.
 
-    From three or more levels the geometric tail (:func:`_tail_estimates`); from
-    two, their difference times ``factor`` (_SAFETY where the coarser level
-    answers, measured against the next).
+    From three or more levels the geometric tail (:func:`_tail_estimates`), or,
+    where they do not converge geometrically (not ``geometric``), twice the
+    larger of their last two differences: no credit for contraction, and none
+    for one chance agreement of an erratic sequence. From two, their
+    difference times ``factor`` (_SAFETY where the coarser level answers,
+    measured against the next).
     """
-    if len(levels) >= 3:
-        return _tail_estimates(levels, scales)
     scales = np.maximum(scales, 1e-300)
+    if len(levels) >= 3 and geometric:
+        return _tail_estimates(levels, scales)
+    if len(levels) >= 3:
+        last = np.maximum(np.abs(levels[-1] - levels[-2]), np.abs(levels[-2] - levels[-3]))
+        return np.maximum(_SAFETY * last / scales, _FLOOR)
     return np.maximum(factor * np.abs(levels[-1] - levels[-2]) / scales, _FLOOR)
 
 
@@ -217,18 +232,31 @@ def _tail_estimates(values, scales):
     return est
 
 
-def _estimates(problem, values, scales, factor=1.0):
-    """Relative error estimates per quantity from the last two or three levels.
+def _estimates(problem, values, scales, factor=1.0, geometric=True):
+    """Relative error estimates per quantity from the last two or three levels (:func:`level_estimates`).
 
     From two, the difference of the last value from the other, times ``factor``.
     """
-    est = dict(zip(QUANTITIES, (float(e) for e in level_estimates(values, scales, factor))))
+    est = dict(zip(QUANTITIES, (float(e) for e in level_estimates(values, scales, factor, geometric))))
     if problem.control == "alpha":
         est["a"] = 0.0
     if not problem.effects.meniscus:
         est["b"] = est["a"]
         est["p0"] = 0.0
     return est
+
+
+def _geometric(problem, mesh, a, given):
+    """Whether the levels on ``mesh`` at contact radius a converge geometrically (take credit for contraction).
+
+    Not where a breakpoint of the profile in (0, a) lies inside a ring
+    (:func:`capbem.bem.mesh.unresolved`) of a mesh built for this state. A mesh
+    ``given`` by a search is taken as it is: it cannot follow the breakpoints,
+    which move with a in units of a, and it only locates a state that is then
+    solved again on its own mesh.
+    """
+    knots = problem.profile.breakpoints(0.0, a)
+    return given or not knots.size or not unresolved(mesh.edges, knots / a).size
 
 
 def _climb(problem, start, jacobian=None, mesh=None):
@@ -243,6 +271,7 @@ def _climb(problem, start, jacobian=None, mesh=None):
     """
     tol = problem.numerics.tol
     degrees, explicit = _levels(problem)
+    given = mesh is not None
     values = []
     total_it = 0
     coarse = None
@@ -264,24 +293,31 @@ def _climb(problem, start, jacobian=None, mesh=None):
                 est = _estimates(problem, values[::-1], _error_scales(coarse[1]), _SAFETY)
             if all(math.isfinite(e) for e in est.values()) and max(est.values()) < tol:
                 return coarse[0], coarse[1], est, total_it, (values[1], values[0])
+        geometric = _geometric(problem, mesh, state.a, given)
         with np.errstate(over="ignore", invalid="ignore"):
-            est = _estimates(problem, values, _error_scales(state))
+            est = _estimates(problem, values, _error_scales(state), geometric=geometric)
         if not all(math.isfinite(e) for e in est.values()):
             raise ConvergenceError("the error estimate is not finite: the state is beyond what double "
                                    "precision resolves", state.history)
         if (explicit and k == len(degrees) - 1) or (not explicit and len(values) >= 3 and max(est.values()) < tol):
             return ev, state, est, total_it, tuple(values) if len(values) >= 3 else ()
+    remedy = "loosen tol or give rings" if geometric else "the mesh leaves breakpoints of the profile inside " \
+        "rings, so that the levels converge only algebraically: loosen tol"
     raise ConvergenceError(
         f"the error estimate {max(est.values()):.2e} did not reach tol = {tol:g} by degree "
-        f"{degrees[-1]}; loosen tol or give rings",
+        f"{degrees[-1]}; {remedy}",
         state.history,
         {"a": state.a, "b": state.b, "p0": state.p0},
     )
 
 
 def _mesh(problem, a, b):
-    """The ring mesh graded to the state (a, b), with the scene's ring count if it gives one."""
-    return contact_mesh(problem.numerics.rings, mesh_delta(problem, a, b), origin_layers=_origin_layers(problem))
+    """The ring mesh graded to the state (a, b), with edges on the profile's breakpoints in the contact.
+
+    It has the scene's ring count if it gives one (more where the breakpoints need them).
+    """
+    return contact_mesh(problem.numerics.rings, mesh_delta(problem, a, b), origin_layers=_origin_layers(problem),
+                        breakpoints=problem.profile.breakpoints(0.0, a) / a)
 
 
 def derivatives_at(sol):
@@ -360,4 +396,5 @@ def solve_at(problem, start, check=True, stability=True, jacobian=None, mesh=Non
         state=state,
         problem=problem,
         levels=levels,
+        geometric=_geometric(problem, ev.basis.mesh, state.a, mesh is not None),
     )

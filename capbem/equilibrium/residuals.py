@@ -6,7 +6,7 @@ import numpy as np
 
 from capbem.calculus.quadrature import tanh_sinh
 from capbem.errors import ConvergenceError
-from capbem.model.meniscus import gap, laplace_ratio
+from capbem.model.meniscus import gap, laplace_ratio, rigid_volume
 
 __all__ = ["check_residuals"]
 
@@ -18,7 +18,10 @@ def check_residuals(problem, state):
     and volume (1.6). The displacement is evaluated at new points (midway
     between the collocation points, and tanh-sinh nodes on the annulus), the
     volume and the load by direct quadrature of the gap and of the pressure
-    instead of the reciprocity and moment identities the solve uses.
+    instead of the reciprocity and moment identities the solve uses (the
+    rigid part of the gap of a piecewise profile by the solve's own piecewise
+    rule, ``meniscus.rigid_volume``: one rule across its breakpoints would
+    report its own error).
     """
     try:
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
@@ -54,16 +57,22 @@ def _residuals(problem, state):
     out["load"] = float(abs(q - state.q) / max(abs(state.q), abs(state.q_dry), 1e-300))
     if problem.effects.meniscus:
         rr = a + (b - a) * x
+        u, u_a = None, 0.0
         if problem.effects.outer_deformation:
             u_a = op.edge_displacement(resp, p0)
             u_b = op.displacement(resp, p0, np.array([b]))[0]
-            h = gap(prof, a, rr, op.displacement(resp, p0, rr), u_a)
+            u = op.displacement(resp, p0, rr)
             # u(b) - u(a) differenced first: this rounding is the one the residual was always reported with
             hb = float(gap(prof, a, b, float(u_b - u_a)))
         else:
-            h, hb = gap(prof, a, rr), float(gap(prof, a, b))
+            hb = float(gap(prof, a, b))
         out["laplace"] = float(abs(laplace_ratio(problem, b, p0, hb) - 1.0))
-        vol = 2 * math.pi * (b - a) * float(np.sum(w * rr * h))
+        if prof.breakpoints(a, b).size:
+            # the rigid part piece by piece: one rule across the breakpoints would report its own error
+            du = 0.0 if u is None else 2 * math.pi * (b - a) * float(np.sum(w * rr * (u - u_a)))
+            vol = rigid_volume(problem, a, b) + du
+        else:
+            vol = 2 * math.pi * (b - a) * float(np.sum(w * rr * gap(prof, a, rr, u, u_a)))
         ref = problem.V if problem.V is not None else state.volume
         out["volume"] = float(abs(vol / ref - 1.0))
     return out

@@ -117,7 +117,7 @@ def _propagate(prob, full, control="Q", stiffness=None):
     # the controlled quantity keeps its own estimate; the others move with a
     held = {"Q": "q", "C": "c" if stiffness is None else None}[control]
     moving = [n for n in slopes if n != held]
-    combined = _combined_estimates(full.levels, scales, weights, slopes, moving)
+    combined = _combined_estimates(full.levels, scales, weights, slopes, moving, full.geometric)
     if combined is not None:
         est.update(combined)
         return est
@@ -131,7 +131,7 @@ def _propagate(prob, full, control="Q", stiffness=None):
     return est
 
 
-def _combined_estimates(levels, scales, weights, slopes, moving):
+def _combined_estimates(levels, scales, weights, slopes, moving, geometric=True):
     """Relative error estimates at a root of Z = weights . x of the quantities ``moving``, from the levels.
 
     The levels are at the root's fixed a, where the discretisation errs by dX in
@@ -141,8 +141,9 @@ def _combined_estimates(levels, scales, weights, slopes, moving):
     along the curve. That is the error of Y = X - s_X Z, whose levels contract
     as the others do; its tail estimate (the rate shared with Z's own levels)
     is taken relative to the scale of X; where the lowest level answers, the
-    two levels' rule. None where the levels cannot say: an explicit degree's
-    two levels (none kept), or slopes not finite.
+    two levels' rule; without credit for contraction where the levels do not
+    converge geometrically (``Solution.geometric``). None where the levels
+    cannot say: an explicit degree's two levels (none kept), or slopes not finite.
     """
     per_a = np.array([1.0] + [slopes[n] for n in QUANTITIES[1:]])  # d/da of each quantity
     zslope = float(weights @ per_a)
@@ -152,7 +153,8 @@ def _combined_estimates(levels, scales, weights, slopes, moving):
     idx = [QUANTITIES.index(n) for n in moving]
     z = x @ weights
     y = x[:, idx] - np.outer(z, per_a[idx] / zslope)
-    est = level_estimates(np.column_stack([y, z]), np.append(scales[idx], np.abs(weights) @ scales))
+    est = level_estimates(np.column_stack([y, z]), np.append(scales[idx], np.abs(weights) @ scales),
+                          geometric=geometric)
     return {n: float(e) for n, e in zip(moving, est[:-1])}
 
 

@@ -9,9 +9,11 @@ import math
 
 import numpy as np
 
-from capbem.calculus.quadrature import tanh_sinh
+from capbem.calculus.quadrature import gauss_legendre, tanh_sinh
 from capbem.calculus.roots import find_root
 from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium
+
+_PIECE_POINTS = 8  # Gauss-Legendre points per piece of a piecewise profile
 
 __all__ = ["gap", "laplace_ratio", "laplace_pressure", "laplace_gap", "kelvin_gap", "rigid_volume",
            "rigid_laplace_pressure", "simplified_geometry", "simplified_contact_radius", "start"]
@@ -51,10 +53,33 @@ def kelvin_gap(problem):
 
 
 def rigid_volume(problem, a, b, rule=None):
-    """Meniscus volume 2 pi int_a^b r (f(r) - f(a)) dr with the rigid gap (1.6), by tanh-sinh."""
+    """Meniscus volume 2 pi int_a^b r (f(r) - f(a)) dr with the rigid gap (1.6).
+
+    By tanh-sinh (``rule``), or, where the profile has breakpoints in (a, b), by
+    Gauss-Legendre on each of its pieces (:func:`_piecewise_volume`).
+    """
+    prof = problem.profile
+    knots = prof.breakpoints(a, b)
+    if knots.size:
+        return _piecewise_volume(prof, a, b, knots)
     x, w = rule or tanh_sinh()
     r = a + (b - a) * x
-    return 2.0 * math.pi * ((b - a) * float(np.sum(w * r * gap(problem.profile, a, r))))
+    return 2.0 * math.pi * ((b - a) * float(np.sum(w * r * gap(prof, a, r))))
+
+
+def _piecewise_volume(profile, a, b, knots):
+    """2 pi int_a^b r (f(r) - f(a)) dr, Gauss-Legendre on each piece between ``knots``.
+
+    A rule across a knot converges only algebraically (tanh-sinh with step 1/12
+    is off by 2e-6 over the 54 knots of the AFM tip of examples/); on a piece of
+    a cubic spline the integrand is a polynomial of degree 4, which _PIECE_POINTS
+    integrate exactly, and an analytic piece to rounding unless it is wide.
+    """
+    edges = np.concatenate([[a], knots, [b]])
+    x, w = gauss_legendre(_PIECE_POINTS)
+    width = np.diff(edges)[:, None]
+    r = edges[:-1, None] + width * x[None, :]
+    return 2.0 * math.pi * float(np.sum(width * w[None, :] * r * gap(profile, a, r)))
 
 
 def rigid_laplace_pressure(problem, a, b):

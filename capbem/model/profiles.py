@@ -3,6 +3,11 @@
 Every profile works in whatever length unit it is given and can be rescaled
 to another one with :meth:`scaled`: ``p.scaled(L)(rho) == p(L * rho) / L``.
 The solver sees only the rescaled, dimensionless profile.
+
+``breakpoints(lo, hi)`` gives the radii in (lo, hi) where f is not analytic
+(the knots of a table's spline; none for the closed forms, whose only
+singular points are the axis, ``smooth_in_r2``, and ``r_max``). Between them f
+is one analytic piece: the solver puts ring edges and quadrature panels there.
 """
 
 from dataclasses import dataclass, field
@@ -21,8 +26,20 @@ __all__ = [
 ]
 
 
+_NONE = np.empty(0)
+_NONE.setflags(write=False)
+
+
+class _Analytic:
+    """The closed-form profiles: analytic at every radius in (0, r_max)."""
+
+    def breakpoints(self, lo=0.0, hi=math.inf):
+        """Radii in (lo, hi) where f is not analytic: none."""
+        return _NONE
+
+
 @dataclass(frozen=True)
-class PowerProfile:
+class PowerProfile(_Analytic):
     """The paper's punch f(r) = A r**(2n), n > 1/2 (real)."""
 
     n: float
@@ -58,7 +75,7 @@ class PowerProfile:
 
 
 @dataclass(frozen=True)
-class SphereProfile:
+class SphereProfile(_Analytic):
     """The exact sphere f(r) = R - sqrt(R**2 - r**2), defined for r < R."""
 
     radius: float
@@ -93,7 +110,7 @@ class SphereProfile:
 
 
 @dataclass(frozen=True)
-class PolynomialProfile:
+class PolynomialProfile(_Analytic):
     """f(r) = sum_k c_k r**p_k with every p_k > 0 and f increasing on the region used."""
 
     terms: tuple
@@ -259,6 +276,7 @@ class TableProfile:
     lam: float | None = field(default=None, compare=False)
     fit_rms: float = field(default=0.0, compare=False)
     _spline: object = field(default=None, repr=False, compare=False)
+    _knots: object = field(default=None, repr=False, compare=False)
 
     def __post_init__(self):
         from scipy.interpolate import make_interp_spline
@@ -293,6 +311,10 @@ class TableProfile:
         object.__setattr__(self, "lam", lam)
         object.__setattr__(self, "fit_rms", 0.0 if sigma is None else _rms(spline, r, f))
         object.__setattr__(self, "_spline", spline)
+        knots = np.unique(spline.t)
+        knots = knots[(knots > 0.0) & (knots < r[-1])]
+        knots.setflags(write=False)
+        object.__setattr__(self, "_knots", knots)
 
     def __call__(self, r):
         r = np.asarray(r, dtype=float)
@@ -304,6 +326,11 @@ class TableProfile:
         return self._spline.derivative()(np.asarray(r, dtype=float))
 
     smooth_in_r2 = False
+
+    def breakpoints(self, lo=0.0, hi=math.inf):
+        """The spline's knots in (lo, hi): f is one cubic between them, its third derivative jumps at each."""
+        k = self._knots
+        return k[np.searchsorted(k, lo, side="right"):np.searchsorted(k, hi, side="left")]
 
     @property
     def r_max(self):
