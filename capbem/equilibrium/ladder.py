@@ -22,7 +22,7 @@ import math
 import numpy as np
 
 from capbem.bem.basis import RingBasis
-from capbem.bem.mesh import contact_mesh
+from capbem.bem.mesh import contact_mesh, unresolved
 from capbem.equilibrium.newton import Evaluator, solve_state
 from capbem.equilibrium.residuals import check_residuals
 from capbem.equilibrium.stability import curve_derivatives, is_stable
@@ -50,7 +50,8 @@ class Solution:
     fields p(r), u(r), h(r) are read through the methods below (BEM solutions
     only: a series solution carries no operator in ``state``). ``levels`` holds
     the ladder's values (a, b, p0, c, q, F_a) from which the estimate was taken:
-    the level that measured this solution, then this solution's
+    the levels that measured this solution (the next finer one; where the levels
+    converge erratically, also the one before), then this solution's
     (:func:`level_estimates` turns them into the estimate); empty for a
     solution not from the ladder.
     """
@@ -174,13 +175,16 @@ def _error_scales(state):
 
 
 def level_estimates(levels, scales):
-    """Relative error estimates of the last of two ``levels`` (arrays of the quantities), measured against the other.
+    """Relative error estimates of the last of ``levels`` (arrays of the quantities), measured by the others.
 
-    Twice their difference (_SAFETY), relative to ``scales``, and not below the accuracy floor.
+    Twice its largest difference from them (_SAFETY), relative to ``scales``, and not below the accuracy
+    floor. The ladder measures a level by the next finer one, and, where the levels converge erratically
+    (:func:`_erratic`), by the coarser one before it too: no credit then for one chance agreement.
     """
-    finer, answer = levels[-2:]
+    *others, answer = levels
     scales = np.maximum(scales, 1e-300)
-    return np.maximum(_SAFETY * np.abs(answer - finer) / scales, _FLOOR)
+    diff = np.max([np.abs(answer - o) for o in others], axis=0)
+    return np.maximum(_SAFETY * diff / scales, _FLOOR)
 
 
 def _estimates(problem, values, scales):
@@ -194,17 +198,28 @@ def _estimates(problem, values, scales):
     return est
 
 
+def _erratic(problem, mesh, a):
+    """Whether the levels on ``mesh`` at contact radius a converge erratically: a breakpoint of the
+    profile in (0, a) lies inside a ring (beyond the mesh's cap on them; :func:`_mesh`)."""
+    knots = problem.profile.breakpoints(0.0, a)
+    return bool(knots.size and unresolved(mesh.edges, knots / a).size)
+
+
 def _climb(problem, start, jacobian=None, mesh=None):
     """The degree ladder from ``start``: (evaluator, state, error estimate, Newton iterations, levels).
 
     Stops at the first level whose error, measured against the next level,
     meets the tolerance, and answers with it; an explicit degree d is measured
     against d + 2 (solved first, so that the mesh is located at the finer
-    level's accuracy). The levels returned are (the finer, the answer)
-    (see :class:`Solution`).
+    level's accuracy). On its own mesh, a ladder whose levels converge
+    erratically measures a level by the one before it too. The levels returned
+    are those that measured the answer, then the answer (see :class:`Solution`).
+    A mesh given by a search is taken as it is: it cannot follow breakpoints,
+    which move with a in units of a, and only locates a state solved again.
     """
     tol = problem.numerics.tol
     degrees, explicit = _levels(problem)
+    given = mesh is not None
     values = []
     total_it = 0
     prev = None
@@ -219,8 +234,16 @@ def _climb(problem, start, jacobian=None, mesh=None):
         a0, d0, p00 = meniscus.start(state.a, state.b, state.p0)
         values.append(np.array([state.a, state.b, state.p0, state.c, state.q, state.fa]))
         if prev is not None:
-            # the answer and the level that measures it
-            (answer_ev, answer), pair = ((ev, state), values[-2:]) if explicit else (prev, values[:-3:-1])
+            # the answer and the levels that measure it
+            if explicit:
+                (answer_ev, answer), pair = (ev, state), values[-2:]
+            else:
+                (answer_ev, answer), pair = prev, values[:-3:-1]
+                if not given and _erratic(problem, mesh, answer.a):
+                    if k < 2:
+                        prev = (ev, state)
+                        continue
+                    pair = (values[-1], values[-3], values[-2])
             with np.errstate(over="ignore", invalid="ignore"):
                 est = _estimates(problem, pair, _error_scales(answer))
             if not all(math.isfinite(e) for e in est.values()):
@@ -229,17 +252,26 @@ def _climb(problem, start, jacobian=None, mesh=None):
             if explicit or max(est.values()) < tol:
                 return answer_ev, answer, est, total_it, tuple(pair)
         prev = (ev, state)
+    remedy = ("the mesh leaves breakpoints of the profile inside rings, so that the levels converge only "
+              "algebraically: loosen tol") if not given and _erratic(problem, mesh, state.a) else \
+        "loosen tol or give rings"
     raise ConvergenceError(
         f"the error estimate {max(est.values()):.2e} did not reach tol = {tol:g} by degree "
-        f"{degrees[-2]}; loosen tol or give rings",
+        f"{degrees[-2]}; {remedy}",
         state.history,
         {"a": state.a, "b": state.b, "p0": state.p0},
     )
 
 
 def _mesh(problem, a, b):
-    """The ring mesh graded to the state (a, b), with the scene's ring count if it gives one."""
-    return contact_mesh(problem.numerics.rings, mesh_delta(problem, a, b), origin_layers=_origin_layers(problem))
+    """The ring mesh graded to the state (a, b), with edges on the profile's breakpoints in the contact.
+
+    It has the scene's ring count if it gives one (more where the breakpoints need them). A piecewise
+    profile (a table's spline) converges geometrically in the degree only with every breakpoint in the
+    contact on a ring edge; past the mesh's cap on them the levels converge algebraically and erratically.
+    """
+    return contact_mesh(problem.numerics.rings, mesh_delta(problem, a, b), origin_layers=_origin_layers(problem),
+                        breakpoints=problem.profile.breakpoints(0.0, a) / a)
 
 
 def derivatives_at(sol):
