@@ -7,8 +7,8 @@ Plain script (not part of CI):
 The basis takes its Gauss-Legendre points per panel and its tanh-sinh step from
 ``capbem.bem.basis._RULES`` by polynomial degree. For each candidate rule, each
 degree and meshes graded to delta = 0.3, 1e-2, 1e-4, this prints the largest
-deviation of the kernels from the same kernels under a rule twice as fine
-(30 Gauss points, tanh-sinh step 1/16 to |t| = 4.5), relative to the largest
+deviation of the kernels from the same kernels under a much finer rule
+(72 Gauss points, tanh-sinh step 1/36 to |t| = 4.5), relative to the largest
 entry: the collocation matrix, the displacement midway between the collocation
 points, and the three meniscus terms of ``annulus_terms``. A rule whose row
 stays at rounding (a few 1e-15) is converged for that degree. A second table
@@ -26,11 +26,14 @@ from capbem.bem.basis import RingBasis
 from capbem.bem.mesh import contact_mesh
 from capbem.calculus.quadrature import gauss_legendre, tanh_sinh
 
-FINE = (30, 1.0 / 16.0, 4.5)
-CANDIDATES = [(20, 1.0 / 12.0, 4.5), (20, 1.0 / 12.0, 3.4), (16, 1.0 / 10.0, 3.4), (14, 1.0 / 8.0, 3.4),
-              (12, 1.0 / 8.0, 3.4)]
+FINE = (72, 1.0 / 36.0, 4.5)
+# the rules of capbem.bem.basis._RULES (tanh-sinh to |t| = 3.4), the one rule of sessions 1-4 (20 points,
+# step 1/12 to |t| = 4.5, every degree above 8) and one coarser than the lowest (12 points, step 1/8)
+CANDIDATES = [(20, 1.0 / 12.0, 4.5), (12, 1.0 / 8.0, 3.4), (14, 1.0 / 8.0, 3.4), (16, 1.0 / 10.0, 3.4),
+              (20, 1.0 / 12.0, 3.4), (24, 1.0 / 14.0, 3.4), (28, 1.0 / 16.0, 3.4), (32, 1.0 / 18.0, 3.4),
+              (36, 1.0 / 20.0, 3.4), (44, 1.0 / 24.0, 3.4)]
 DELTAS = (0.3, 1e-2, 1e-4)
-DEGREES = (2, 4, 6, 8, 12, 16)
+DEGREES = (2, 4, 6, 8, 12, 16, 20, 24, 28, 30, 32, 36, 40)
 
 
 def _label(rule):
@@ -97,7 +100,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
-    print(f"### Deviation from the rule twice as fine ({_label(FINE)}), relative to the largest entry\n")
+    print(f"### Deviation from a much finer rule ({_label(FINE)}), relative to the largest entry\n")
     print(deviation_table())
     print("\n### Time per call (median, warm JIT)\n")
     print(time_table(args.repeat))

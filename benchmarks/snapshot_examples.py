@@ -20,7 +20,13 @@ across the JSON's records). Two kinds get the scale their error has:
 * the radius of a pull-off is located by the minimiser to 1e-7 relative
   (``continuation._pulloff_from``, xatol), so the geometry of a pull-off state
   (the records under ``pulloff`` and the rows of a humidity sweep) is compared
-  to max(2 tol, 2e-7). Its load, flat in the radius there, keeps 2 tol.
+  to max(2 tol, 2e-7). Its load, flat in the radius there, keeps 2 tol. The
+  same holds for the folds of a force-distance curve (its ``jumps`` and the
+  curve's rows at their positions): a fold is an extremum of the control along
+  the curve, located by a minimiser on solves whose errors are not smooth in
+  the curve parameter, so its radius is determined far less well than its
+  control (afm_force_distance at tol 1e-8: a snap-off radius 1.5e-8 from a
+  solve at tol 1e-11 in session 4's code, 1.1e-7 in session 5's).
 
 A rough surface's numbers come from its asperity tables, whose measured error
 is at most 1e-6 (``ROUGH_TABLE_TOL``), so they are compared to 2e-6.
@@ -102,21 +108,23 @@ def csv_rows(text):
     return cols
 
 
-def within_tol(old, new, tol, scale, path="", key="", pulloff=False):
-    """Differences beyond the allowance of the module docstring."""
+def within_tol(old, new, tol, scale, path="", key="", pulloff=False, folds=frozenset()):
+    """Differences beyond the allowance of the module docstring; ``folds``: the positions of the curve's folds."""
     if isinstance(old, dict) and isinstance(new, dict):
         if old.keys() - DIAGNOSTICS != new.keys() - DIAGNOSTICS:
             yield f"{path}: keys {sorted(old)} != {sorted(new)}"
+        pulloff = pulloff or old.get("position") in folds
         for k in old.keys() & new.keys():
             if k not in DIAGNOSTICS:
-                yield from within_tol(old[k], new[k], tol, scale, f"{path}.{k}", k, pulloff or k == "pulloff")
+                yield from within_tol(old[k], new[k], tol, scale, f"{path}.{k}", k,
+                                      pulloff or k in ("pulloff", "jumps"), folds)
     elif isinstance(old, list) and isinstance(new, list):
         if key == "curve":
             old, new = _distinct_rows(old, tol), _distinct_rows(new, tol)
         if len(old) != len(new):
             yield f"{path}: {len(old)} items != {len(new)}"
         for i, (a, b) in enumerate(zip(old, new)):
-            yield from within_tol(a, b, tol, scale, f"{path}[{i}]", key, pulloff)
+            yield from within_tol(a, b, tol, scale, f"{path}[{i}]", key, pulloff, folds)
     elif isinstance(old, (int, float)) and isinstance(new, (int, float)) and not isinstance(old, bool):
         load = key in LOADS
         ref = max(scale.get("<loads>" if load else key, 0.0), abs(old), abs(new))
@@ -191,11 +199,13 @@ def compare_within_tol(old, new):
     if "surface" in ((old.get("json") or {}).get("scene") or {}) or '"kind": "rough' in (old.get("csv") or ""):
         tol = max(tol, ROUGH_TABLE_TOL)
     humidity = ((old.get("json") or {}).get("quantity") == "relative_humidity")
+    jumps = (old.get("json") or {}).get("jumps") or []
+    folds = frozenset(j["from"]["position"] for j in jumps if isinstance(j, dict) and "from" in j)
     for part, o, n in (("json", old.get("json"), new.get("json")),
                        ("csv", _parsed_table(old.get("csv")), _parsed_table(new.get("csv")))):
         scale = magnitudes(o)
         scale["<loads>"] = max((v for k, v in scale.items() if k in LOADS), default=0.0)
-        yield from within_tol(o, n, tol, scale, part, pulloff=humidity)
+        yield from within_tol(o, n, tol, scale, part, pulloff=humidity, folds=folds)
 
 
 def main():

@@ -155,20 +155,21 @@ def test_numba_lu_factor_solves_like_numpy():
     assert np.allclose(linalg.lu_solve(lu, piv, b), np.linalg.solve(A, b), rtol=1e-11, atol=1e-11)
 
 
-@pytest.mark.parametrize("weighted", [True, False])
 @pytest.mark.parametrize("delta", [0.3, 1e-2, 1e-4])
-@pytest.mark.parametrize("degree", [2, 4, 6, 8, 12])
-def test_each_degree_s_quadrature_rule_agrees_with_a_rule_twice_as_fine(weighted, delta, degree):
-    # the basis picks its Gauss and tanh-sinh rules by degree (coarser for low degrees); reference:
-    # the same kernels with 30 Gauss points per panel and tanh-sinh at step 1/16 to |t| = 4.5, which
-    # converge to rounding independently of the rule under test
+@pytest.mark.parametrize("degree", [2, 4, 6, 8, 12, 16, 20, 24, 28, 32, 40])
+def test_each_degree_s_quadrature_rule_agrees_with_a_rule_twice_as_fine(delta, degree):
+    # the basis picks its Gauss and tanh-sinh rules by degree; reference: the same kernels with twice
+    # the Gauss points per panel and half the tanh-sinh step to |t| = 4.5, which converge to rounding
+    # independently of the rule under test. The weighted basis (mode 1) is the one every solve uses.
+    from capbem.bem.basis import _RULES
     from capbem.bem.mesh import contact_mesh
 
-    basis = RingBasis(contact_mesh(None, delta, origin_layers=6), degree, weighted=weighted)
+    basis = RingBasis(contact_mesh(None, delta, origin_layers=6), degree, weighted=True)
+    n, h = next((n, h) for top, n, h in _RULES if top is None or degree <= top)
     pts = np.append(basis.collocation_points(), 1.0)
     pts = np.concatenate([pts, 0.5 * (pts[1:] + pts[:-1]), [1.0 + delta, 1.0 + 3.0 * delta]])
-    gx, gw = gauss_legendre(30)
-    dx, dw = tanh_sinh(1.0 / 16.0, 4.5)
+    gx, gw = gauss_legendre(2 * n)
+    dx, dw = tanh_sinh(h / 2.0, 4.5)
     e, mode = basis.mesh.array(), basis.mode
     fine = 4.0 * kernels.influence_matrix(pts, mode, e, degree, gx, gw, dx, dw, 1.0)
     got = basis.displacement_matrix(pts)
