@@ -2,7 +2,7 @@
 
 Plain script (not part of CI, a few minutes):
 
-    python benchmarks/root_estimates.py [--load-only | --approach-only]
+    python benchmarks/root_estimates.py [--load-only | --approach-only] [--random N]
 
 True values come from the corrected series (capbem.series): the load roots of
 ``solve_load`` at fractions of the pull-off load ``pulloff``, and the approach
@@ -13,7 +13,12 @@ reported estimate to the true error, relative to ``Solution.error_scales()``.
 A ratio outside [0.1, 10] counts as outside the promise, except an
 over-estimate of a true error below 1e-12, which is the estimate's floor (2e-13)
 against rounding. Prints one Markdown table per control: per case the worst
-ratio over and under, and a summary line.
+ratio over and under, and a summary line. ``--random N`` adds N random draws
+of each control (seeded: n = 1 ... 3, K in 1e-5 ... 3e-3, V in 1e-6 ... 1e-3,
+tol 1e-4, 1e-6 or 1e-8; loads at 0.3 ... 0.95, 0 and -1 of pull-off; approaches
+at the series state of alpha in 0.01 ... 0.3, with no spring or k = 0.01 or 1),
+counted the same way except that true errors below 1e-11, the series' own
+accuracy on such draws, do not count.
 """
 
 import argparse
@@ -23,6 +28,7 @@ import numpy as np
 from capbem.equilibrium.approach import equilibria_at_approach
 from capbem.equilibrium.continuation import equilibria_at_load
 from capbem.equilibrium.ladder import QUANTITIES
+from capbem.errors import CapbemError
 from capbem.model.problem import Numerics, Problem
 from capbem.model.profiles import PowerProfile
 from capbem.series import equilibria as analytic
@@ -99,11 +105,67 @@ def approach_table():
     return lines, counted, bad
 
 
+def random_summary(count, seed=7):
+    """One summary line per control for ``count`` random roots of it."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for control in ("load", "approach"):
+        checks = bad = roots = draws = 0
+        while roots < count:
+            n = int(rng.choice([1, 2, 3]))
+            K, V = 10 ** rng.uniform(-5, -2.5), 10 ** rng.uniform(-6, -3)
+            tol = float(rng.choice([1e-4, 1e-6, 1e-8]))
+            try:
+                pairs = _random_roots(control, rng, n, K, V, tol)
+            except CapbemError:
+                continue  # a draw without the root asked for: draw again
+            draws += 1
+            for sol, ref, held in pairs:
+                roots += 1
+                for name, t, e in _errors(sol, ref, held):
+                    if t > 1e-11:
+                        checks += 1
+                        bad += t > tol or not 0.1 <= e / t <= 10.0
+        out.append(f"{roots} random {control} roots ({draws} draws): {checks - bad} of {checks} quantity checks "
+                   f"within x10 and below tol.")
+    return out
+
+
+def _random_roots(control, rng, n, K, V, tol):
+    """[(solution, series state, held quantities)] of one random draw of ``control``."""
+    num = Numerics(tol=tol)
+    if control == "load":
+        Q = float(rng.choice([0.3, 0.7, 0.95, 0.0, -1.0])) * analytic.pulloff(n, K, V).Q
+        refs = analytic.solve_load(Q, n, K, V)
+        sols = equilibria_at_load(Problem(PowerProfile(n), "Q", Q, K=K, V=V, numerics=num))
+        if len(sols) != len(refs):
+            raise CapbemError(f"{len(sols)} roots, the series {len(refs)}")
+        return [(s, r, ("q",)) for s, r in zip(sols, refs)]
+    alpha, k = 10 ** rng.uniform(-2, -0.5), rng.choice([None, 0.01, 1.0])
+    ref = analytic.solve_alpha(alpha, n, K, V)
+    z = ref.C + (0.0 if k is None else ref.Q / k)
+    extra = {} if k is None else {"stiffness": float(k)}
+    sols = [s for s in equilibria_at_approach(Problem(PowerProfile(n), "C", z, K=K, V=V, numerics=num, **extra))
+            if s.a > 0 and abs(s.a - alpha) <= 1e-3 * alpha]
+    if not sols:
+        raise CapbemError("no root at the series' contact radius")
+    return [(sols[0], ref, ("c",) if k is None else ())]
+
+
+def _errors(sol, ref, held):
+    """(quantity, true relative error, estimate) of a root against its series state."""
+    scale = dict(zip(QUANTITIES, sol.error_scales()))
+    vals = {"a": ref.alpha, "b": ref.beta, "p0": ref.P0, "c": ref.C, "q": ref.Q, "fa": ref.Fa}
+    return [(k, abs(getattr(sol, k) - v) / scale[k], sol.error_estimate[k]) for k, v in vals.items()
+            if k not in held]
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     group = parser.add_mutually_exclusive_group()
     group.add_argument("--load-only", action="store_true")
     group.add_argument("--approach-only", action="store_true")
+    parser.add_argument("--random", type=int, default=0, help="random draws of each control besides the table")
     args = parser.parse_args()
     head = ["| root | tol | degree | worst over | worst under | within ×10 |", "|---|---|---|---|---|---|"]
     tables = []
@@ -115,6 +177,8 @@ def main():
         print(f"### {title}\n")
         print("\n".join(head + lines))
         print(f"\n{counted - bad} of {counted} roots within ×10 on each quantity above the floor.\n")
+    for line in random_summary(args.random) if args.random else ():
+        print(line)
 
 
 if __name__ == "__main__":
