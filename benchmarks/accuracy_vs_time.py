@@ -20,6 +20,7 @@ compares a, b, p0, c, q and F_a with capbem.analytic. It prints
 """
 
 import argparse
+import math
 import os
 import shutil
 import subprocess
@@ -97,6 +98,16 @@ def _solve_radius(tol, fresh=True):
     return solve_at(prob, initial_state(prob, 0.13))
 
 
+def _evaluation():
+    """One evaluation of the meniscus equations at the 1e-6 answer (the inner step of every Newton iteration)."""
+    from capbem.equilibrium.newton import Evaluator
+
+    sol = _solve_radius(1e-6, fresh=False)
+    ev = Evaluator(sol.problem, sol.state.operator.basis)
+    a, delta = sol.a, sol.b / sol.a - 1.0
+    return lambda: [ev._affine(a, delta) for _ in range(100)]
+
+
 def _load_control():
     from capbem.equilibrium.continuation import equilibria_at_load
 
@@ -141,8 +152,9 @@ def goals_table(repeat):
         _, t = timed(fn, repeat)
         t /= per
         f = 1e3 if unit == "ms" else 1.0
-        rows.append(f"| {work} | {before} | {f * t:.3g} {unit} | <= {f * goal:.3g} {unit} | "
-                    f"{'yes' if t <= goal else 'no'} |")
+        goal_text = f"<= {f * goal:.3g} {unit}" if math.isfinite(goal) else "-"
+        rows.append(f"| {work} | {before} | {f * t:.3g} {unit} | {goal_text} | "
+                    f"{('yes' if t <= goal else 'no') if math.isfinite(goal) else '-'} |")
         return t
 
     _solve_radius(1e-6)
@@ -152,6 +164,8 @@ def goals_table(repeat):
         lambda: _solve_radius(1e-6, fresh=False), 1e-3)
     row("the same, tol 1e-10", "12 ms", lambda: _solve_radius(1e-10), 3e-3)
     row("the same, tol 1e-3", "10 ms", lambda: _solve_radius(1e-3), 0.3e-3)
+    row("one evaluation of the meniscus equations at that solve (the inner step of every Newton iteration)", "-",
+        _evaluation(), math.inf, per=100)
     row("load control with every root (n = 2, Q = 0, tol 1e-6)", "496 ms", _load_control, 20e-3)
     row("100-point curve with its pull-off, tol 1e-6 (n = 2)", "1.1 s", _curve, 0.1, unit="s")
     diagonal, whole, total = _map_points()

@@ -98,3 +98,32 @@ def test_the_cached_check_rows_equal_the_displacement_anywhere():
             u = op.midpoint_displacement(resp, 2e-3)
             assert np.allclose(u, op.displacement(resp, 2e-3, 0.13 * op.midpoints), rtol=1e-14, atol=0)
         assert op.edge_displacement(resp, 2e-3) == pytest.approx(op.displacement(resp, 2e-3, [0.13])[0], rel=1e-14)
+
+
+@pytest.mark.parametrize("degree,delta", [(2, 0.3), (6, 1e-2), (12, 1e-4)])
+def test_the_compiled_meniscus_evaluation_equals_its_parts(degree, delta):
+    # reference: the separately tested pieces, composed in Python: solve() for the response,
+    # basis.annulus_terms for the b-row, the reciprocity moment and the annulus self-work, and
+    # disk_displacement for the annulus load's own u(b) - u(a)
+    from capbem.bem.mesh import contact_mesh
+    from capbem.bem.operator import contact_operator
+    from capbem.model.profiles import PowerProfile
+
+    op = contact_operator(RingBasis(contact_mesh(None, delta, origin_layers=0), degree, weighted=True))
+    prof, a, beta = PowerProfile(2), 0.2, 1.0 + delta
+    resp, terms = op.meniscus_solve(prof, a, beta)
+    ref = op.solve(prof, a, 1.0 / beta)
+    for name in ("coef_dry", "coef_p"):
+        value, expected = getattr(resp, name), getattr(ref, name)
+        np.testing.assert_allclose(value, expected, rtol=0, atol=1e-13 * np.max(np.abs(expected)))
+    for name in ("c_dry", "c_p", "q_dry", "q_p"):
+        assert getattr(resp, name) == pytest.approx(getattr(ref, name), rel=1e-13, abs=1e-300)
+    row, recip, self_work = op.basis.annulus_terms(beta)
+    expect = {
+        "row_dry": (row - op.edge_row) @ ref.coef_dry, "row_p": (row - op.edge_row) @ ref.coef_p,
+        "rec_dry": (recip - op.edge_moment) @ ref.coef_dry, "rec_p": (recip - op.edge_moment) @ ref.coef_p,
+        "self_work": self_work,
+        "edge_p": float(disk_displacement(np.array([beta]), beta)[0] - disk_displacement(np.array([1.0]), beta)[0]),
+    }
+    for name, value in expect.items():
+        assert getattr(terms, name) == pytest.approx(value, rel=1e-12, abs=1e-14 * max(1.0, abs(value))), name

@@ -25,6 +25,7 @@ from numba import njit, prange
 
 from ._jit import JIT as _JIT
 from .elliptic import disk_integral, green
+from .linalg import lu_solve
 
 _PI = math.pi
 _TINY_M1 = 1e-300
@@ -305,3 +306,35 @@ def annulus_terms(mode, edges, deg, beta, gl_x, gl_w, de_x, de_w, eta):
         _moment_panel(mode, edges[e], edges[e + 1], deg, beta, nodes, weights, 1, recip[e * nb:(e + 1) * nb], pk)
     return row, recip[:, 1].copy(), annulus_self_integral(beta, de_x, de_w)
 
+
+
+@njit(**_JIT)
+def meniscus_response(lu, piv, points, rhs_f, beta_p, load_moment, edge_row, edge_moment, mode, edges, deg,
+                      beta, gl_x, gl_w, de_x, de_w, eta):
+    """One meniscus evaluation on a factorised collocation system, in one call (lengths in units of a).
+
+    Solves for the dry right-hand side ``rhs_f`` and for a unit pressure on the disk of radius
+    ``beta_p`` (the annulus load per unit p0), and reduces both solutions against the beta-dependent
+    terms of :func:`annulus_terms`. Returns (sol, terms): sol (n, 2), the two solutions (pressure
+    coefficients, then c / a); terms = [load moment of each, edge-row difference of each, reciprocity
+    moment of each, 4 int_1^beta r D(r, beta) dr, 4 (D(beta, beta) - D(1, beta))]. The factor 4 of
+    the displacement (1.5) is applied here, as the Python wrappers apply it elsewhere.
+    """
+    n = points.size
+    rhs = np.empty((n, 2))
+    for i in range(n):
+        rhs[i, 0] = rhs_f[i]
+        rhs[i, 1] = 4.0 * disk_integral(points[i], beta_p)
+    sol = lu_solve(lu, piv, rhs)
+    row, recip, self_int = annulus_terms(mode, edges, deg, beta, gl_x, gl_w, de_x, de_w, eta)
+    terms = np.zeros(8)
+    for j in range(row.size):
+        d_row = 4.0 * row[j] - edge_row[j]
+        d_rec = 4.0 * recip[j] - edge_moment[j]
+        for k in range(2):
+            terms[k] += load_moment[j] * sol[j, k]
+            terms[2 + k] += d_row * sol[j, k]
+            terms[4 + k] += d_rec * sol[j, k]
+    terms[6] = 4.0 * self_int
+    terms[7] = 4.0 * (disk_integral(beta, beta) - disk_integral(1.0, beta))
+    return sol, terms

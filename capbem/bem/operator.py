@@ -19,11 +19,11 @@ import math
 
 import numpy as np
 
-from capbem.bem import elliptic, linalg
-from capbem.bem.basis import disk_displacement
+from capbem.bem import elliptic, kernels, linalg
+from capbem.bem.basis import _ETA, _rules, disk_displacement
 from capbem.errors import ConvergenceError
 
-__all__ = ["ContactOperator", "LinearResponse", "contact_operator"]
+__all__ = ["ContactOperator", "LinearResponse", "MeniscusTerms", "contact_operator"]
 
 
 @dataclass(frozen=True)
@@ -51,6 +51,24 @@ class LinearResponse:
 
     def q(self, p0):
         return self.q_dry + p0 * self.q_p
+
+
+@dataclass(frozen=True)
+class MeniscusTerms:
+    """The b-dependent displacements of one meniscus evaluation, each affine in p0 (units of a).
+
+    row_*: u(b) - u(a) of the contact pressure, per the dry and the unit-p0 solution; rec_*: its
+    reciprocity moment against the annulus, int_1^beta r (u_beta - u_1) p dr; self_work:
+    4 int_1^beta r D(r, beta) dr, the annulus' own share; edge_p: 4 (D(beta, beta) - D(1, beta)),
+    the annulus load's own u(b) - u(a).
+    """
+
+    row_dry: float
+    row_p: float
+    rec_dry: float
+    rec_p: float
+    self_work: float
+    edge_p: float
 
 
 _LAPACK_FROM = 300  # unknowns from which LAPACK's blocked LU beats the numba kernel (benchmarks/cost_scaling.py)
@@ -121,6 +139,29 @@ class ContactOperator:
         return LinearResponse(
             a, gamma, sol[:-1, 0], sol[:-1, 1], a * sol[-1, 0], a * sol[-1, 1], q_dry, q_p
         )
+
+    def meniscus_solve(self, profile, a, beta):
+        """(LinearResponse, MeniscusTerms) of a meniscus to b = a beta, in one compiled call.
+
+        The same response as :meth:`solve` at gamma = 1 / beta, with the b-dependent terms of
+        ``basis.annulus_terms`` reduced against it: a Newton step needs all of them at each b.
+        """
+        if not beta >= 1.0:
+            raise ValueError(f"the meniscus edge must lie at or beyond the contact edge: b / a = {beta!r} < 1")
+        gamma = 1.0 / beta
+        beta_p = 1.0 / gamma  # the disk radius of solve(), which may differ from beta in the last bit
+        basis = self.basis
+        gx, gw, dx, dw = _rules(basis.degree)
+        rhs_f = -np.asarray(profile(a * self.points), dtype=float) / a
+        lu, piv = self._lu
+        sol, t = kernels.meniscus_response(lu, piv, self.points, rhs_f, beta_p, self.load_moment, self.edge_row,
+                                           self.edge_moment, basis.mode, basis.mesh.array(), basis.degree, beta,
+                                           gx, gw, dx, dw, _ETA)
+        t = t.tolist()
+        scale = 2.0 * math.pi * a * a
+        resp = LinearResponse(a, gamma, sol[:-1, 0], sol[:-1, 1], a * float(sol[-1, 0]), a * float(sol[-1, 1]),
+                              scale * t[0], scale * t[1] - math.pi * (a * beta_p) ** 2)
+        return resp, MeniscusTerms(*t[2:])
 
     def pressure(self, response, p0, r):
         """Total pressure p(r) on [0, a] (p1 - p0), in units of p*."""

@@ -122,21 +122,17 @@ class Evaluator:
             raise NoEquilibrium(
                 f"the meniscus (b = {b:.6g}) reaches the edge of the punch profile (r_max = {prof.r_max:.6g})"
             )
-        resp = self.op.solve(prof, a, gamma)
         df = float(gap(prof, a, b))
         vf = rigid_volume(prob, a, b, self._rule)
         if not prob.effects.outer_deformation:
-            return Affine(df, 0.0, vf, 0.0, resp)
-        row_b, recip_b, S = self.basis.annulus_terms(beta)
-        row = row_b - self.op.edge_row
-        w_b = self.op.annulus_edge_displacement(beta)
+            return Affine(df, 0.0, vf, 0.0, self.op.solve(prof, a, gamma))
+        resp, t = self.op.meniscus_solve(prof, a, beta)
         # u(b) - u(a), each part affine in p0
-        row_dry, row_p = float(row @ resp.coef_dry), float(row @ resp.coef_p)
+        row_dry, row_p = t.row_dry, t.row_p
         du_dry = a * row_dry
-        du_p = a * (row_p - w_b)
+        du_p = a * (row_p - t.edge_p)
         # int_a^b r (u - u(a)) dr by reciprocity; u(a) = c - f(a) from the edge collocation
-        recip = recip_b - self.op.edge_moment
-        rec_dry, rec_p = float(recip @ resp.coef_dry), float(recip @ resp.coef_p)
+        rec_dry, rec_p, S = t.rec_dry, t.rec_p, t.self_work
         ua_dry = resp.c_dry - float(prof(a))
         ua_p = resp.c_p
         ring = 0.5 * (b * b - a * a)
