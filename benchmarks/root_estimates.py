@@ -41,14 +41,8 @@ FRACTIONS = (0.5, 0.9, 0.999, 0.9999, 0.0, -0.5)
 
 def _ratios(sol, ref, held):
     """(worst over, worst under, outside) of a root: (ratio, quantity) pairs and whether either breaks ×10."""
-    scale = dict(zip(QUANTITIES, sol.error_scales()))
-    vals = {"a": ref.alpha, "b": ref.beta, "p0": ref.P0, "c": ref.C, "q": ref.Q, "fa": ref.Fa}
     over, under, outside = (0.0, "-"), (np.inf, "-"), False
-    for name in QUANTITIES:
-        if name in held:
-            continue
-        true = abs(getattr(sol, name) - vals[name]) / scale[name]
-        est = sol.error_estimate[name]
+    for name, true, est in _errors(sol, ref, held):
         if true <= FLOOR:
             continue  # rounding: the floor of the estimate stands against it
         ratio = est / true

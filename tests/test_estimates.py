@@ -25,7 +25,7 @@ FLOOR = 1e-12
 BENCHMARK = [(n, alpha) for n in (1, 2, 3) for alpha in (0.03, 0.1, 0.3)] + [(2, 0.13)]
 
 
-def _alpha_errors(n, alpha, tol):
+def _alpha_errors(n, alpha, tol, K=K, V=V):
     """(true, estimate) per quantity b, p0, c, q, F_a of a contact-radius solve, true from the series."""
     prob = Problem(PowerProfile(n), "alpha", alpha, K=K, V=V, numerics=Numerics(tol=tol))
     sol = solve_at(prob, initial_state(prob, alpha), check=False, stability=False)
@@ -73,15 +73,9 @@ RANDOM_CASES = [(3, 1.0e-5, 9.5e-4, 0.19, 1e-6), (3, 2.25e-5, 7.43e-3, 0.311, 1e
 
 @pytest.mark.parametrize("n,K_,V_,alpha,tol", RANDOM_CASES)
 def test_each_estimate_is_honest_where_the_lowest_levels_converge_fastest(n, K_, V_, alpha, tol):
-    prob = Problem(PowerProfile(n), "alpha", alpha, K=K_, V=V_, numerics=Numerics(tol=tol))
-    sol = solve_at(prob, initial_state(prob, alpha), check=False, stability=False)
-    ref = analytic.solve_alpha(alpha, n, K_, V_)
-    scale = dict(zip(QUANTITIES, sol.error_scales()))
-    vals = {"b": ref.beta, "p0": ref.P0, "c": ref.C, "q": ref.Q, "fa": ref.Fa}
-    for name, v in vals.items():
-        true = abs(getattr(sol, name) - v) / scale[name]
+    for name, (true, est) in _alpha_errors(n, alpha, tol, K_, V_).items():
         assert true <= tol, name
-        assert _honest(true, sol.error_estimate[name]), (name, true, sol.error_estimate[name])
+        assert _honest(true, est), (name, true, est)
 
 
 @pytest.mark.parametrize("n", [1, 2])

@@ -307,7 +307,6 @@ def annulus_terms(mode, edges, deg, beta, gl_x, gl_w, de_x, de_w, eta):
     return row, recip[:, 1].copy(), annulus_self_integral(beta, de_x, de_w)
 
 
-
 @njit(**_JIT)
 def meniscus_response(lu, piv, points, rhs_f, beta_p, load_moment, edge_row, edge_moment, mode, edges, deg,
                       beta, gl_x, gl_w, de_x, de_w, eta):

@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from capbem.bem import elliptic, kernels, linalg
+from capbem.bem import kernels, linalg
 from capbem.bem.basis import _ETA, _rules, disk_displacement
 from capbem.errors import ConvergenceError
 
@@ -194,10 +194,6 @@ class ContactOperator:
         if response.gamma:
             u = u - p0 * disk_displacement(rho, 1.0 / response.gamma)
         return response.a * u
-
-    def annulus_edge_displacement(self, beta):
-        """u(b) - u(a) of a unit uniform pressure on the disk of radius beta (units of a): 4 (D(beta) - D(1))."""
-        return 4.0 * (elliptic.disk_integral(beta, beta) - elliptic.disk_integral(1.0, beta))
 
 
 @lru_cache(maxsize=64)

@@ -17,7 +17,7 @@ from capbem.equilibrium.residuals import check_residuals
 
 __all__ = ["root_solution"]
 
-_TARGET_STEPS = 4  # Newton steps in a onto the load, at most
+_TARGET_STEPS = 4  # Newton steps in a onto the control's value (load or approach), at most
 
 
 def root_solution(problem, sol, stable, control="Q", stiffness=None):
