@@ -35,6 +35,27 @@ def test_ellipe_matches_scipy_to_1e14():
     assert rel.max() < 1e-14
 
 
+# m1 across the kernels' whole range [0, 1] (m = 4 r r'/(r + r')**2 and (r/b)**2 lie in [0, 1]), densely
+# around the switch from the log series to the Landen step (elliptic._SERIES_M1)
+M1_KERNEL = np.concatenate([np.logspace(-300, 0, 3000), elliptic._SERIES_M1 * (1 + np.linspace(-1e-6, 1e-6, 201)),
+                            np.linspace(0.0, 1.0, 2001)[1:]])
+
+
+def test_elliptic_branches_agree_with_scipy_to_a_few_ulp():
+    # references: scipy's ellipkm1 (Cephes) and elliprd (Carlson's R_D), E - m1 K = m m1 R_D(0, 1, m1)/3
+    # (DLMF 19.25.1); a few ulp (the branches measured 4.4e-16): a bound on rounding, not on truncation
+    m1 = M1_KERNEL
+    m = 1.0 - m1
+    ref_d = m * m1 * special.elliprd(0.0, 1.0, m1) / 3.0
+    k = elliptic.ellipkm1_array(m1)
+    d = np.array([elliptic._e_minus_m1k(x, y) for x, y in zip(m, m1)])
+    e = np.array([elliptic.ellipe_m1(x, y) for x, y in zip(m, m1)])
+    assert np.max(np.abs(k / special.ellipkm1(m1) - 1.0)) < 2e-15
+    pos = ref_d > 0
+    assert np.max(np.abs(d[pos] / ref_d[pos] - 1.0)) < 2e-15
+    assert np.max(np.abs(e / (m1 * special.ellipkm1(m1) + ref_d) - 1.0)) < 2e-15
+
+
 def test_ellip_end_values():
     # K(1) = inf, E(1) = 1, K(0) = E(0) = pi/2 (definitions)
     assert np.isinf(ellipk(np.array([1.0]))[0])

@@ -21,15 +21,64 @@ _TINY_M1 = 1e-300
 # --- complete elliptic integrals -------------------------------------------------
 
 
-@njit(**_JIT)
-def ellipk_m1(m1):
-    """Complete elliptic integral K as a function of m1 = 1 - m (parameter m = k**2).
+# Near the logarithmic end m1 -> 0 both integrals are series in m1 with a log term (DLMF 19.12.1, 19.12.2):
+#   K = sum_n c_n m1**n (L + d_n),   E = 1 + sum_n e_n m1**(n+1) (L + d_n - 1/((2n+1)(2n+2))),
+# L = ln(1/sqrt(m1)), c_n = ((1/2)_n/n!)**2, e_n = (1/2)_n (3/2)_n / ((2)_n n!), d_n = psi(1+n) - psi(1/2+n).
+# Every term is positive, so the sums carry no cancellation. Below _SERIES_M1 they are a log and two
+# Horner sums, where the arithmetic-geometric mean needs 5-9 square roots: the kernels evaluate K there
+# at most of their nodes (near-singular points). _SERIES_TERMS makes the tail below 2**-54 of the sum.
+_SERIES_M1 = 0.2
+_SERIES_TERMS = 22
 
-    Arithmetic-geometric mean: K = pi / (2 AGM(1, sqrt(m1))). Accurate to a few
-    ulp for every m1 > 0, including the logarithmic end m1 -> 0.
+
+def _log_series_coefficients(terms):
+    """(c_n, c_n d_n, e_n, e_n (d_n - 1/((2n+1)(2n+2)))) for n < terms, as arrays the kernels read."""
+    c, e, d = [1.0], [0.5], [math.log(4.0)]
+    for n in range(terms - 1):
+        c.append(c[-1] * ((n + 0.5) / (n + 1.0)) ** 2)
+        e.append(e[-1] * (n + 0.5) * (n + 1.5) / ((n + 2.0) * (n + 1.0)))
+        d.append(d[-1] + 1.0 / (n + 1.0) - 1.0 / (n + 0.5))  # psi(x + 1) = psi(x) + 1/x
+    n = np.arange(terms)
+    c, e, d = np.array(c), np.array(e), np.array(d)
+    return c, c * d, e, e * (d - 1.0 / ((2 * n + 1.0) * (2 * n + 2.0)))
+
+
+def _landen_coefficients(c):
+    """g_n with sum_n g_n x**n = (F_E(x) - F_K(x)) / x, from the c_n of F_K = sum_n c_n x**n.
+
+    F_E = sum_n c_n x**n / (1 - 2 n) is the series of E (DLMF 19.5.2) as F_K is that of K.
     """
-    if m1 <= 0.0:
-        return np.inf
+    n = np.arange(1, c.size + 1)
+    c_next = np.append(c[1:], c[-1] * ((c.size - 0.5) / c.size) ** 2)
+    return c_next * 2.0 * n / (1.0 - 2.0 * n)
+
+
+_K_LOG, _K_ONE, _E_LOG, _E_ONE = _log_series_coefficients(_SERIES_TERMS)
+_E_LANDEN = _landen_coefficients(_K_LOG)
+
+
+@njit(**_JIT)
+def _horner(coef, x):
+    s = 0.0
+    for i in range(coef.size - 1, -1, -1):
+        s = s * x + coef[i]
+    return s
+
+
+@njit(**_JIT)
+def _k_series(m1):
+    L = -0.5 * math.log(m1)
+    return L * _horner(_K_LOG, m1) + _horner(_K_ONE, m1)
+
+
+@njit(**_JIT)
+def _e_series(m1):
+    L = -0.5 * math.log(m1)
+    return 1.0 + m1 * (L * _horner(_E_LOG, m1) + _horner(_E_ONE, m1))
+
+
+@njit(**_JIT)
+def _k_agm(m1):
     a = 1.0
     g = math.sqrt(m1)
     for _ in range(60):
@@ -37,6 +86,29 @@ def ellipk_m1(m1):
             break
         a, g = 0.5 * (a + g), math.sqrt(a * g)
     return _PI / (a + g)
+
+
+@njit(**_JIT)
+def ellipk_m1(m1):
+    """Complete elliptic integral K as a function of m1 = 1 - m (parameter m = k**2).
+
+    The log series below _SERIES_M1. Above it one descending Landen step,
+    K(m) = (1 + k1) K(k1**2) with k1 = (1 - k')/(1 + k') = m / (1 + k')**2,
+    k' = sqrt(m1) (DLMF 19.8.12), takes the parameter below 0.146, where the
+    hypergeometric series K = pi/2 sum_n c_n m**n (DLMF 19.5.1) has converged by
+    _SERIES_TERMS. A negative parameter (m1 > 1, which no kernel passes) takes the
+    arithmetic-geometric mean, K = pi / (2 AGM(1, sqrt(m1))). Accurate to a few
+    ulp for every m1 > 0.
+    """
+    if m1 <= 0.0:
+        return np.inf
+    if m1 < _SERIES_M1:
+        return _k_series(m1)
+    if m1 > 1.0:
+        return _k_agm(m1)
+    kp = math.sqrt(m1)
+    k1 = (1.0 - m1) / ((1.0 + kp) * (1.0 + kp))
+    return (1.0 + k1) * (0.5 * _PI) * _horner(_K_LOG, k1 * k1)
 
 
 @njit(**_JIT)
@@ -80,21 +152,45 @@ def carlson_rd(x, y, z):
 
 @njit(**_JIT)
 def _e_minus_m1k(m, m1):
-    """E(m) - m1 K(m) = m m1 R_D(0, 1, m1) / 3, free of cancellation as m1 -> 0."""
+    """E(m) - m1 K(m), free of cancellation at both ends: the log series near m1 = 0, the Landen form
+    toward m = 0, and m m1 R_D(0, 1, m1) / 3 for a negative parameter (m1 > 1, which no kernel passes)."""
     if m1 < _TINY_M1:
         return 1.0
-    return m * m1 * carlson_rd(0.0, 1.0, m1) / 3.0
+    if m1 < _SERIES_M1:
+        L = -0.5 * math.log(m1)
+        e_part = m1 * (L * _horner(_E_LOG, m1) + _horner(_E_ONE, m1))
+        return 1.0 + e_part - m1 * (L * _horner(_K_LOG, m1) + _horner(_K_ONE, m1))
+    if m1 > 1.0:
+        return m * m1 * carlson_rd(0.0, 1.0, m1) / 3.0
+    return _e_minus_m1k_landen(m1)
+
+
+@njit(**_JIT)
+def _e_minus_m1k_landen(m1):
+    """E - m1 K for 0 < m <= 1 - _SERIES_M1, after the Landen step of :func:`ellipk_m1`.
+
+    With k1 = (1 - k')/(1 + k') and x = k1**2, E = (1 + k') E(k1) - k' K (DLMF 19.8.12) and
+    K = (1 + k1) K(k1) give E - m1 K = pi/2 (1 + k') k1 [F_K(x) + k1 (F_E(x) - F_K(x)) / x], whose
+    bracket lies near 1 - k1/2: no cancellation as m -> 0, where E - m1 K ~ pi m / 4.
+    """
+    kp = math.sqrt(m1)
+    k1 = (1.0 - m1) / ((1.0 + kp) * (1.0 + kp))
+    x = k1 * k1
+    return (0.5 * _PI) * (1.0 + kp) * k1 * (_horner(_K_LOG, x) + k1 * _horner(_E_LANDEN, x))
 
 
 @njit(**_JIT)
 def ellipe_m1(m, m1):
     """Complete elliptic integral E(m), given m and m1 = 1 - m consistently.
 
-    Uses E = m1 K + m m1 R_D(0, 1, m1) / 3, whose two terms are positive for
-    0 <= m <= 1, so no cancellation occurs at either end.
+    The log series below m1 = _SERIES_M1; above it E = m1 K + (E - m1 K), whose two
+    terms are positive for 0 <= m <= 1 (:func:`_e_minus_m1k`), so no cancellation
+    occurs at either end.
     """
     if m1 < _TINY_M1:
         return 1.0
+    if m1 < _SERIES_M1:
+        return _e_series(m1)
     return m1 * ellipk_m1(m1) + _e_minus_m1k(m, m1)
 
 
