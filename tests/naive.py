@@ -93,3 +93,14 @@ def moment(x0, x1, k, beta, weighted, with_disk):
 def annulus_self(beta):
     """int_1^beta r D(r, beta) dr by quadrature."""
     return _quad(lambda r: r * disk_closed_form(r, beta), 1.0, beta, [beta * (1 - 1e-6), beta * (1 - 1e-3)])
+
+
+def expanded_pressure(coeffs, edges, degree, weighted, r):
+    """The ring expansion w(r) sum_k c_{e,k} P_k(xi_e(r)) at one radius, through scipy's eval_legendre."""
+    if not 0.0 <= r <= 1.0:
+        return 0.0
+    e = max(k for k in range(len(edges) - 1) if edges[k] <= r) if r < edges[-1] else len(edges) - 2
+    x0, x1 = edges[e], edges[e + 1]
+    xi = (2.0 * r - x0 - x1) / (x1 - x0)
+    v = sum(coeffs[e * (degree + 1) + k] * special.eval_legendre(k, xi) for k in range(degree + 1))
+    return v * math.sqrt((1.0 - r) * (1.0 + r)) if weighted else v

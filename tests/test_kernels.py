@@ -105,6 +105,20 @@ def test_element_integrals_match_quadrature(weighted, x0, x1):
     assert worst < 1e-10
 
 
+@pytest.mark.parametrize("weighted", [False, True])
+def test_pressure_values_match_the_legendre_expansion(weighted):
+    # reference: scipy's eval_legendre term by term (naive.expanded_pressure), on and between the ring edges
+    # and off [0, 1]; the recurrence and the sum round to a few ulp of the coefficients' scale
+    edges = np.array([0.0, 0.3, 0.7, 0.9, 0.99, 1.0])
+    deg = 6
+    c = np.random.default_rng(3).normal(size=(edges.size - 1) * (deg + 1))
+    r = np.concatenate([np.linspace(-0.05, 1.05, 223), edges, edges[1:-1] * (1 + 1e-15)])
+    mine = kernels.pressure_values(c, edges, deg, int(weighted), r)
+    ref = np.array([naive.expanded_pressure(c, edges, deg, weighted, x) for x in r])
+    assert np.max(np.abs(mine - ref)) < 1e-13 * np.max(np.abs(c))
+    assert np.all(mine[(r < 0) | (r > 1)] == 0.0)
+
+
 def test_constant_rings_quadrature_equals_disk_differences():
     # two independent routes for piecewise-constant rings: quadrature vs (2.3)
     edges = np.array([0.0, 0.05, 0.2, 0.5, 0.8, 0.95, 1.0])

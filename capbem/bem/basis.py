@@ -125,16 +125,13 @@ class RingBasis:
         return 4.0 * row, 4.0 * recip, 4.0 * self_int
 
     def pressure(self, coeffs, r):
-        """Evaluate the expanded pressure at radii r in [0, 1]."""
+        """Evaluate the expanded pressure at radii r in [0, 1] (0 outside)."""
         r = np.asarray(r, dtype=float)
-        e = self.mesh.array()
-        j = np.clip(np.searchsorted(e, r, side="right") - 1, 0, self.mesh.rings - 1)
-        xi = (2.0 * r - e[j] - e[j + 1]) / (e[j + 1] - e[j])
-        c = np.asarray(coeffs).reshape(self.mesh.rings, self.degree + 1)[j]
-        val = np.polynomial.legendre.legval(xi, c.T, tensor=False)
-        if self.weighted:
-            val = val * np.sqrt(np.clip((1.0 - r) * (1.0 + r), 0.0, None))
-        return np.where((r >= 0) & (r <= 1), val, 0.0)
+        c = np.ascontiguousarray(coeffs, dtype=float)
+        if c.size != self.size:
+            raise ValueError(f"{c.size} pressure coefficients for a basis of {self.size}")
+        flat = np.ascontiguousarray(r.ravel())
+        return kernels.pressure_values(c, self.mesh.array(), self.degree, self.mode, flat).reshape(r.shape)
 
     def fit(self, func):
         """Coefficients that interpolate func(r)/w(r) at the collocation points."""

@@ -55,6 +55,34 @@ def _legendre(xi, deg, out):
         out[k + 1] = ((2 * k + 1) * xi * out[k] - k * out[k - 1]) / (k + 1)
 
 
+@njit(**_JIT)
+def pressure_values(coeffs, edges, deg, mode, rho):
+    """The expanded pressure w(rho) sum_k c_{e,k} P_k(xi_e(rho)) at radii rho (units of a); 0 off [0, 1].
+
+    coeffs: (deg + 1) per ring, ring after ring; mode 1 multiplies by w = sqrt(1 - rho**2). A radius on an
+    inner edge takes the ring outside it, the last edge the last ring.
+    """
+    n_el = edges.size - 1
+    nb = deg + 1
+    out = np.zeros(rho.size)
+    pk = np.empty(nb)
+    for i in range(rho.size):
+        r = rho[i]
+        if not (0.0 <= r <= 1.0):
+            continue
+        e = np.searchsorted(edges, r, side="right") - 1
+        e = min(max(e, 0), n_el - 1)
+        x0, x1 = edges[e], edges[e + 1]
+        _legendre((2.0 * r - x0 - x1) / (x1 - x0), deg, pk)
+        v = 0.0
+        for k in range(nb):
+            v += coeffs[e * nb + k] * pk[k]
+        if mode == 1:
+            v *= math.sqrt(max((1.0 - r) * (1.0 + r), 0.0))
+        out[i] = v
+    return out
+
+
 # --- element integrals ---------------------------------------------------------
 
 

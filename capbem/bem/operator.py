@@ -117,6 +117,9 @@ class ContactOperator:
         self.edge_moment = edge[:, 1]
         self.edge_row = M[-1]
         self._midpoint_matrix = None  # built by the first residual check on this mesh
+        self._edges = basis.mesh.array()
+        self._rules = _rules(basis.degree)
+        self._rhs = (None, None, None)  # (profile, a, rhs): the solves at one contact radius share it
 
     def _solve(self, rhs):
         lu, piv = self._lu
@@ -124,7 +127,7 @@ class ContactOperator:
 
     def solve(self, profile, a, gamma=None):
         """Contact response at radius a with a meniscus to b = a/gamma (None: dry)."""
-        rhs_f = -np.asarray(profile(a * self.points), dtype=float) / a
+        rhs_f = self._profile_rhs(profile, a)
         if gamma is None:
             sol = self._solve(rhs_f[:, None])[:, 0]
             zero = np.zeros_like(sol[:-1])
@@ -151,17 +154,25 @@ class ContactOperator:
         gamma = 1.0 / beta
         beta_p = 1.0 / gamma  # the disk radius of solve(), which may differ from beta in the last bit
         basis = self.basis
-        gx, gw, dx, dw = _rules(basis.degree)
-        rhs_f = -np.asarray(profile(a * self.points), dtype=float) / a
+        gx, gw, dx, dw = self._rules
         lu, piv = self._lu
-        sol, t = kernels.meniscus_response(lu, piv, self.points, rhs_f, beta_p, self.load_moment, self.edge_row,
-                                           self.edge_moment, basis.mode, basis.mesh.array(), basis.degree, beta,
-                                           gx, gw, dx, dw, _ETA)
+        sol, t = kernels.meniscus_response(lu, piv, self.points, self._profile_rhs(profile, a), beta_p,
+                                           self.load_moment, self.edge_row, self.edge_moment, basis.mode,
+                                           self._edges, basis.degree, beta, gx, gw, dx, dw, _ETA)
         t = t.tolist()
         scale = 2.0 * math.pi * a * a
         resp = LinearResponse(a, gamma, sol[:-1, 0], sol[:-1, 1], a * float(sol[-1, 0]), a * float(sol[-1, 1]),
                               scale * t[0], scale * t[1] - math.pi * (a * beta_p) ** 2)
         return resp, MeniscusTerms(*t[2:])
+
+    def _profile_rhs(self, profile, a):
+        """-f(a rho_i) / a at the collocation points: kept for the last (profile, a), which a solve at
+        fixed contact radius asks for at every Newton step."""
+        prof, a_kept, rhs = self._rhs
+        if prof is not profile or a_kept != a:
+            rhs = -np.asarray(profile(a * self.points), dtype=float) / a
+            self._rhs = (profile, a, rhs)
+        return rhs
 
     def pressure(self, response, p0, r):
         """Total pressure p(r) on [0, a] (p1 - p0), in units of p*."""

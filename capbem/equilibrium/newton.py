@@ -152,7 +152,12 @@ class Evaluator:
         return int(prob.effects.meniscus) * (1 + int(prob.V is not None))
 
     def residuals(self, a, delta, p0, aff=None):
-        """Relative residuals of the equations the control uses, and the affine data."""
+        """Relative residuals of the equations the control uses (an array), and the affine data."""
+        res, aff = self.residual_list(a, delta, p0, aff)
+        return np.array(res), aff
+
+    def residual_list(self, a, delta, p0, aff=None):
+        """As :meth:`residuals`, the residuals as a list of floats (Newton's loop works on plain floats)."""
         prob = self.problem
         aff = aff or self.affine(a, delta)
         res = []
@@ -164,15 +169,7 @@ class Evaluator:
             q = aff.response.q(p0)
             scale = abs(prob.value) + abs(aff.response.q_dry) + abs(p0 * math.pi * (a * (1 + delta)) ** 2)
             res.append((q - prob.value) / scale)
-        return np.array(res), aff
-
-
-def _unpack(problem, x, fixed):
-    """Map the log-unknown vector to (a, delta, p0)."""
-    vals = dict(fixed)
-    for name, v in zip(_free_names(problem), x):
-        vals[name] = math.exp(v)
-    return vals["a"], vals.get("delta", 0.0), vals.get("p0", 0.0)
+        return res, aff
 
 
 def _free_names(problem):
@@ -200,84 +197,114 @@ def _log_start(problem, names, a0, delta0, p00):
     if bad:
         raise ConvergenceError(f"the Newton start has no positive finite {', '.join(bad)}: the liquid or the "
                                "load is beyond what double precision resolves")
-    fixed = {k: v for k, v in start.items() if k not in names}
-    return fixed, np.array([math.log(start[k]) for k in names])
+    fixed = [start[k] for k in ("a", "delta", "p0")]
+    return fixed, [math.log(start[k]) for k in names]
+
+
+def _unpacker(names, fixed):
+    """x (log-unknowns) -> (a, delta, p0), the fixed ones from ``fixed``: what _unpack does, prebound."""
+    slots = [("a", "delta", "p0").index(n) for n in names]
+
+    def unpack(x):
+        vals = list(fixed)
+        for k, v in zip(slots, x):
+            vals[k] = math.exp(v)
+        return vals[0], vals[1], vals[2]
+
+    return unpack
 
 
 def _evaluate(evaluator, unknowns, tol, aff=None):
-    """Residuals, affine data and the rounding floor of the residuals at (a, delta, p0).
+    """Residuals (a list), affine data and the rounding floor of the residuals at (a, delta, p0).
 
     Extreme inputs can overflow here; the caller tests the result for
     finiteness and turns a non-finite one into a named error.
     """
     a, d, p0 = unknowns
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        r, aff = evaluator.residuals(a, d, p0, aff)
-        # Newton runs on the logarithms of the ratios of (1.2) and (1.6), which are
-        # nearly linear in the log-unknowns far from the solution (log p0 enters
-        # Laplace's law exactly linearly); a ratio at or below 0 is no state
-        k = evaluator.ratio_equations
-        r[:k] = np.where(r[:k] > -1.0, np.log1p(r[:k]), math.inf)
-        # rounding in the residuals scales with the cancellation in h(b) and V
-        floor = tol * aff.conditioning(p0)
+        r, aff = evaluator.residual_list(a, d, p0, aff)
+    # Newton runs on the logarithms of the ratios of (1.2) and (1.6), which are
+    # nearly linear in the log-unknowns far from the solution (log p0 enters
+    # Laplace's law exactly linearly); a ratio at or below 0 is no state
+    for k in range(evaluator.ratio_equations):
+        r[k] = math.log1p(r[k]) if r[k] > -1.0 else math.inf
+    # rounding in the residuals scales with the cancellation in h(b) and V
+    floor = tol * aff.conditioning(p0)
     return r, aff, floor
 
 
 def _norm(r):
-    """The Euclidean norm, scaled first when the squares of finite residuals overflow."""
-    with np.errstate(over="ignore"):
-        n = np.linalg.norm(r)
-    if math.isinf(n) and np.all(np.isfinite(r)):
-        m = np.max(np.abs(r))
-        n = m * np.linalg.norm(r / m)
-    return n
+    """The Euclidean norm (math.hypot scales, so finite residuals never overflow)."""
+    return math.hypot(*r)
 
 
 def _finite(r, floor):
-    return bool(np.all(np.isfinite(r))) and math.isfinite(floor)
+    return all(math.isfinite(v) for v in r) and math.isfinite(floor)
 
 
 def _jacobian(evaluate, x, r, aff, names):
-    """Forward differences; the p0 column reuses the solve (everything is affine in p0)."""
-    J = np.empty((len(r), len(names)))
-    with np.errstate(over="ignore", invalid="ignore"):
-        for j, name in enumerate(names):
-            h = 1e-7
-            xp = x.copy()
-            xp[j] += h
-            J[:, j] = (evaluate(xp, aff if name == "p0" else None)[0] - r) / h
+    """Forward differences; the p0 column reuses the solve (everything is affine in p0). Rows of J."""
+    n = len(names)
+    J = [[0.0] * n for _ in r]
+    for j, name in enumerate(names):
+        h = 1e-7
+        xp = list(x)
+        xp[j] += h
+        rp = evaluate(xp, aff if name == "p0" else None)[0]
+        for i in range(len(r)):
+            J[i][j] = (rp[i] - r[i]) / h
     return J
 
 
 def _broyden(J, dx, dr):
     """Broyden's rank-one update of J to the secant of the step taken: superlinear
     convergence from a stale or nearby Jacobian without new finite differences."""
-    denom = float(dx @ dx)
+    denom = math.fsum(v * v for v in dx)
     if not denom > 0.0:
         return J
-    J = J + np.outer(dr - J @ dx, dx) / denom
-    return J if np.all(np.isfinite(J)) else None
+    miss = [dr[i] - sum(Jij * v for Jij, v in zip(row, dx)) for i, row in enumerate(J)]
+    J = [[Jij + miss[i] * v / denom for Jij, v in zip(row, dx)] for i, row in enumerate(J)]
+    return J if all(math.isfinite(v) for row in J for v in row) else None
+
+
+def _gauss_solve(J, b):
+    """J y = b by Gaussian elimination with partial pivoting (the few unknowns of a Newton step); None if singular."""
+    n = len(b)
+    A = [list(row) + [v] for row, v in zip(J, b)]
+    for k in range(n):
+        p = max(range(k, n), key=lambda i: abs(A[i][k]))
+        if A[p][k] == 0.0:
+            return None
+        A[k], A[p] = A[p], A[k]
+        for i in range(k + 1, n):
+            f = A[i][k] / A[k][k]
+            for j in range(k, n + 1):
+                A[i][j] -= f * A[k][j]
+    y = [0.0] * n
+    for k in range(n - 1, -1, -1):
+        y[k] = (A[k][n] - sum(A[k][j] * y[j] for j in range(k + 1, n))) / A[k][k]
+    return y
 
 
 def _step(J, r):
     """The Newton step, each log-component at most 1; None when J is singular."""
-    if not np.all(np.isfinite(J)):
+    if not all(math.isfinite(v) for row in J for v in row):
         return None
-    try:
-        step = np.linalg.solve(J, -r)
-    except np.linalg.LinAlgError:
-        step = np.linalg.lstsq(J, -r, rcond=None)[0]
-    if not np.all(np.isfinite(step)):
+    minus_r = [-v for v in r]
+    step = _gauss_solve(J, minus_r) if len(J) == len(J[0]) else None
+    if step is None:  # singular or not square: the least-squares step
+        step = np.linalg.lstsq(np.array(J), np.array(minus_r), rcond=None)[0].tolist()
+    if not all(math.isfinite(v) for v in step):
         return None
-    big = np.max(np.abs(step))
-    return step / big if big > 1.0 else step
+    big = max(abs(v) for v in step)
+    return [v / big for v in step] if big > 1.0 else step
 
 
 def _line_search(evaluate, x, step, norm0):
     """Backtrack on the residual norm: (accepted, x, residuals, affine data, floor)."""
     lam = 1.0
     while True:
-        xn = x + lam * step
+        xn = [xi + lam * si for xi, si in zip(x, step)]
         try:
             rn, affn, floor = evaluate(xn)
             ok = _finite(rn, floor) and _norm(rn) < (1 - 1e-4 * lam) * norm0
@@ -298,16 +325,17 @@ def solve_state(problem, evaluator, a0, delta0, p00, tol=1e-13, max_iter=60, jac
     """
     names = _free_names(problem)
     fixed, x = _log_start(problem, names, a0, delta0, p00)
+    unpack = _unpacker(names, fixed)
     history = []
 
     def evaluate(xv, aff=None):
         try:
-            return _evaluate(evaluator, _unpack(problem, xv, fixed), tol, aff)
+            return _evaluate(evaluator, unpack(xv), tol, aff)
         except ArithmeticError:  # Python floats overflow with an exception rather than to inf
-            return np.full(len(names), math.inf), aff, math.inf
+            return [math.inf] * len(names), aff, math.inf
 
     def failure(message):
-        a, d, p0 = _unpack(problem, x, fixed)
+        a, d, p0 = unpack(x)
         last = {"a": a, "b": a * (1 + d), "p0": p0}
         return ConvergenceError(message, history, {k: v for k, v in last.items() if math.isfinite(v)})
 
@@ -318,9 +346,9 @@ def solve_state(problem, evaluator, a0, delta0, p00, tol=1e-13, max_iter=60, jac
     history.append(tuple(float(v) for v in r))
     it = 0
     # a Jacobian from a nearby solve (the previous degree) starts the chord iteration
-    J = jacobian if jacobian is not None and np.shape(jacobian) == (len(r), len(names)) else None
+    J = jacobian.tolist() if jacobian is not None and np.shape(jacobian) == (len(r), len(names)) else None
     last_J = J
-    while names and np.max(np.abs(r)) > floor:
+    while names and max(abs(v) for v in r) > floor:
         if it >= max_iter:
             raise failure(f"Newton did not converge in {max_iter} iterations; try more rings, "
                           "a continuation start from a nearby state, or the contact-radius control")
@@ -345,10 +373,11 @@ def solve_state(problem, evaluator, a0, delta0, p00, tol=1e-13, max_iter=60, jac
         if _norm(rn) > 0.1 * norm0:
             J = None  # slow contraction: refresh the Jacobian
         else:
-            J = _broyden(J, xn - x, rn - r)
+            J = _broyden(J, [u - v for u, v in zip(xn, x)], [u - v for u, v in zip(rn, r)])
         x, r, aff, floor = xn, rn, affn, floor_n
         history.append(tuple(float(v) for v in r))
-    state = _state(problem, evaluator, _unpack(problem, x, fixed), aff, it, history, last_J)
+    state = _state(problem, evaluator, unpack(x), aff, it, history,
+                   None if last_J is None else np.array(last_J, dtype=float))
     if state is None:
         raise failure("the converged state is not finite: the liquid or the load is beyond what "
                       "double precision resolves")

@@ -60,8 +60,8 @@ def _residuals(problem, state):
         u, u_a = None, 0.0
         if problem.effects.outer_deformation:
             u_a = op.edge_displacement(resp, p0)
-            u_b = op.displacement(resp, p0, np.array([b]))[0]
-            u = op.displacement(resp, p0, rr)
+            u = op.displacement(resp, p0, np.append(rr, b))  # one kernel call, row by row as two would
+            u, u_b = u[:-1], u[-1]
             # u(b) - u(a) differenced first: this rounding is the one the residual was always reported with
             hb = float(gap(prof, a, b, float(u_b - u_a)))
         else:
