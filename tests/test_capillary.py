@@ -152,7 +152,10 @@ def test_simplified_approach_reproduces_2_21_and_2_22(n, alpha):
     assert math.pi * sol.b ** (2 * n + 2) * (1 - (n + 1) * g ** (2 * n) + n * g ** (2 * n + 2)) / (n + 1) == pytest.approx(V, rel=1e-12)
     assert sol.p0 == pytest.approx(2 * K / (sol.b ** (2 * n) * (1 - g ** (2 * n))), rel=1e-12)
     ref = analytic.solve_alpha(alpha, n, K, V, approach="simplified")
-    assert sol.q == pytest.approx(ref.Q, abs=1e-9 * scales(sol)["q"])
+    # the series of (2.21)-(2.22) against the BEM's q: within the solve's own estimate, which meets its tol
+    est = sol.error_estimate["q"]
+    assert est <= prob.numerics.tol
+    assert sol.q == pytest.approx(ref.Q, abs=est * scales(sol)["q"])
 
 
 def test_gamma_control_matches_alpha_control():

@@ -25,8 +25,11 @@ FLOOR = 1e-12
 BENCHMARK = [(n, alpha) for n in (1, 2, 3) for alpha in (0.03, 0.1, 0.3)] + [(2, 0.13)]
 
 
-def _alpha_errors(n, alpha, tol, K=K, V=V):
-    """(true, estimate) per quantity b, p0, c, q, F_a of a contact-radius solve, true from the series."""
+def _alpha_errors(n, alpha, tol, K=K, V=V, finer=False):
+    """(true, estimate) per quantity b, p0, c, q, F_a of a contact-radius solve, true from the series.
+
+    finer=True: (true, estimate, the true error of the finer level that measured the answer).
+    """
     prob = Problem(PowerProfile(n), "alpha", alpha, K=K, V=V, numerics=Numerics(tol=tol))
     sol = solve_at(prob, initial_state(prob, alpha), check=False, stability=False)
     ref = analytic.solve_alpha(alpha, n, K, V)
@@ -34,11 +37,22 @@ def _alpha_errors(n, alpha, tol, K=K, V=V):
     scale = {"b": sol.b, "p0": sol.p0, "fa": abs(sol.fa),
              "c": abs(r.c_dry) + abs(sol.p0 * r.c_p), "q": abs(r.q_dry) + abs(sol.p0 * r.q_p)}
     vals = {"b": ref.beta, "p0": ref.P0, "c": ref.C, "q": ref.Q, "fa": ref.Fa}
-    return {k: (abs(getattr(sol, k) - vals[k]) / scale[k], sol.error_estimate[k]) for k in vals}
+    out = {k: (abs(getattr(sol, k) - vals[k]) / scale[k], sol.error_estimate[k]) for k in vals}
+    if finer:
+        level = dict(zip(QUANTITIES, sol.levels[0]))  # the finer level, first of those that measured the answer
+        out = {k: te + (abs(level[k] - vals[k]) / scale[k],) for k, te in out.items()}
+    return out
 
 
-def _honest(true, est):
-    return est <= 10 * true and (true <= FLOOR or true / 10 <= est)
+def _honest(true, est, finer_true=None):
+    """Within x10 of the true error on both sides (a true error at the floor bounds nothing from below).
+
+    Over x10 is allowed where the answer's true error lies below a tenth of the finer level's that
+    measured it (``finer_true``): the error crosses zero there, and every level difference is at least
+    0.9 of the finer level's error, so every estimate from it is at least 18x the answer's.
+    """
+    crossing = finer_true is not None and true < finer_true / 10
+    return (est <= 10 * true or crossing) and (true <= FLOOR or true / 10 <= est)
 
 
 @pytest.mark.parametrize("n,alpha", [(1, 0.1), (2, 0.3), (3, 0.1)])
@@ -59,9 +73,9 @@ def test_each_estimate_is_honest_on_the_benchmark_rows(n, alpha, tol):
     # each quantity on its own: a load root carries the estimate of q alone into its radius, so
     # an estimate that is honest only as the largest of the six would not do (n = 2, alpha = 0.13
     # at tol 1e-6 reported 3.2e-8 for a true 2.2e-9 before the rate was shared)
-    for name, (true, est) in _alpha_errors(n, alpha, tol).items():
+    for name, (true, est, finer_true) in _alpha_errors(n, alpha, tol, finer=True).items():
         assert true <= tol, name
-        assert _honest(true, est), (name, true, est)
+        assert _honest(true, est, finer_true), (name, true, est, finer_true)
 
 
 # cases of a random sweep (benchmarks/estimate_replay.py) where the error fell ~1000x from degree 2 to 4
@@ -73,9 +87,9 @@ RANDOM_CASES = [(3, 1.0e-5, 9.5e-4, 0.19, 1e-6), (3, 2.25e-5, 7.43e-3, 0.311, 1e
 
 @pytest.mark.parametrize("n,K_,V_,alpha,tol", RANDOM_CASES)
 def test_each_estimate_is_honest_where_the_lowest_levels_converge_fastest(n, K_, V_, alpha, tol):
-    for name, (true, est) in _alpha_errors(n, alpha, tol, K_, V_).items():
+    for name, (true, est, finer_true) in _alpha_errors(n, alpha, tol, K_, V_, finer=True).items():
         assert true <= tol, name
-        assert _honest(true, est), (name, true, est)
+        assert _honest(true, est, finer_true), (name, true, est, finer_true)
 
 
 @pytest.mark.parametrize("n", [1, 2])

@@ -37,6 +37,10 @@ DEGREES = (2, 4, 6, 8, 10, 12, 14, 16, 20, 24, 28, 32)
 _SAFETY = 2.0  # a level's error is twice its difference from the next level
 _FLOOR = 2e-13  # Newton stops at relative residuals ~1e-13 (times the conditioning): the accuracy floor
 _LOCATE = 1e-7  # residual floor, relative, of the solve that only locates the state for its mesh
+# The mesh is graded to delta rounded down onto this many values per octave: a finer grading than the
+# state's (never coarser), and one that the nearby states of a curve, a search or a map share, with
+# their assembled operators, which depend on the mesh and the degree alone.
+_MESH_BINS = 2
 
 
 @dataclass(frozen=True)
@@ -264,14 +268,22 @@ def _climb(problem, start, jacobian=None, mesh=None):
 
 
 def _mesh(problem, a, b):
-    """The ring mesh graded to the state (a, b), with edges on the profile's breakpoints in the contact.
+    """The ring mesh graded to the state (a, b) (to its delta binned, :data:`_MESH_BINS`), with edges on
+    the profile's breakpoints in the contact.
 
     It has the scene's ring count if it gives one (more where the breakpoints need them). A piecewise
     profile (a table's spline) converges geometrically in the degree only with every breakpoint in the
     contact on a ring edge; past the mesh's cap on them the levels converge algebraically and erratically.
     """
-    return contact_mesh(problem.numerics.rings, mesh_delta(problem, a, b), origin_layers=_origin_layers(problem),
-                        breakpoints=problem.profile.breakpoints(0.0, a) / a)
+    return contact_mesh(problem.numerics.rings, _binned(mesh_delta(problem, a, b)),
+                        origin_layers=_origin_layers(problem), breakpoints=problem.profile.breakpoints(0.0, a) / a)
+
+
+def _binned(delta):
+    """delta rounded down to a power of 2**(1/_MESH_BINS) (None and 0 as they are)."""
+    if delta is None or not 0.0 < delta < math.inf:
+        return delta
+    return 2.0 ** (math.floor(math.log2(delta) * _MESH_BINS) / _MESH_BINS)
 
 
 def derivatives_at(sol):
