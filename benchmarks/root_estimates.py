@@ -12,7 +12,9 @@ each of a, b, p0, c, F_a (not the controlled quantity) it takes the ratio of the
 reported estimate to the true error, relative to ``Solution.error_scales()``.
 A ratio outside [0.1, 10] counts as outside the promise, except an
 over-estimate of a true error below 1e-12, which is the estimate's floor (2e-13)
-against rounding. Prints one Markdown table per control: per case the worst
+against rounding, and one where the error crosses zero: the root's true error
+lies below a tenth of that of the same root solved at the next degree, so that
+every level difference, and every estimate from it, is at least 18x it. Prints one Markdown table per control: per case the worst
 ratio over and under, and a summary line. ``--random N`` adds N random draws
 of each control (seeded: n = 1 ... 3, K in 1e-5 ... 3e-3, V in 1e-6 ... 1e-3,
 tol 1e-4, 1e-6 or 1e-8; loads at 0.3 ... 0.95, 0 and -1 of pull-off; approaches
@@ -39,23 +41,39 @@ TOLS = (1e-4, 1e-6, 1e-8)
 FRACTIONS = (0.5, 0.9, 0.999, 0.9999, 0.0, -0.5)
 
 
-def _ratios(sol, ref, held):
-    """(worst over, worst under, outside) of a root: (ratio, quantity) pairs and whether either breaks ×10."""
-    over, under, outside = (0.0, "-"), (np.inf, "-"), False
+def _ratios(sol, ref, held, finer=None):
+    """(worst over, worst under, outside, crossings) of a root: (ratio, quantity) pairs, whether either
+    breaks ×10, and the quantities over ×10 only at a zero crossing of their error (:func:`_crossing`)."""
+    over, under, outside, crossings = (0.0, "-"), (np.inf, "-"), False, []
     for name, true, est in _errors(sol, ref, held):
         if true <= FLOOR:
             continue  # rounding: the floor of the estimate stands against it
         ratio = est / true
         over = max(over, (ratio, name))
         under = min(under, (ratio, name))
+        if ratio > 10.0 and finer is not None and _crossing(finer, sol, ref, held, name, true):
+            crossings.append(name)
+            continue
         outside |= not 0.1 <= ratio <= 10.0
-    return over, under, outside
+    return over, under, outside, crossings
 
 
-def _row(case, tol, sol, ref, held):
-    over, under, outside = _ratios(sol, ref, held)
+def _crossing(finer, sol, ref, held, name, true):
+    """Whether the root's true error of ``name`` lies below a tenth of that of the root at degree + 2.
+
+    Every level difference is then at least 0.9 of the finer error, so every estimate from it at least
+    18x the answer's: the error crosses zero at the answer's degree, which no estimate can see.
+    """
+    other = finer(sol.degree + 2)
+    return true < 0.1 * dict((k, t) for k, t, _ in _errors(other, ref, held))[name]
+
+
+def _row(case, tol, sol, ref, held, finer=None):
+    """One table row; ``finer(degree)``: the same root solved at an explicit degree, for :func:`_crossing`."""
+    over, under, outside, crossings = _ratios(sol, ref, held, finer)
+    verdict = "NO" if outside else "yes" + (f" (zero crossing of {', '.join(crossings)})" if crossings else "")
     return (f"| {case} | {tol:.0e} | {sol.degree} | {over[0]:.3g} ({over[1]}) | {under[0]:.3g} ({under[1]}) | "
-            f"{'NO' if outside else 'yes'} |"), outside
+            f"{verdict} |"), outside
 
 
 def load_table():
@@ -73,7 +91,11 @@ def load_table():
                     bad += 1
                     continue
                 for k, (sol, ref) in enumerate(zip(sols, refs)):
-                    line, outside = _row(f"n = {n}, Q = {frac} pull-off, root {k}", tol, sol, ref, ("q",))
+                    def finer(degree, k=k, Q=Q, n=n):
+                        num = Numerics(tol=tol, degree=degree)
+                        return equilibria_at_load(Problem(PowerProfile(n), "Q", Q, K=K, V=V, numerics=num))[k]
+
+                    line, outside = _row(f"n = {n}, Q = {frac} pull-off, root {k}", tol, sol, ref, ("q",), finer)
                     lines.append(line)
                     counted += 1
                     bad += outside
@@ -89,10 +111,14 @@ def approach_table():
                 z = ref.C + (0.0 if stiffness is None else ref.Q / stiffness)
                 extra = {} if stiffness is None else {"stiffness": stiffness}
                 for tol in TOLS:
-                    prob = Problem(PowerProfile(n), "C", z, K=K, V=V, numerics=Numerics(tol=tol), **extra)
-                    sol = min((s for s in equilibria_at_approach(prob) if s.a > 0), key=lambda s: abs(s.a - alpha))
+                    def root(num, n=n, z=z, extra=extra, alpha=alpha):
+                        prob = Problem(PowerProfile(n), "C", z, K=K, V=V, numerics=num, **extra)
+                        return min((s for s in equilibria_at_approach(prob) if s.a > 0), key=lambda s: abs(s.a - alpha))
+
+                    sol = root(Numerics(tol=tol))
                     case = f"n = {n}, alpha = {alpha}, " + ("no spring" if stiffness is None else f"k = {stiffness}")
-                    line, outside = _row(case, tol, sol, ref, ("c",) if stiffness is None else ())
+                    line, outside = _row(case, tol, sol, ref, ("c",) if stiffness is None else (),
+                                         lambda degree, root=root, tol=tol: root(Numerics(tol=tol, degree=degree)))
                     lines.append(line)
                     counted += 1
                     bad += outside
