@@ -78,6 +78,13 @@ def _e_series(m1):
 
 
 @njit(**_JIT)
+def _ellipk_any(m1):
+    """K for any m1 > 0: a negative parameter (m1 > 1) by the arithmetic-geometric mean,
+    K = pi / (2 AGM(1, sqrt(m1))), which the kernels do not compile in."""
+    return _k_agm(m1) if m1 > 1.0 else ellipk_m1(m1)
+
+
+@njit(**_JIT)
 def _k_agm(m1):
     a = 1.0
     g = math.sqrt(m1)
@@ -96,16 +103,13 @@ def ellipk_m1(m1):
     K(m) = (1 + k1) K(k1**2) with k1 = (1 - k')/(1 + k') = m / (1 + k')**2,
     k' = sqrt(m1) (DLMF 19.8.12), takes the parameter below 0.146, where the
     hypergeometric series K = pi/2 sum_n c_n m**n (DLMF 19.5.1) has converged by
-    _SERIES_TERMS. A negative parameter (m1 > 1, which no kernel passes) takes the
-    arithmetic-geometric mean, K = pi / (2 AGM(1, sqrt(m1))). Accurate to a few
-    ulp for every m1 > 0.
+    _SERIES_TERMS. Accurate to a few ulp for 0 < m1 <= 1, the range of every
+    kernel (0 <= m <= 1); a negative parameter takes :func:`_ellipk_any`.
     """
     if m1 <= 0.0:
         return np.inf
     if m1 < _SERIES_M1:
         return _k_series(m1)
-    if m1 > 1.0:
-        return _k_agm(m1)
     kp = math.sqrt(m1)
     k1 = (1.0 - m1) / ((1.0 + kp) * (1.0 + kp))
     return (1.0 + k1) * (0.5 * _PI) * _horner(_K_LOG, k1 * k1)
@@ -152,16 +156,14 @@ def carlson_rd(x, y, z):
 
 @njit(**_JIT)
 def _e_minus_m1k(m, m1):
-    """E(m) - m1 K(m), free of cancellation at both ends: the log series near m1 = 0, the Landen form
-    toward m = 0, and m m1 R_D(0, 1, m1) / 3 for a negative parameter (m1 > 1, which no kernel passes)."""
+    """E(m) - m1 K(m) for 0 <= m <= 1, free of cancellation at both ends: the log series near m1 = 0, the
+    Landen form toward m = 0."""
     if m1 < _TINY_M1:
         return 1.0
     if m1 < _SERIES_M1:
         L = -0.5 * math.log(m1)
         e_part = m1 * (L * _horner(_E_LOG, m1) + _horner(_E_ONE, m1))
         return 1.0 + e_part - m1 * (L * _horner(_K_LOG, m1) + _horner(_K_ONE, m1))
-    if m1 > 1.0:
-        return m * m1 * carlson_rd(0.0, 1.0, m1) / 3.0
     return _e_minus_m1k_landen(m1)
 
 
@@ -226,11 +228,14 @@ def green(r, rp, diff):
 # --- vectorised wrappers used by the Python layer and the tests ------------------
 
 
+# these take any parameter m <= 1 (m1 >= 0), negative ones too
+
+
 @njit(**_JIT)
 def ellipk_array(m):
     out = np.empty(m.size)
     for i in range(m.size):
-        out[i] = ellipk_m1(1.0 - m[i])
+        out[i] = _ellipk_any(1.0 - m[i])
     return out
 
 
@@ -238,7 +243,7 @@ def ellipk_array(m):
 def ellipkm1_array(m1):
     out = np.empty(m1.size)
     for i in range(m1.size):
-        out[i] = ellipk_m1(m1[i])
+        out[i] = _ellipk_any(m1[i])
     return out
 
 
@@ -246,7 +251,9 @@ def ellipkm1_array(m1):
 def ellipe_array(m):
     out = np.empty(m.size)
     for i in range(m.size):
-        out[i] = ellipe_m1(m[i], 1.0 - m[i])
+        m1 = 1.0 - m[i]
+        # a negative parameter: E = m1 K + m m1 R_D(0, 1, m1) / 3 (DLMF 19.25.1), two positive terms
+        out[i] = m1 * _k_agm(m1) + m[i] * m1 * carlson_rd(0.0, 1.0, m1) / 3.0 if m1 > 1.0 else ellipe_m1(m[i], m1)
     return out
 
 

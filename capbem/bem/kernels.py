@@ -70,8 +70,9 @@ def pressure_values(coeffs, edges, deg, mode, rho):
         r = rho[i]
         if not (0.0 <= r <= 1.0):
             continue
-        e = np.searchsorted(edges, r, side="right") - 1
-        e = min(max(e, 0), n_el - 1)
+        e = 0
+        while e < n_el - 1 and edges[e + 1] <= r:
+            e += 1
         x0, x1 = edges[e], edges[e + 1]
         _legendre((2.0 * r - x0 - x1) / (x1 - x0), deg, pk)
         v = 0.0
