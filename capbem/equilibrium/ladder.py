@@ -235,7 +235,7 @@ def _climb(problem, start, jacobian=None, mesh=None):
             state = solve_state(problem, ev, a0, d0, p00, max_iter=problem.numerics.max_iter,
                                 jacobian=state.jacobian)
             total_it += state.iterations
-        a0, d0, p00 = meniscus.start(state.a, state.b, state.p0)
+        a0, d0, p00 = state.start()
         values.append(np.array([state.a, state.b, state.p0, state.c, state.q, state.fa]))
         if prev is not None:
             # the answer and the levels that measure it
@@ -319,7 +319,8 @@ def _first_level(problem, degree, start, jacobian=None, mesh=None):
     mesh = _mesh(problem, located.a, located.b)
     if mesh != ev.basis.mesh:
         ev = _evaluator(problem, mesh, degree)
-    state = solve_state(problem, ev, *meniscus.start(located.a, located.b, located.p0 or p00), max_iter=max_iter,
+    a1, d1, p01 = located.start()
+    state = solve_state(problem, ev, a1, d1, p01 or p00, max_iter=max_iter,
                         jacobian=located.jacobian)
     return ev, state, mesh, located.iterations + state.iterations
 

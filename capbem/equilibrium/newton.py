@@ -71,6 +71,12 @@ class State:
     response: object = field(repr=False)
     operator: object = field(repr=False, compare=False)
     jacobian: object = field(default=None, repr=False, compare=False)
+    delta: float = math.nan  # b/a - 1 as Newton converged it (b = a (1 + delta) rounds it)
+
+    def start(self):
+        """The Newton start (a, delta, p0) at this state: its own delta, so that a solve continued on the same
+        evaluator finds the state's evaluation kept, which one recomputed from b can miss in the last bit."""
+        return self.a, self.delta if math.isfinite(self.delta) else self.b / self.a - 1.0, self.p0
 
     @property
     def gamma(self):
@@ -201,6 +207,7 @@ def _log_start(problem, names, a0, delta0, p00):
     return fixed, [math.log(start[k]) for k in names]
 
 
+
 def _unpacker(names, fixed):
     """x (log-unknowns) -> (a, delta, p0), the fixed ones from ``fixed``: what _unpack does, prebound."""
     slots = [("a", "delta", "p0").index(n) for n in names]
@@ -328,9 +335,9 @@ def solve_state(problem, evaluator, a0, delta0, p00, tol=1e-13, max_iter=60, jac
     unpack = _unpacker(names, fixed)
     history = []
 
-    def evaluate(xv, aff=None):
+    def evaluate(xv, aff=None, unknowns=None):
         try:
-            return _evaluate(evaluator, unpack(xv), tol, aff)
+            return _evaluate(evaluator, unknowns or unpack(xv), tol, aff)
         except ArithmeticError:  # Python floats overflow with an exception rather than to inf
             return [math.inf] * len(names), aff, math.inf
 
@@ -339,7 +346,9 @@ def solve_state(problem, evaluator, a0, delta0, p00, tol=1e-13, max_iter=60, jac
         last = {"a": a, "b": a * (1 + d), "p0": p0}
         return ConvergenceError(message, history, {k: v for k, v in last.items() if math.isfinite(v)})
 
-    r, aff, floor = evaluate(x)
+    # the first evaluation at the start itself, which exp(log(.)) can miss in the last bit: a solve continued
+    # from a state on the same evaluator then finds the state's evaluation kept
+    r, aff, floor = evaluate(x, unknowns=tuple(fixed))
     if not _finite(r, floor):
         raise failure("the residuals at the start are not finite: the liquid or the load is beyond what "
                       "double precision resolves")
@@ -406,4 +415,5 @@ def _state(problem, evaluator, unknowns, aff, iterations, history, jacobian):
         response=resp,
         operator=evaluator.op,
         jacobian=jacobian,
+        delta=d if problem.effects.meniscus else 0.0,
     )

@@ -41,8 +41,7 @@ def curve_derivatives(problem, evaluator, state):
 
 
 def _derivatives(problem, evaluator, state):
-    a, p0 = state.a, state.p0
-    d = state.b / a - 1.0
+    a, d, p0 = state.start()
     h = 1e-7
 
     def loads(aff):
