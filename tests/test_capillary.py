@@ -205,3 +205,25 @@ def test_trace_passes_the_turning_point():
     i = int(np.argmin(q))
     assert 0 < i < len(q) - 1
     assert not any(flags[: i - 1]) and all(flags[i + 1:])
+
+
+@pytest.mark.parametrize("point", [6, 10])
+def test_a_load_within_the_bracketing_error_of_a_traced_point_is_still_found(point):
+    # the bracketing curve is traced coarser than the roots are solved: a load between a traced point's
+    # coarse load and its full-tolerance load has the wrong sign there, and its root lies just beyond
+    # the piece that brackets it (once a ConvergenceError: "find_root needs f(a) and f(b) of opposite
+    # signs"). Reference: the corrected series' roots (capbem.series solve_load).
+    from capbem.equilibrium.continuation import bracketing_curve, solve_at_radius
+
+    n = 2
+    prob = Problem(PowerProfile(n), "Q", 0.0, K=K, V=V, numerics=Numerics(tol=1e-10))
+    curve = bracketing_curve(prob.replace(value=abs(analytic.pulloff(n, K, V).Q)))
+    traced = curve.solutions[point]
+    full = solve_at_radius(prob, traced.a)
+    assert traced.q != full.q
+    Q = 0.5 * (traced.q + full.q)
+    sols = equilibria_at_load(prob.replace(value=Q))
+    refs = analytic.solve_load(Q, n, K, V)
+    assert len(sols) == len(refs)
+    for sol, ref in zip(sols, refs):
+        assert abs(sol.a - ref.alpha) <= max(sol.error_estimate["a"], 1e-12) * sol.a

@@ -187,9 +187,10 @@ def find_pulloff(problem, lo=None, hi=None, points=40):
 def bracketing_curve(problem, points=24, retrace=True):
     """The curve that brackets the equilibria at loads up to ``problem.value``.
 
-    Traced at a looser tolerance (max(tol, 1e-6)): it only brackets the roots;
+    Traced at a looser tolerance (max(tol, 1e-4)): it only brackets the roots;
     they, and the pull-off when a load comes near it, are refined at the full
-    tolerance by :func:`equilibria_at_load`. Extended to the right until the
+    tolerance by :func:`equilibria_at_load` (a root just beyond a piece, where
+    the load lies within a traced load's error, is accepted: :func:`_load_margin`). Extended to the right until the
     load exceeds ``problem.value``. Only every other point of the grid is
     traced: a piece between two points holds at most one root unless it holds
     the minimum, and the pieces beside the lowest point are what
@@ -202,7 +203,7 @@ def bracketing_curve(problem, points=24, retrace=True):
     serve the loads below its own.
     """
     num = problem.numerics
-    coarse = problem.replace(numerics=dataclasses.replace(num, tol=max(num.tol, 1e-6)))
+    coarse = problem.replace(numerics=dataclasses.replace(num, tol=max(num.tol, 1e-4)))
     curve = _bracketing(coarse, problem.value, points, _STRIDE)
     if not curve.complete and retrace:
         curve = _bracketing(coarse, problem.value, points, 1)
@@ -319,14 +320,28 @@ def _root_between(problem, s0, s1, Q, s2=None):
     log a instead.
     """
     near = dict(check=False, stability=False, mesh=s0.mesh)  # the search shares one discretisation
+    lo, hi = s0.a - _load_margin(s0, s0, s1), s1.a + _load_margin(s1, s0, s1)
     for start in (_interpolated_start(s0, s1, Q, s2), max(s0, s1, key=lambda s: s.q).start()):
         try:
             sol = solve_at(problem, start, **near)
         except CapbemError:
             continue
-        if s0.a <= sol.a <= s1.a:
+        if lo <= sol.a <= hi:
             return sol
     return _brent_between(problem, s0, s1, Q)
+
+
+def _load_margin(end, s0, s1):
+    """How far beyond ``end`` of the piece [s0, s1] its root may lie: the end's load error over the piece's slope.
+
+    The curve is traced coarser than the roots are solved; a load within an end's error of the end's load
+    has a sign there that the coarse value may get wrong, and the root then lies just beyond that end, on
+    this piece's branch (the piece beyond shows no sign change, so nothing is counted twice). At most a
+    tenth of the piece.
+    """
+    slope = abs(s1.q - s0.q) / (s1.a - s0.a)
+    err = 2.0 * end.error_estimate["q"] * end.error_scales()[QUANTITIES.index("q")]
+    return min(err / slope, 0.1 * (s1.a - s0.a)) if slope > 0 else 0.0
 
 
 def _interpolated_start(s0, s1, Q, s2=None):
