@@ -64,8 +64,9 @@ def _onto_target(problem, prob, full, control, stiffness):
     """
     weights = _weights(control, stiffness)
     miss = _control(full, weights)[0] - problem.value
+    known = {}  # the slopes of the solutions seen: the last one's serve _propagate too
     for _ in range(_TARGET_STEPS):
-        slope = _control_slope(derivatives_at(full), weights) if miss != 0.0 else math.nan
+        slope = _control_slope(_derivatives(full, known), weights) if miss != 0.0 else math.nan
         if not (math.isfinite(slope) and slope != 0.0):
             break
         step = prob.replace(value=full.a - miss / slope)
@@ -77,7 +78,14 @@ def _onto_target(problem, prob, full, control, stiffness):
         prob, full = step, moved
         if abs(miss) <= 0.1 * _control(full, weights)[1] or abs(miss) > 0.5 * abs(last):
             break
-    return prob, full, _propagate(prob, full, control, stiffness)
+    return prob, full, _propagate(prob, full, control, stiffness, known)
+
+
+def _derivatives(sol, known):
+    """``ladder.derivatives_at(sol)``, once per solution (three evaluations each): ``known`` keeps them."""
+    if id(sol) not in known:
+        known[id(sol)] = (sol, derivatives_at(sol))  # the solution is kept, so that its id stays its own
+    return known[id(sol)][1]
 
 
 def _control(sol, weights):
@@ -104,9 +112,12 @@ def _weights(control, stiffness):
     return w
 
 
-def _propagate(prob, full, control="Q", stiffness=None):
-    """The error estimate of a root of the control: the control's error carried into a, and on into the rest."""
-    slopes = _slopes(prob, full)
+def _propagate(prob, full, control="Q", stiffness=None, known=None):
+    """The error estimate of a root of the control: the control's error carried into a, and on into the rest.
+
+    ``known``: slopes already computed (:func:`_derivatives`).
+    """
+    slopes = _slopes(prob, full, {} if known is None else known)
     weights = _weights(control, stiffness)
     scales = full.error_scales()
     dz = _control(full, weights)[1]
@@ -156,14 +167,14 @@ def _combined_estimates(levels, scales, weights, slopes, moving):
     return {n: float(e) for n, e in zip(moving, est[:-1])}
 
 
-def _slopes(prob, full):
+def _slopes(prob, full, known):
     """d/da of b, p0, c, q and F_a along the curve at a root, on its own discretisation.
 
     By implicit differentiation on the root's level; where that does not
     resolve (no meniscus, a singular system), the difference quotient of two
     solves on the root's mesh, so that no mesh change enters the slope.
     """
-    slopes = derivatives_at(full)
+    slopes = _derivatives(full, known)
     if all(math.isfinite(v) for v in slopes.values()):
         return slopes
     h = 1e-5 * full.a
