@@ -30,38 +30,26 @@ RANGES = ((1e-12, 1e-8), (1e-4, 1e-2), (1e-2, 0.2), (0.2, 0.5), (0.5, 1.0))
 
 
 @njit
-def _loop_k(m1s, passes):
+def _loop(which, m1s, passes):
+    """Sum K (which 0), E (1) or E - m1 K (2) over m1s, ``passes`` times (the branch predicts perfectly)."""
     s = 0.0
     for _ in range(passes):
         for m1 in m1s:
-            s += elliptic.ellipk_m1(m1)
+            if which == 0:
+                s += elliptic.ellipk_m1(m1)
+            elif which == 1:
+                s += elliptic.ellipe_m1(1.0 - m1, m1)
+            else:
+                s += elliptic._e_minus_m1k(1.0 - m1, m1)
     return s
 
 
-@njit
-def _loop_e(m1s, passes):
-    s = 0.0
-    for _ in range(passes):
-        for m1 in m1s:
-            s += elliptic.ellipe_m1(1.0 - m1, m1)
-    return s
-
-
-@njit
-def _loop_d(m1s, passes):
-    s = 0.0
-    for _ in range(passes):
-        for m1 in m1s:
-            s += elliptic._e_minus_m1k(1.0 - m1, m1)
-    return s
-
-
-def _ns(loop, m1s, repeat, passes=1000):
-    loop(m1s, 1)
+def _ns(which, m1s, repeat, passes=1000):
+    _loop(which, m1s, 1)
     times = []
     for _ in range(repeat):
         t = time.perf_counter()
-        loop(m1s, passes)
+        _loop(which, m1s, passes)
         times.append(time.perf_counter() - t)
     return float(np.median(times)) / (passes * m1s.size) * 1e9
 
@@ -84,7 +72,7 @@ def function_table(repeat):
              "|---|---|---|---|---|---|---|"]
     for lo, hi in RANGES:
         m1s = np.exp(rng.uniform(np.log(lo), np.log(hi), 1000))
-        times = [_ns(loop, m1s, repeat) for loop in (_loop_k, _loop_e, _loop_d)]
+        times = [_ns(which, m1s, repeat) for which in (0, 1, 2)]
         errs = _errors(m1s)
         lines.append(f"| {lo:g} ... {hi:g} | " + " | ".join(f"{t:.0f}" for t in times) + " | "
                      + " | ".join(f"{e:.1e}" for e in errs) + " |")
