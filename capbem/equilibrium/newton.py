@@ -97,6 +97,7 @@ class Evaluator:
         self.op = contact_operator(basis)
         self._rule = tanh_sinh()
         self._recent = {}
+        self._f_a = (None, None)
 
     def affine(self, a, delta):
         """Gap at b and meniscus volume at (a, b = a (1 + delta)), affine in p0.
@@ -113,6 +114,12 @@ class Evaluator:
             self._recent[key] = aff
         return aff
 
+    def _profile_at(self, a):
+        """f(a), kept for the last a: a solve at fixed contact radius asks for it at every step."""
+        if self._f_a[0] != a:
+            self._f_a = (a, float(self.problem.profile(a)))
+        return self._f_a[1]
+
     def _affine(self, a, delta):
         prob = self.problem
         prof = prob.profile
@@ -128,8 +135,9 @@ class Evaluator:
             raise NoEquilibrium(
                 f"the meniscus (b = {b:.6g}) reaches the edge of the punch profile (r_max = {prof.r_max:.6g})"
             )
-        df = float(gap(prof, a, b))
-        vf = rigid_volume(prob, a, b, self._rule)
+        f_a = self._profile_at(a)
+        df = float(gap(prof, a, b, f_a=f_a))
+        vf = rigid_volume(prob, a, b, self._rule, f_a=f_a)
         if not prob.effects.outer_deformation:
             return Affine(df, 0.0, vf, 0.0, self.op.solve(prof, a, gamma))
         resp, t = self.op.meniscus_solve(prof, a, beta)
@@ -139,7 +147,7 @@ class Evaluator:
         du_p = a * (row_p - t.edge_p)
         # int_a^b r (u - u(a)) dr by reciprocity; u(a) = c - f(a) from the edge collocation
         rec_dry, rec_p, S = t.rec_dry, t.rec_p, t.self_work
-        ua_dry = resp.c_dry - float(prof(a))
+        ua_dry = resp.c_dry - f_a
         ua_p = resp.c_p
         ring = 0.5 * (b * b - a * a)
         iu_dry = a ** 3 * rec_dry - ua_dry * ring

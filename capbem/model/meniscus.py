@@ -19,9 +19,12 @@ __all__ = ["gap", "laplace_ratio", "laplace_pressure", "laplace_gap", "kelvin_ga
            "rigid_laplace_pressure", "simplified_geometry", "simplified_contact_radius", "start"]
 
 
-def gap(profile, a, r, u=None, u_a=0.0):
-    """The gap h(r) = f(r) - f(a) (1.1), plus u(r) - u(a) when the displacement u = u(r) is given."""
-    h = profile(r) - profile(a)
+def gap(profile, a, r, u=None, u_a=0.0, f_a=None):
+    """The gap h(r) = f(r) - f(a) (1.1), plus u(r) - u(a) when the displacement u = u(r) is given.
+
+    ``f_a``: f(a), when the caller has it (a solve at fixed a asks for it at every step).
+    """
+    h = profile(r) - (profile(a) if f_a is None else f_a)
     return h if u is None else h + u - u_a
 
 
@@ -52,11 +55,11 @@ def kelvin_gap(problem):
     return 2.0 * problem.K * problem.cos_theta / problem.P0
 
 
-def rigid_volume(problem, a, b, rule=None):
+def rigid_volume(problem, a, b, rule=None, f_a=None):
     """Meniscus volume 2 pi int_a^b r (f(r) - f(a)) dr with the rigid gap (1.6).
 
     By tanh-sinh (``rule``), or, where the profile has breakpoints in (a, b), by
-    Gauss-Legendre on each of its pieces (:func:`_piecewise_volume`).
+    Gauss-Legendre on each of its pieces (:func:`_piecewise_volume`). ``f_a`` as in :func:`gap`.
     """
     prof = problem.profile
     knots = prof.breakpoints(a, b)
@@ -64,7 +67,7 @@ def rigid_volume(problem, a, b, rule=None):
         return _piecewise_volume(prof, a, b, knots)
     x, w = rule or tanh_sinh()
     r = a + (b - a) * x
-    return 2.0 * math.pi * ((b - a) * float(np.sum(w * r * gap(prof, a, r))))
+    return 2.0 * math.pi * ((b - a) * float(np.dot(w * r, gap(prof, a, r, f_a=f_a))))
 
 
 def _piecewise_volume(profile, a, b, knots):
