@@ -190,8 +190,8 @@ def bracketing_curve(problem, points=24, retrace=True):
     Traced at a looser tolerance (max(tol, 1e-4)): it only brackets the roots;
     they, and the pull-off when a load comes near it, are refined at the full
     tolerance by :func:`equilibria_at_load` (a root just beyond a piece, where
-    the load lies within a traced load's error, is accepted: :func:`_load_margin`). Extended to the right until the
-    load exceeds ``problem.value``. Only every other point of the grid is
+    the load lies within a traced load's error, is accepted: :func:`_load_margin`).
+    Extended to the right until the load exceeds ``problem.value``. Only every other point of the grid is
     traced: a piece between two points holds at most one root unless it holds
     the minimum, and the pieces beside the lowest point are what
     :func:`equilibria_at_load` refines. A curve that breaks off is traced again

@@ -215,9 +215,8 @@ def _log_start(problem, names, a0, delta0, p00):
     return fixed, [math.log(start[k]) for k in names]
 
 
-
 def _unpacker(names, fixed):
-    """x (log-unknowns) -> (a, delta, p0), the fixed ones from ``fixed``: what _unpack does, prebound."""
+    """The map x (the logarithms of the free unknowns ``names``) -> (a, delta, p0), the others from ``fixed``."""
     slots = [("a", "delta", "p0").index(n) for n in names]
 
     def unpack(x):

@@ -64,13 +64,13 @@ def rigid_volume(problem, a, b, rule=None, f_a=None):
     prof = problem.profile
     knots = prof.breakpoints(a, b)
     if knots.size:
-        return _piecewise_volume(prof, a, b, knots)
+        return _piecewise_volume(prof, a, b, knots, f_a)
     x, w = rule or tanh_sinh()
     r = a + (b - a) * x
     return 2.0 * math.pi * ((b - a) * float(np.dot(w * r, gap(prof, a, r, f_a=f_a))))
 
 
-def _piecewise_volume(profile, a, b, knots):
+def _piecewise_volume(profile, a, b, knots, f_a=None):
     """2 pi int_a^b r (f(r) - f(a)) dr, Gauss-Legendre on each piece between ``knots``.
 
     A rule across a knot converges only algebraically (tanh-sinh with step 1/12
@@ -82,7 +82,7 @@ def _piecewise_volume(profile, a, b, knots):
     x, w = gauss_legendre(_PIECE_POINTS)
     width = np.diff(edges)[:, None]
     r = edges[:-1, None] + width * x[None, :]
-    return 2.0 * math.pi * float(np.sum(width * w[None, :] * r * gap(profile, a, r)))
+    return 2.0 * math.pi * float(np.sum(width * w[None, :] * r * gap(profile, a, r, f_a=f_a)))
 
 
 def rigid_laplace_pressure(problem, a, b):
