@@ -34,6 +34,7 @@ from capbem.series import equilibria as analytic
 from capbem.equilibrium.continuation import trace
 from capbem.model.problem import Numerics, Problem
 from capbem.model.profiles import PowerProfile
+from capbem.api.run import bem_solutions
 from capbem.equilibrium.ladder import initial_state, solve_at
 
 K, V = 1e-4, 1e-4
@@ -79,7 +80,7 @@ def accuracy_table(repeat):
         for tol in TOLS:
             prob = Problem(PowerProfile(n), "alpha", alpha, K=K, V=V, numerics=Numerics(tol=tol))
             # operators assembled fresh each time: the cost of a new solve, not of a repeated one
-            sol, t = timed(lambda: (_fresh_operators(), solve_at(prob, initial_state(prob, alpha)))[1], repeat)
+            sol, t = timed(lambda: (_fresh_operators(), bem_solutions(prob)[0])[1], repeat)
             err = true_error(sol, ref)
             true = max(err.values())
             est = max(sol.error_estimate[k] for k in NAMES)
@@ -95,7 +96,7 @@ def _solve_radius(tol, fresh=True):
     prob = Problem(PowerProfile(2), "alpha", 0.13, K=K, V=V, numerics=Numerics(tol=tol))
     if fresh:
         _fresh_operators()
-    return solve_at(prob, initial_state(prob, 0.13))
+    return bem_solutions(prob)[0]  # as `capbem solve` does the alpha control
 
 
 def _evaluation():
@@ -269,7 +270,7 @@ def main():
     args = ap.parse_args()
     # warm the JIT and check accuracy once before timing
     prob = Problem(PowerProfile(1), "alpha", 0.1, K=K, V=V)
-    sol = solve_at(prob, initial_state(prob, 0.1))
+    sol = bem_solutions(prob)[0]
     assert max(true_error(sol, analytic.solve_alpha(0.1, 1, K, V)).values()) < 1e-8
     print("### Goals (issue #16)\n")
     print(goals_table(args.repeat))

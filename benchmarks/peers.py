@@ -121,7 +121,7 @@ def hertz_tamaas(repeat, grids=(64, 128, 256)):
 def hertz_capbem(repeat):
     from capbem.model.problem import Effects, Numerics, Problem
     from capbem.model.profiles import PowerProfile
-    from capbem.equilibrium.ladder import solve_at
+    from capbem.api.run import bem_solutions
 
     f_hertz = 4.0 / 3.0 * ES * np.sqrt(R) * D ** 1.5
     a = np.sqrt(R * D)
@@ -130,8 +130,8 @@ def hertz_capbem(repeat):
         # capbem units: p* = pi E*, so its load is F / (pi E*); f = r^2 / (2R)
         prob = Problem(PowerProfile(1, 1.0 / (2 * R)), "alpha", a, effects=Effects(meniscus=False),
                        numerics=Numerics(tol=tol))
-        solve_at(prob, (a, 0.0, 0.0))  # warm the JIT and the caches before timing
-        sol, t = _median_time(lambda: solve_at(prob, (a, 0.0, 0.0)), repeat)
+        bem_solutions(prob)  # warm the JIT and the caches before timing
+        sol, t = _median_time(lambda: bem_solutions(prob)[0], repeat)
         err = max(abs(sol.q * np.pi * ES / f_hertz - 1), abs(sol.c / D - 1))
         st = sol.state
         peak = float(st.operator.pressure(st.response, 0.0, np.array([0.0]))[0]) * np.pi * ES
@@ -196,13 +196,13 @@ class MDCase:
 def md_capbem_solve(case, control, tol):
     """(load, approach) of capbem: every equilibrium at the approach (C) or the solve at the radius (alpha)."""
     from capbem.equilibrium.approach import equilibria_at_approach
-    from capbem.equilibrium.ladder import initial_state, solve_at
+    from capbem.api.run import bem_solutions
 
     prob = case.problem(control, tol)
     if control == "C":
         (sol,) = [s for s in equilibria_at_approach(prob, samples=30) if s.a > 0]
     else:
-        sol = solve_at(prob, initial_state(prob, case.a))
+        (sol,) = bem_solutions(prob)
     return sol.q, sol.c
 
 

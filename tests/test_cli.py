@@ -220,7 +220,9 @@ def test_sweep_csv_pulloff_and_plot(capsys, tmp_path):
     assert data.dtype.names == ("alpha", "beta", "gamma", "P0", "Q", "C", "Fa", "V", "stable")
     assert len(data) == 8
     np.testing.assert_allclose(data["alpha"], np.linspace(0.01, 0.15, 8), rtol=1e-15)
-    np.testing.assert_allclose(data["V"], 1e-4, rtol=1e-12)
+    # the volume constraint (1.6) holds where Newton stops: a curve's points stop 1e-4 tol = 1e-12 from
+    # their root at the default tol 1e-8 (ladder.solve_at(polish=False)); x10 for the Jacobian's conditioning
+    np.testing.assert_allclose(data["V"], 1e-4, rtol=1e-11)
     # the printed pull-off agrees with the series'
     m = re.search(r"^pull-off: .*\bQ = (\S+),", out, re.M)
     assert m, out

@@ -37,16 +37,17 @@ def bem_solutions(problem):
         return equilibria_at_approach(problem)
     if problem.control == "Q" and problem.effects.meniscus:
         return equilibria_at_load(problem)
+    # each solve below is an answer in itself, compared with no nearby one: unpolished (ladder.solve_at)
     if problem.control == "gamma":
-        return [solve_at(problem, gamma_start(problem))]
+        return [solve_at(problem, gamma_start(problem), polish=False)]
     if problem.control == "Q":
         # dry: the load grows monotonically with a; start from the power-law scaling
         at = min(1.0, 0.5 * problem.profile.r_max)
         trial = solve_at(problem.replace(control="alpha", value=at), initial_state(problem, at), check=False,
-                         stability=False)
+                         stability=False, polish=False)
         a0 = min(at * max(problem.value / trial.q, 1e-300) ** (1.0 / 3.0), 0.9 * problem.profile.r_max)
-        return [solve_at(problem, initial_state(problem, a0))]
-    return [solve_at(problem, initial_state(problem, problem.value))]
+        return [solve_at(problem, initial_state(problem, a0), polish=False)]
+    return [solve_at(problem, initial_state(problem, problem.value), polish=False)]
 
 
 def _fields(problem, sol, points=101):

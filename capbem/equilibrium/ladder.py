@@ -36,7 +36,12 @@ QUANTITIES = ("a", "b", "p0", "c", "q", "fa")
 DEGREES = (2, 4, 6, 8, 10, 12, 14, 16, 20, 24, 28, 32)
 _SAFETY = 2.0  # a level's error is twice its difference from the next level
 _FLOOR = 2e-13  # Newton stops at relative residuals ~1e-13 (times the conditioning): the accuracy floor
-_LOCATE = 1e-7  # residual floor, relative, of the solve that only locates the state for its mesh
+# The solve that only locates the state for its mesh stops at this relative residual floor, or where its
+# next step is below _LOCATE_STEP: the mesh is graded to the located delta binned to half octaves
+_LOCATE = 1e-7
+_LOCATE_STEP = 1e-4
+# An unpolished ladder (solve_at(polish=False)) stops each level's Newton this fraction of tol from its root
+_NEWTON_SHARE = 1e-4
 # The mesh is graded to delta rounded down onto this many values per octave: a finer grading than the
 # state's (never coarser), and one that the nearby states of a curve, a search or a map share, with
 # their assembled operators, which depend on the mesh and the degree alone.
@@ -191,9 +196,16 @@ def level_estimates(levels, scales):
     return np.maximum(_SAFETY * diff / scales, _FLOOR)
 
 
-def _estimates(problem, values, scales):
-    """Relative error estimates per quantity of the last of two levels, measured against the other."""
-    est = dict(zip(QUANTITIES, (float(e) for e in level_estimates(values, scales))))
+def _estimates(problem, values, scales, step_left=0.0):
+    """Relative error estimates per quantity of the last of two levels, measured against the other.
+
+    ``step_left``: the largest Newton step the levels declined (``State.step_left``). A level stopped
+    that far from its root can agree with the other level to the last bit (the finer one declines its
+    first step) while both miss the root by about that much: its difference sees none of it, so
+    twice the step is added (the unknowns' relative error, which the derived quantities inherit).
+    """
+    newton = _SAFETY * step_left
+    est = dict(zip(QUANTITIES, (float(e) + newton for e in level_estimates(values, scales))))
     if problem.control == "alpha":
         est["a"] = 0.0
     if not problem.effects.meniscus:
@@ -209,7 +221,7 @@ def _erratic(problem, mesh, a):
     return bool(knots.size and unresolved(mesh.edges, knots / a).size)
 
 
-def _climb(problem, start, jacobian=None, mesh=None):
+def _climb(problem, start, jacobian=None, mesh=None, polish=True):
     """The degree ladder from ``start``: (evaluator, state, error estimate, Newton iterations, levels).
 
     Stops at the first level whose error, measured against the next level,
@@ -220,23 +232,28 @@ def _climb(problem, start, jacobian=None, mesh=None):
     are those that measured the answer, then the answer (see :class:`Solution`).
     A mesh given by a search is taken as it is: it cannot follow breakpoints,
     which move with a in units of a, and only locates a state solved again.
+    Without ``polish`` a tolerance-driven ladder solves each level to within
+    _NEWTON_SHARE tol of its root instead of to its rounding floor.
     """
     tol = problem.numerics.tol
     degrees, explicit = _levels(problem)
     given = mesh is not None
+    xtol = 0.0 if polish or explicit else _NEWTON_SHARE * tol
     values = []
+    lefts = []  # each level's State.step_left
     total_it = 0
     prev = None
     for k, deg in enumerate(degrees):
         if k == 0:
-            ev, state, mesh, total_it = _first_level(problem, deg, start, jacobian, mesh)
+            ev, state, mesh, total_it = _first_level(problem, deg, start, jacobian, mesh, xtol)
         else:
             ev = _evaluator(problem, mesh, deg)
             state = solve_state(problem, ev, a0, d0, p00, max_iter=problem.numerics.max_iter,
-                                jacobian=state.jacobian)
+                                jacobian=state.jacobian, xtol=xtol)
             total_it += state.iterations
         a0, d0, p00 = state.start()
         values.append(np.array([state.a, state.b, state.p0, state.c, state.q, state.fa]))
+        lefts.append(state.step_left)
         if prev is not None:
             # the answer and the levels that measure it
             if explicit:
@@ -249,7 +266,7 @@ def _climb(problem, start, jacobian=None, mesh=None):
                         continue
                     pair = (values[-1], values[-3], values[-2])
             with np.errstate(over="ignore", invalid="ignore"):
-                est = _estimates(problem, pair, _error_scales(answer))
+                est = _estimates(problem, pair, _error_scales(answer), max(lefts[-len(pair):]))
             if not all(math.isfinite(e) for e in est.values()):
                 raise ConvergenceError("the error estimate is not finite: the state is beyond what double "
                                        "precision resolves", state.history)
@@ -299,7 +316,7 @@ def _evaluator(problem, mesh, degree):
     return Evaluator(problem, RingBasis(mesh, degree, weighted=True))
 
 
-def _first_level(problem, degree, start, jacobian=None, mesh=None):
+def _first_level(problem, degree, start, jacobian=None, mesh=None, xtol=0.0):
     """The lowest level: (evaluator, state, mesh, Newton iterations).
 
     Without a given ``mesh`` the state is first located loosely on the mesh of
@@ -312,20 +329,21 @@ def _first_level(problem, degree, start, jacobian=None, mesh=None):
     a0, d0, p00 = start
     if mesh is not None:
         ev = _evaluator(problem, mesh, degree)
-        state = solve_state(problem, ev, a0, d0, p00, max_iter=max_iter, jacobian=jacobian)
+        state = solve_state(problem, ev, a0, d0, p00, max_iter=max_iter, jacobian=jacobian, xtol=xtol)
         return ev, state, mesh, state.iterations
     ev = _evaluator(problem, _mesh(problem, a0, a0 * (1 + d0)), degree)
-    located = solve_state(problem, ev, a0, d0, p00, tol=_LOCATE, max_iter=max_iter, jacobian=jacobian)
+    located = solve_state(problem, ev, a0, d0, p00, tol=_LOCATE, max_iter=max_iter, jacobian=jacobian,
+                          xtol=_LOCATE_STEP)
     mesh = _mesh(problem, located.a, located.b)
     if mesh != ev.basis.mesh:
         ev = _evaluator(problem, mesh, degree)
     a1, d1, p01 = located.start()
     state = solve_state(problem, ev, a1, d1, p01 or p00, max_iter=max_iter,
-                        jacobian=located.jacobian)
+                        jacobian=located.jacobian, xtol=xtol)
     return ev, state, mesh, located.iterations + state.iterations
 
 
-def solve_at(problem, start, check=True, stability=True, jacobian=None, mesh=None):
+def solve_at(problem, start, check=True, stability=True, jacobian=None, mesh=None, polish=True):
     """Solve ``problem`` (alpha, gamma or Q control) from ``start`` = (a, delta, p0).
 
     ``jacobian``, the Newton Jacobian of a nearby solve (``Solution.state.jacobian``),
@@ -333,6 +351,12 @@ def solve_at(problem, start, check=True, stability=True, jacobian=None, mesh=Non
     (``Solution.mesh`` of a nearby solve) fixes the ring mesh instead of grading
     it to this state: the solves inside a root search or a difference quotient
     then share one discretisation, and its factorised operators.
+    ``polish=False`` lets a tolerance-driven solve stop each level's Newton
+    iteration _NEWTON_SHARE tol from its root (its answer then differs from a
+    polished one by about that much) instead of at its rounding floor: for a
+    solve that is an answer in itself. A search that compares nearby solves
+    (a minimiser, a difference quotient) needs them polished, smooth in their
+    parameter to rounding.
 
     Returns a :class:`Solution` whose error estimate meets ``problem.numerics.tol``
     (or, with an explicit degree, the estimate of that discretisation).
@@ -342,7 +366,7 @@ def solve_at(problem, start, check=True, stability=True, jacobian=None, mesh=Non
             f"a dry smooth punch carries no tensile load (Q = {problem.value:g}); the pull-off force is 0",
             pulloff=0.0,
         )
-    ev, state, est, iterations, levels = _climb(problem, start, jacobian, mesh)
+    ev, state, est, iterations, levels = _climb(problem, start, jacobian, mesh, polish)
     stable = is_stable(problem, ev, state) if stability else None
     residuals = check_residuals(problem, state) if check else {}
     return Solution(

@@ -17,6 +17,7 @@ are forward differences. The step is damped by backtracking on the residual.
 
 from dataclasses import dataclass, field
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -30,9 +31,10 @@ __all__ = ["Affine", "State", "Evaluator", "solve_state"]
 _RECENT = 4  # affine evaluations an Evaluator keeps
 
 
-@dataclass(frozen=True)
-class Affine:
-    """Gap at b, meniscus volume and load at fixed (a, delta): X = X0 + p0 X1."""
+class Affine(NamedTuple):
+    """Gap at b, meniscus volume and load at fixed (a, delta): X = X0 + p0 X1.
+
+    A named tuple (immutable, and cheaper to build than a frozen dataclass: one per evaluation)."""
 
     h0: float
     h1: float
@@ -72,6 +74,9 @@ class State:
     operator: object = field(repr=False, compare=False)
     jacobian: object = field(default=None, repr=False, compare=False)
     delta: float = math.nan  # b/a - 1 as Newton converged it (b = a (1 + delta) rounds it)
+    # the largest log-component of the Newton step declined at the stop (solve_state's xtol): the relative
+    # distance of a, delta and p0 from the root, to first order; 0 where Newton ran to its rounding floor
+    step_left: float = 0.0
 
     def start(self):
         """The Newton start (a, delta, p0) at this state: its own delta, so that a solve continued on the same
@@ -231,12 +236,12 @@ def _unpacker(names, fixed):
 def _evaluate(evaluator, unknowns, tol, aff=None):
     """Residuals (a list), affine data and the rounding floor of the residuals at (a, delta, p0).
 
-    Extreme inputs can overflow here; the caller tests the result for
-    finiteness and turns a non-finite one into a named error.
+    Extreme inputs can overflow here; the caller (:func:`solve_state`, which silences numpy's
+    floating-point warnings for the whole loop) tests the result for finiteness and turns a
+    non-finite one into a named error.
     """
     a, d, p0 = unknowns
-    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        r, aff = evaluator.residual_list(a, d, p0, aff)
+    r, aff = evaluator.residual_list(a, d, p0, aff)
     # Newton runs on the logarithms of the ratios of (1.2) and (1.6), which are
     # nearly linear in the log-unknowns far from the solution (log p0 enters
     # Laplace's law exactly linearly); a ratio at or below 0 is no state
@@ -331,12 +336,23 @@ def _line_search(evaluate, x, step, norm0):
         lam *= 0.5
 
 
-def solve_state(problem, evaluator, a0, delta0, p00, tol=1e-13, max_iter=60, jacobian=None):
+def solve_state(problem, evaluator, a0, delta0, p00, tol=1e-13, max_iter=60, jacobian=None, xtol=0.0):
     """Damped Newton from (a0, delta0, p00) on the free unknowns of ``problem``.
+
+    It stops where the residuals reach ``tol`` times their rounding floor, or, with ``xtol`` > 0,
+    where the next step would move no log-unknown by more than ``xtol``: the iterate then lies
+    about that step from the root (relative), the step being -J^-1 r.
 
     Returns a :class:`State`; raises ConvergenceError (with the residual
     history and the last iterate) or NoEquilibrium.
     """
+    # one errstate for the loop (entering one costs as much as a tenth of an evaluation)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        return _newton(problem, evaluator, a0, delta0, p00, tol, max_iter, jacobian, xtol)
+
+
+def _newton(problem, evaluator, a0, delta0, p00, tol, max_iter, jacobian, xtol):
+    """The loop of :func:`solve_state`, with numpy's floating-point warnings off."""
     names = _free_names(problem)
     fixed, x = _log_start(problem, names, a0, delta0, p00)
     unpack = _unpacker(names, fixed)
@@ -361,6 +377,7 @@ def solve_state(problem, evaluator, a0, delta0, p00, tol=1e-13, max_iter=60, jac
                       "double precision resolves")
     history.append(tuple(float(v) for v in r))
     it = 0
+    step_left = 0.0
     # a Jacobian from a nearby solve (the previous degree) starts the chord iteration
     J = jacobian.tolist() if jacobian is not None and np.shape(jacobian) == (len(r), len(names)) else None
     last_J = J
@@ -375,6 +392,11 @@ def solve_state(problem, evaluator, a0, delta0, p00, tol=1e-13, max_iter=60, jac
         step = _step(J, r)
         if step is None:
             raise failure("singular Newton Jacobian")
+        if max(abs(v) for v in step) <= xtol:
+            it -= 1  # no step taken: the iterate is within xtol of the root
+            last_J = J
+            step_left = max(abs(v) for v in step)
+            break
         norm0 = _norm(r)
         ok, xn, rn, affn, floor_n = _line_search(evaluate, x, step, norm0)
         if not ok and not fresh:
@@ -393,19 +415,19 @@ def solve_state(problem, evaluator, a0, delta0, p00, tol=1e-13, max_iter=60, jac
         x, r, aff, floor = xn, rn, affn, floor_n
         history.append(tuple(float(v) for v in r))
     state = _state(problem, evaluator, unpack(x), aff, it, history,
-                   None if last_J is None else np.array(last_J, dtype=float))
+                   None if last_J is None else np.array(last_J, dtype=float), step_left)
     if state is None:
         raise failure("the converged state is not finite: the liquid or the load is beyond what "
                       "double precision resolves")
     return state
 
 
-def _state(problem, evaluator, unknowns, aff, iterations, history, jacobian):
-    """The State at converged unknowns; None when one of its values overflows."""
+def _state(problem, evaluator, unknowns, aff, iterations, history, jacobian, step_left=0.0):
+    """The State at converged unknowns; None when one of its values overflows (called inside
+    :func:`solve_state`'s errstate)."""
     a, d, p0 = unknowns
     resp = aff.response
-    with np.errstate(over="ignore", invalid="ignore"):
-        c, q, volume, h_b = resp.c(p0), resp.q(p0), aff.v0 + p0 * aff.v1, aff.h0 + p0 * aff.h1
+    c, q, volume, h_b = resp.c(p0), resp.q(p0), aff.v0 + p0 * aff.v1, aff.h0 + p0 * aff.h1
     if not all(math.isfinite(v) for v in (c, q, resp.q_dry, volume, h_b)):
         return None
     return State(
@@ -423,4 +445,5 @@ def _state(problem, evaluator, unknowns, aff, iterations, history, jacobian):
         operator=evaluator.op,
         jacobian=jacobian,
         delta=d if problem.effects.meniscus else 0.0,
+        step_left=step_left,
     )

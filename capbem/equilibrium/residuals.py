@@ -1,5 +1,6 @@
 """The independent re-check of a converged state: residuals of (1.2)-(1.7) at new points."""
 
+from functools import lru_cache
 import math
 
 import numpy as np
@@ -34,6 +35,23 @@ def check_residuals(problem, state):
     return out
 
 
+_A_END = 1e-12  # annulus nodes nearer a than this fraction of b - a are left out (_annulus_rule)
+
+
+@lru_cache(maxsize=None)
+def _annulus_rule():
+    """The check's tanh-sinh rule on [0, 1] without its nodes x < _A_END at the contact edge.
+
+    The gap vanishes there at least linearly (h(a) = 0, f and u are Lipschitz at a), so those nodes
+    add at most sum w x over them, 2e-27 of (b - a)**2 h'(a): nothing in double precision. Their
+    displacements, at t = sqrt(x (b - a) / a) from the edge, take graded Gauss pieces (as many as
+    the ring has factors 3 over that t): the three nodes cost a sixth of the check's annulus.
+    """
+    x, w = tanh_sinh(1.0 / 6.0, 3.2)
+    keep = x >= _A_END
+    return x[keep], w[keep]
+
+
 def _residuals(problem, state):
     op = state.operator
     resp = state.response
@@ -56,7 +74,8 @@ def _residuals(problem, state):
     q = q_contact - p0 * math.pi * (b * b - a * a) if problem.effects.meniscus else q_contact
     out["load"] = float(abs(q - state.q) / max(abs(state.q), abs(state.q_dry), 1e-300))
     if problem.effects.meniscus:
-        rr = a + (b - a) * x
+        xa, wa = _annulus_rule()
+        rr = a + (b - a) * xa
         u, u_a = None, 0.0
         if problem.effects.outer_deformation:
             u_a = op.edge_displacement(resp, p0)
@@ -69,10 +88,10 @@ def _residuals(problem, state):
         out["laplace"] = float(abs(laplace_ratio(problem, b, p0, hb) - 1.0))
         if prof.breakpoints(a, b).size:
             # the rigid part piece by piece: one rule across the breakpoints would report its own error
-            du = 0.0 if u is None else 2 * math.pi * (b - a) * float(np.sum(w * rr * (u - u_a)))
+            du = 0.0 if u is None else 2 * math.pi * (b - a) * float(np.sum(wa * rr * (u - u_a)))
             vol = rigid_volume(problem, a, b) + du
         else:
-            vol = 2 * math.pi * (b - a) * float(np.sum(w * rr * gap(prof, a, rr, u, u_a)))
+            vol = 2 * math.pi * (b - a) * float(np.sum(wa * rr * gap(prof, a, rr, u, u_a)))
         ref = problem.V if problem.V is not None else state.volume
         out["volume"] = float(abs(vol / ref - 1.0))
     return out

@@ -106,10 +106,10 @@ def _root(f, lo, hi, xtol, what):
 
 
 def _checked(f, what):
-    """f with floating-point warnings off; a NaN, which no bracket can use, is a ConvergenceError."""
+    """f whose NaN, which no bracket can use, is a ConvergenceError. Its callers search with numpy's
+    floating-point warnings off (one errstate for the search: entering one costs a third of an f here)."""
     def checked(x):
-        with np.errstate(all="ignore"):
-            v = f(x)
+        v = f(x)
         if math.isnan(v):
             raise ConvergenceError(f"{what} is not finite: the profile or the liquid is beyond what double "
                                    "precision resolves")
@@ -137,7 +137,14 @@ def simplified_geometry(problem, a):
         def g(b):
             return rigid_volume(problem, a, b, rule) - problem.V
     g = _checked(g, f"the rigid-gap meniscus at a = {a:.6g}")
+    with np.errstate(all="ignore"):
+        b = _bracketed_radius(g, a, rmax)
+    p0 = problem.P0 if problem.P0 is not None else rigid_laplace_pressure(problem, a, b)
+    return b, p0
 
+
+def _bracketed_radius(g, a, rmax):
+    """The meniscus radius b in (a, r_max) where g changes sign: the bracket widened from (a, 2a), then Brent."""
     lo = a * (1.0 + 1e-14)
     hi = min(a * 2.0, rmax * (1.0 - 1e-12))
     while g(hi) * g(lo) > 0:
@@ -147,9 +154,7 @@ def simplified_geometry(problem, a):
                 + (f" within the profile (r_max = {rmax:.6g})" if math.isfinite(rmax) else "")
             )
         hi = min(a + 2.0 * (hi - a), rmax * (1.0 - 1e-12))
-    b = _root(g, lo, hi, 1e-15 * a, f"the rigid-gap meniscus radius at a = {a:.6g}")
-    p0 = problem.P0 if problem.P0 is not None else rigid_laplace_pressure(problem, a, b)
-    return b, p0
+    return _root(g, lo, hi, 1e-15 * a, f"the rigid-gap meniscus radius at a = {a:.6g}")
 
 
 def simplified_contact_radius(problem, g):
@@ -166,8 +171,9 @@ def simplified_contact_radius(problem, g):
     resid = _checked(resid, f"the rigid-gap meniscus at gamma = {g}")
 
     lo, hi = math.log(1e-12), math.log(min(1e6, prof.r_max * g * 0.999))
-    if resid(lo) * resid(hi) > 0:
-        raise NoEquilibrium(f"no contact radius fits gamma = {g} with the rigid gap")
-    a = math.exp(_root(resid, lo, hi, 1e-14, f"the rigid-gap contact radius at gamma = {g}"))
+    with np.errstate(all="ignore"):
+        if resid(lo) * resid(hi) > 0:
+            raise NoEquilibrium(f"no contact radius fits gamma = {g} with the rigid gap")
+        a = math.exp(_root(resid, lo, hi, 1e-14, f"the rigid-gap contact radius at gamma = {g}"))
     p0 = problem.P0 if problem.P0 is not None else rigid_laplace_pressure(problem, a, a / g)
     return a, p0
