@@ -227,3 +227,24 @@ def test_a_load_within_the_bracketing_error_of_a_traced_point_is_still_found(poi
     assert len(sols) == len(refs)
     for sol, ref in zip(sols, refs):
         assert abs(sol.a - ref.alpha) <= max(sol.error_estimate["a"], 1e-12) * sol.a
+
+
+@pytest.mark.parametrize("xtol", [1e-6, 1e-9])
+def test_newton_stopped_at_a_step_lies_within_about_that_step_of_the_root(xtol):
+    """solve_state(xtol): the iterate it returns differs from the one polished to the rounding floor, on the
+    same discretisation, by at most about the step it declined (first order: the step is -J^-1 r), and
+    that step is below xtol. Reference: the polished Newton solve itself (xtol = 0)."""
+    from capbem.bem.basis import RingBasis
+    from capbem.bem.mesh import contact_mesh
+    from capbem.equilibrium.newton import Evaluator, solve_state
+
+    prob = Problem(PowerProfile(2), "alpha", 0.13, K=1e-4, V=1e-4)
+    ev = Evaluator(prob, RingBasis(contact_mesh(None, 0.35), 4, weighted=True))
+    start = initial_state(prob, 0.13)
+    polished = solve_state(prob, ev, *start)
+    stopped = solve_state(prob, ev, *start, xtol=xtol)
+    assert polished.step_left == 0.0 and 0.0 < stopped.step_left <= xtol
+    assert stopped.iterations < polished.iterations
+    for name in ("b", "p0"):
+        miss = abs(getattr(stopped, name) / getattr(polished, name) - 1)
+        assert miss <= 3 * stopped.step_left, (name, miss, stopped.step_left)

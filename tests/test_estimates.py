@@ -25,13 +25,14 @@ FLOOR = 1e-12
 BENCHMARK = [(n, alpha) for n in (1, 2, 3) for alpha in (0.03, 0.1, 0.3)] + [(2, 0.13)]
 
 
-def _alpha_errors(n, alpha, tol, K=K, V=V, finer=False):
+def _alpha_errors(n, alpha, tol, K=K, V=V, finer=False, polish=True):
     """(true, estimate) per quantity b, p0, c, q, F_a of a contact-radius solve, true from the series.
 
     finer=True: (true, estimate, the true error of the finer level that measured the answer).
+    polish=False: the solve as `capbem solve` does it, each level's Newton stopped 1e-4 tol from its root.
     """
     prob = Problem(PowerProfile(n), "alpha", alpha, K=K, V=V, numerics=Numerics(tol=tol))
-    sol = solve_at(prob, initial_state(prob, alpha), check=False, stability=False)
+    sol = solve_at(prob, initial_state(prob, alpha), check=False, stability=False, polish=polish)
     ref = analytic.solve_alpha(alpha, n, K, V)
     r = sol.state.response
     scale = {"b": sol.b, "p0": sol.p0, "fa": abs(sol.fa),
@@ -67,13 +68,14 @@ def test_estimate_is_honest(n, alpha, tol):
         assert true / 10 <= est <= 10 * true
 
 
+@pytest.mark.parametrize("polish", [True, False])
 @pytest.mark.parametrize("n,alpha", BENCHMARK)
 @pytest.mark.parametrize("tol", [1e-4, 1e-6, 1e-8, 1e-10])
-def test_each_estimate_is_honest_on_the_benchmark_rows(n, alpha, tol):
+def test_each_estimate_is_honest_on_the_benchmark_rows(n, alpha, tol, polish):
     # each quantity on its own: a load root carries the estimate of q alone into its radius, so
     # an estimate that is honest only as the largest of the six would not do (n = 2, alpha = 0.13
     # at tol 1e-6 reported 3.2e-8 for a true 2.2e-9 before the rate was shared)
-    for name, (true, est, finer_true) in _alpha_errors(n, alpha, tol, finer=True).items():
+    for name, (true, est, finer_true) in _alpha_errors(n, alpha, tol, finer=True, polish=polish).items():
         assert true <= tol, name
         assert _honest(true, est, finer_true), (name, true, est, finer_true)
 
@@ -85,9 +87,10 @@ RANDOM_CASES = [(3, 1.0e-5, 9.5e-4, 0.19, 1e-6), (3, 2.25e-5, 7.43e-3, 0.311, 1e
                 (3, 4.60e-4, 3.72e-5, 0.0549, 1e-9), (2, 6.99e-4, 2.77e-6, 0.0169, 1e-10)]
 
 
+@pytest.mark.parametrize("polish", [True, False])
 @pytest.mark.parametrize("n,K_,V_,alpha,tol", RANDOM_CASES)
-def test_each_estimate_is_honest_where_the_lowest_levels_converge_fastest(n, K_, V_, alpha, tol):
-    for name, (true, est, finer_true) in _alpha_errors(n, alpha, tol, K_, V_, finer=True).items():
+def test_each_estimate_is_honest_where_the_lowest_levels_converge_fastest(n, K_, V_, alpha, tol, polish):
+    for name, (true, est, finer_true) in _alpha_errors(n, alpha, tol, K_, V_, finer=True, polish=polish).items():
         assert true <= tol, name
         assert _honest(true, est, finer_true), (name, true, est, finer_true)
 

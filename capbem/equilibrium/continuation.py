@@ -44,18 +44,20 @@ class Trace:
     pulloff_refined: bool = True
 
 
-def solve_at_radius(problem, a, start=None, stability=False, jacobian=None, mesh=None, polish=True):
+def solve_at_radius(problem, a, start=None, stability=False, jacobian=None, mesh=None, polish=True,
+                    first_degree=None):
     """The equilibrium of ``problem``'s liquid at contact radius a, from ``start`` = (a', delta, p0) if given.
 
-    ``jacobian`` and ``mesh``: those of a nearby solve, to start from and to share; ``polish`` as in
-    :func:`solve_at`.
+    ``jacobian`` and ``mesh``: those of a nearby solve, to start from and to share; ``polish`` and
+    ``first_degree`` as in :func:`solve_at`.
     """
     prob = problem.replace(control="alpha", value=a, stiffness=None)
     if start is None:
         start = initial_state(prob, a)
     else:
         start = (a, start[1], start[2])
-    return solve_at(prob, start, check=False, stability=stability, jacobian=jacobian, mesh=mesh, polish=polish)
+    return solve_at(prob, start, check=False, stability=stability, jacobian=jacobian, mesh=mesh, polish=polish,
+                    first_degree=first_degree)
 
 
 def predicted_start(sols, a):
@@ -122,9 +124,11 @@ def trace(problem, lo=None, hi=None, points=60, stability=True, grid=None, refin
         a = alphas[i]
         i += 1
         try:
-            # a point of the curve is an answer; the searches on it (the pull-off) solve theirs polished
+            # a point of the curve is an answer; the searches on it (the pull-off) solve theirs polished.
+            # Its ladder starts at the degree its neighbour answered at
             sol = solve_at_radius(problem, float(a), predicted_start(sols, float(a)), stability=stability,
-                                  jacobian=prev and prev.state.jacobian, polish=False)
+                                  jacobian=prev and prev.state.jacobian, polish=False,
+                                  first_degree=prev and prev.degree)
         except CapbemError as exc:
             return _broken(problem, sols, a, exc)
         sols.append(sol)

@@ -155,12 +155,16 @@ def gamma_start(problem):
     return meniscus.start(a, a / problem.value, p0)
 
 
-def _levels(problem):
+def _levels(problem, first_degree=None):
+    """(the degrees of the ladder, whether the degree is explicit); a tolerance-driven ladder from
+    ``first_degree`` (one of DEGREES but the last) when it is given."""
     num = problem.numerics
     if num.degree is not None:
         d = num.degree
         # a finer companion measures the error of an explicit discretisation; the solution stays at degree d
         return (d + 2, d), True
+    if first_degree in DEGREES[:-1]:
+        return DEGREES[DEGREES.index(first_degree):], False
     return DEGREES, False
 
 
@@ -221,7 +225,7 @@ def _erratic(problem, mesh, a):
     return bool(knots.size and unresolved(mesh.edges, knots / a).size)
 
 
-def _climb(problem, start, jacobian=None, mesh=None, polish=True):
+def _climb(problem, start, jacobian=None, mesh=None, polish=True, first_degree=None):
     """The degree ladder from ``start``: (evaluator, state, error estimate, Newton iterations, levels).
 
     Stops at the first level whose error, measured against the next level,
@@ -236,7 +240,7 @@ def _climb(problem, start, jacobian=None, mesh=None, polish=True):
     _NEWTON_SHARE tol of its root instead of to its rounding floor.
     """
     tol = problem.numerics.tol
-    degrees, explicit = _levels(problem)
+    degrees, explicit = _levels(problem, first_degree)
     given = mesh is not None
     xtol = 0.0 if polish or explicit else _NEWTON_SHARE * tol
     values = []
@@ -343,7 +347,8 @@ def _first_level(problem, degree, start, jacobian=None, mesh=None, xtol=0.0):
     return ev, state, mesh, located.iterations + state.iterations
 
 
-def solve_at(problem, start, check=True, stability=True, jacobian=None, mesh=None, polish=True):
+def solve_at(problem, start, check=True, stability=True, jacobian=None, mesh=None, polish=True,
+             first_degree=None):
     """Solve ``problem`` (alpha, gamma or Q control) from ``start`` = (a, delta, p0).
 
     ``jacobian``, the Newton Jacobian of a nearby solve (``Solution.state.jacobian``),
@@ -356,7 +361,9 @@ def solve_at(problem, start, check=True, stability=True, jacobian=None, mesh=Non
     polished one by about that much) instead of at its rounding floor: for a
     solve that is an answer in itself. A search that compares nearby solves
     (a minimiser, a difference quotient) needs them polished, smooth in their
-    parameter to rounding.
+    parameter to rounding. ``first_degree`` starts the ladder there instead of at
+    the lowest degree: a curve's point at the degree its neighbour answered at,
+    which the lower levels would not have met tol for either.
 
     Returns a :class:`Solution` whose error estimate meets ``problem.numerics.tol``
     (or, with an explicit degree, the estimate of that discretisation).
@@ -366,7 +373,7 @@ def solve_at(problem, start, check=True, stability=True, jacobian=None, mesh=Non
             f"a dry smooth punch carries no tensile load (Q = {problem.value:g}); the pull-off force is 0",
             pulloff=0.0,
         )
-    ev, state, est, iterations, levels = _climb(problem, start, jacobian, mesh, polish)
+    ev, state, est, iterations, levels = _climb(problem, start, jacobian, mesh, polish, first_degree)
     stable = is_stable(problem, ev, state) if stability else None
     residuals = check_residuals(problem, state) if check else {}
     return Solution(
