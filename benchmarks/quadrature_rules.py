@@ -5,10 +5,13 @@ Plain script (not part of CI):
     python benchmarks/quadrature_rules.py [--repeat 5]
 
 The basis takes its Gauss-Legendre points per panel and its tanh-sinh step from
-``capbem.bem.basis._RULES`` by polynomial degree. For each candidate rule, each
-degree and meshes graded to delta = 0.3, 1e-2, 1e-4, this prints the largest
-deviation of the kernels from the same kernels under a much finer rule
-(72 Gauss points, tanh-sinh step 1/36 to |t| = 4.5), relative to the largest
+``capbem.bem.basis._RULES`` by polynomial degree, and the points of the two rules
+on the stretch at a log singularity (-ln-weight Gauss and Gauss-Legendre,
+``kernels._log_stretch``) from ``basis._stretch_points``. For each candidate rule
+(its stretch the basis' own unless the label names one), each degree and meshes
+graded to delta = 0.3, 1e-2, 1e-4, this prints the largest deviation of the
+kernels from the same kernels under a much finer rule (72 Gauss points,
+tanh-sinh step 1/36 to |t| = 4.5, 72 points on the stretch), relative to the largest
 entry: the collocation matrix, the displacement midway between the collocation
 points, and the three meniscus terms of ``annulus_terms``. A rule whose row
 stays at rounding (a few 1e-15) is converged for that degree. A second table
@@ -22,35 +25,46 @@ import timeit
 import numpy as np
 
 from capbem.bem import kernels
-from capbem.bem.basis import RingBasis
+from capbem.bem.basis import RingBasis, _stretch_points, _stretch_rule
 from capbem.bem.mesh import contact_mesh
 from capbem.calculus.quadrature import gauss_legendre, tanh_sinh
 
-FINE = (72, 1.0 / 36.0, 4.5)
-# the rules of capbem.bem.basis._RULES (tanh-sinh to |t| = 3.4), the one rule of sessions 1-4 (20 points,
-# step 1/12 to |t| = 4.5, every degree above 8) and one coarser than the lowest (12 points, step 1/8)
-CANDIDATES = [(20, 1.0 / 12.0, 4.5), (12, 1.0 / 8.0, 3.4), (14, 1.0 / 8.0, 3.4), (16, 1.0 / 10.0, 3.4),
-              (20, 1.0 / 12.0, 3.4), (24, 1.0 / 14.0, 3.4), (28, 1.0 / 16.0, 3.4), (32, 1.0 / 18.0, 3.4),
-              (36, 1.0 / 20.0, 3.4), (44, 1.0 / 24.0, 3.4)]
+FINE = (72, 1.0 / 36.0, 4.5, 72)
+# (Gauss points, tanh-sinh step, tanh-sinh range, stretch points; None: the basis' _stretch_points): the rules
+# of capbem.bem.basis._RULES (tanh-sinh to |t| = 3.4), the one rule of sessions 1-4 (20 points, step 1/12 to
+# |t| = 4.5, every degree above 8), one coarser than the lowest (12 points, step 1/8), and the lowest with
+# fewer points on the stretch (degree + 4, at least 10)
+CANDIDATES = [(20, 1.0 / 12.0, 4.5, None), (12, 1.0 / 8.0, 3.4, None), (14, 1.0 / 8.0, 3.4, None),
+              (14, 1.0 / 8.0, 3.4, "d+4"), (16, 1.0 / 10.0, 3.4, None), (20, 1.0 / 12.0, 3.4, None),
+              (24, 1.0 / 14.0, 3.4, None), (28, 1.0 / 16.0, 3.4, None), (32, 1.0 / 18.0, 3.4, None),
+              (36, 1.0 / 20.0, 3.4, None), (44, 1.0 / 24.0, 3.4, None)]
 DELTAS = (0.3, 1e-2, 1e-4)
 DEGREES = (2, 4, 6, 8, 12, 16, 20, 24, 28, 30, 32, 36, 40)
 
 
 def _label(rule):
-    n, h, tmax = rule
-    return f"GL {n}, h 1/{round(1 / h)}, t {tmax}"
+    n, h, tmax, stretch = rule
+    return f"GL {n}, h 1/{round(1 / h)}, t {tmax}" + ("" if stretch is None else f", stretch {stretch}")
+
+
+def _stretch(rule, deg):
+    """The stretch rule (two rows) of ``rule`` at degree ``deg``."""
+    points = rule[3]
+    points = _stretch_points(deg) if points is None else max(10, deg + 4) if points == "d+4" else points
+    return _stretch_rule(points)
 
 
 def _kernels(basis, rule, delta):
-    """The kernels of ``basis`` under ``rule`` = (Gauss points, tanh-sinh step, tanh-sinh range)."""
+    """The kernels of ``basis`` under ``rule`` (see CANDIDATES)."""
     gx, gw = gauss_legendre(rule[0])
     dx, dw = tanh_sinh(rule[1], rule[2])
     e, deg, mode = basis.mesh.array(), basis.degree, basis.mode
+    lx, lw = _stretch(rule, deg)
     pts = np.append(basis.collocation_points(), 1.0)
     mid = 0.5 * (pts[1:] + pts[:-1])
-    row, recip, self_int = kernels.annulus_terms(mode, e, deg, 1.0 + delta, gx, gw, dx, dw, 1.0)
-    return (kernels.influence_matrix(pts, mode, e, deg, gx, gw, dx, dw, 1.0),
-            kernels.influence_matrix(mid, mode, e, deg, gx, gw, dx, dw, 1.0), row, recip, np.array([self_int]))
+    row, recip, self_int = kernels.annulus_terms(mode, e, deg, 1.0 + delta, gx, gw, dx, dw, lx, lw, 1.0)
+    return (kernels.influence_matrix(pts, mode, e, deg, gx, gw, lx, lw, 1.0),
+            kernels.influence_matrix(mid, mode, e, deg, gx, gw, lx, lw, 1.0), row, recip, np.array([self_int]))
 
 
 def deviation_table():
@@ -78,15 +92,16 @@ def time_table(repeat):
             basis = RingBasis(mesh, deg, weighted=True)
             pts = np.append(basis.collocation_points(), 1.0)
             e = mesh.array()
-            for rule in CANDIDATES[:1] + CANDIDATES[2:4]:
+            for rule in CANDIDATES[:1] + CANDIDATES[2:5]:
                 gx, gw = gauss_legendre(rule[0])
                 dx, dw = tanh_sinh(rule[1], rule[2])
+                lx, lw = _stretch(rule, deg)
 
                 def matrix():
-                    return kernels.influence_matrix(pts, 1, e, deg, gx, gw, dx, dw, 1.0)
+                    return kernels.influence_matrix(pts, 1, e, deg, gx, gw, lx, lw, 1.0)
 
                 def annulus():
-                    return kernels.annulus_terms(1, e, deg, 1.0 + delta, gx, gw, dx, dw, 1.0)
+                    return kernels.annulus_terms(1, e, deg, 1.0 + delta, gx, gw, dx, dw, lx, lw, 1.0)
 
                 matrix(), annulus()
                 t_m = np.median(timeit.repeat(matrix, number=50, repeat=repeat)) / 50

@@ -27,10 +27,10 @@ import numpy as np
 from capbem.api.run import bem_solutions
 from capbem.bem import kernels
 from capbem.bem import mesh as mesh_module
-from capbem.bem.basis import RingBasis
+from capbem.bem.basis import RingBasis, _stretch_points, _stretch_rule
 from capbem.bem.mesh import RingMesh, contact_mesh
 from capbem.bem.operator import contact_operator
-from capbem.calculus.quadrature import gauss_legendre, tanh_sinh
+from capbem.calculus.quadrature import gauss_legendre
 from capbem.equilibrium.newton import Evaluator, solve_state
 from capbem.equilibrium.residuals import check_residuals
 from capbem.model import meniscus
@@ -127,10 +127,10 @@ def kernel_quadrature_rows(prob, ref):
     for d in (16, 20, 24, 28, 32):
         pts = np.append(RingBasis(mesh, d).collocation_points(), 1.0)
         mats = []
-        for n, h, t in ((20, 1 / 12, 3.4), (40, 1 / 20, 4.5)):
+        for n, stretch in ((20, _stretch_points(d)), (40, 2 * _stretch_points(d))):
             gx, gw = gauss_legendre(n)
-            dx, dw = tanh_sinh(h, t)
-            mats.append(kernels.influence_matrix(pts, 1, mesh.array(), d, gx, gw, dx, dw, 1.0))
+            lx, lw = _stretch_rule(stretch)
+            mats.append(kernels.influence_matrix(pts, 1, mesh.array(), d, gx, gw, lx, lw, 1.0))
         rows.append(f"{d}: {np.max(np.abs(mats[0] - mats[1])) / np.max(np.abs(mats[1])):.1e}")
     return rows
 

@@ -7,8 +7,9 @@ from scipy.linalg import lu_factor
 
 from capbem.bem import elliptic, kernels, linalg
 from capbem.bem.basis import RingBasis, ellipe, ellipk
+from capbem.bem.basis import _stretch_rule as stretch_rule
 from capbem.bem.mesh import RingMesh, uniform_mesh
-from capbem.calculus.quadrature import gauss_legendre, tanh_sinh
+from capbem.calculus.quadrature import _log_moments, gauss_legendre, gauss_log, tanh_sinh
 
 import naive
 
@@ -93,11 +94,11 @@ RADII = [0.0, 1e-4, 0.01, 0.3, 0.31, 0.5, 0.69, 0.7, 0.71, 0.95, 0.9899, 0.995, 
 @pytest.mark.parametrize("x0,x1", ELEMENTS)
 def test_element_integrals_match_quadrature(weighted, x0, x1):
     gx, gw = gauss_legendre(20)
-    dx, dw = tanh_sinh()
+    lx, lw = stretch_rule(12)
     out = np.empty(5)
     worst = 0.0
     for r in RADII:
-        kernels.element_integrals(r, int(weighted), x0, x1, 4, gx, gw, dx, dw, 1.0, out)
+        kernels.element_integrals(r, int(weighted), x0, x1, 4, gx, gw, lx, lw, 1.0, out)
         ref = np.array([naive.element_integral(r, x0, x1, k, weighted) for k in range(5)])
         scale = abs(ref[0])
         worst = max(worst, np.max(np.abs(out - ref)) / scale)
@@ -132,9 +133,9 @@ def test_constant_rings_quadrature_equals_disk_differences():
 def test_parallel_and_serial_assembly_agree_bitwise():
     basis = RingBasis(uniform_mesh(5), 3)
     gx, gw = gauss_legendre(20)
-    dx, dw = tanh_sinh()
+    lx, lw = stretch_rule(12)
     pts = np.linspace(0, 2, 97)
-    args = (pts, 1, basis.mesh.array(), 3, gx, gw, dx, dw, 1.0)
+    args = (pts, 1, basis.mesh.array(), 3, gx, gw, lx, lw, 1.0)
     assert np.array_equal(kernels.influence_matrix(*args), kernels.influence_matrix_parallel(*args))
 
 
@@ -176,8 +177,9 @@ def test_annulus_terms_are_the_three_kernels_in_one_pass(beta):
     edges = np.array([0.0, 0.4, 0.8, 0.95, 1.0])
     gx, gw = gauss_legendre(20)
     dx, dw = tanh_sinh()
-    row, recip, self_int = kernels.annulus_terms(1, edges, 3, beta, gx, gw, dx, dw, 1.0)
-    assert np.array_equal(row, kernels.influence_matrix(np.array([beta]), 1, edges, 3, gx, gw, dx, dw, 1.0)[0])
+    lx, lw = stretch_rule(12)
+    row, recip, self_int = kernels.annulus_terms(1, edges, 3, beta, gx, gw, dx, dw, lx, lw, 1.0)
+    assert np.array_equal(row, kernels.influence_matrix(np.array([beta]), 1, edges, 3, gx, gw, lx, lw, 1.0)[0])
     assert np.array_equal(recip, kernels.weighted_moments(1, edges, 3, beta, gx, gw, dx, dw)[:, 1])
     assert self_int == kernels.annulus_self_integral(beta, dx, dw)
 
@@ -193,10 +195,11 @@ def test_numba_lu_factor_solves_like_numpy():
 @pytest.mark.parametrize("delta", [0.3, 1e-2, 1e-4])
 @pytest.mark.parametrize("degree", [2, 4, 6, 8, 12, 16, 20, 24, 28, 32, 40])
 def test_each_degree_s_quadrature_rule_agrees_with_a_rule_twice_as_fine(delta, degree):
-    # the basis picks its Gauss and tanh-sinh rules by degree; reference: the same kernels with twice
-    # the Gauss points per panel and half the tanh-sinh step to |t| = 4.5, which converge to rounding
-    # independently of the rule under test. The weighted basis (mode 1) is the one every solve uses.
-    from capbem.bem.basis import _RULES
+    # the basis picks its Gauss, tanh-sinh and log-stretch rules by degree; reference: the same kernels
+    # with twice the Gauss points per panel and on the stretch at a log singularity, and half the
+    # tanh-sinh step to |t| = 4.5, which converge to rounding independently of the rule under test.
+    # The weighted basis (mode 1) is the one every solve uses.
+    from capbem.bem.basis import _RULES, _stretch_points
     from capbem.bem.mesh import contact_mesh
 
     basis = RingBasis(contact_mesh(None, delta, origin_layers=6), degree, weighted=True)
@@ -205,8 +208,9 @@ def test_each_degree_s_quadrature_rule_agrees_with_a_rule_twice_as_fine(delta, d
     pts = np.concatenate([pts, 0.5 * (pts[1:] + pts[:-1]), [1.0 + delta, 1.0 + 3.0 * delta]])
     gx, gw = gauss_legendre(2 * n)
     dx, dw = tanh_sinh(h / 2.0, 4.5)
+    lx, lw = stretch_rule(2 * _stretch_points(degree))
     e, mode = basis.mesh.array(), basis.mode
-    fine = 4.0 * kernels.influence_matrix(pts, mode, e, degree, gx, gw, dx, dw, 1.0)
+    fine = 4.0 * kernels.influence_matrix(pts, mode, e, degree, gx, gw, lx, lw, 1.0)
     got = basis.displacement_matrix(pts)
     assert np.max(np.abs(got - fine)) <= 1e-14 * np.max(np.abs(fine))
     beta = 1.0 + delta
@@ -216,6 +220,44 @@ def test_each_degree_s_quadrature_rule_agrees_with_a_rule_twice_as_fine(delta, d
         ref = scale * fine_m[:, col]
         assert np.max(np.abs(got_m[:, col] - ref)) <= 1e-14 * np.max(np.abs(ref))
     row, recip, self_int = basis.annulus_terms(beta)
-    refs = (4.0 * v for v in kernels.annulus_terms(mode, e, degree, beta, gx, gw, dx, dw, 1.0))
+    refs = (4.0 * v for v in kernels.annulus_terms(mode, e, degree, beta, gx, gw, dx, dw, lx, lw, 1.0))
     for name, value, ref in zip(("row", "recip", "self"), (row, recip, self_int), refs):
         assert np.max(np.abs(value - ref)) <= 1e-14 * np.max(np.abs(ref)), name
+
+
+def test_log_moments_match_quadrature():
+    # reference: scipy's quad of -ln(x) times the monic shifted Legendre polynomials (by their recurrence)
+    from scipy import integrate
+
+    def monic(k, x):
+        p0, p1 = 1.0, x - 0.5
+        for j in range(1, k):
+            p0, p1 = p1, (x - 0.5) * p1 - j * j / (4.0 * (4.0 * j * j - 1.0)) * p0
+        return p0 if k == 0 else p1
+
+    m = _log_moments(12)
+    for k in range(12):
+        ref = integrate.quad(lambda x: -np.log(x) * monic(k, x), 0.0, 1.0, epsabs=1e-17, epsrel=1e-13, limit=200)[0]
+        assert m[k] == pytest.approx(ref, rel=1e-10, abs=1e-16), k
+
+
+@pytest.mark.parametrize("n", [5, 10, 14, 26, 46])
+def test_gauss_log_rule_is_exact_to_degree_2n_minus_1(n):
+    # reference: int_0^1 -ln(x) x**j dx = 1/(j + 1)**2 (closed form); the nodes lie in (0, 1), the weights
+    # are positive and sum to int -ln = 1
+    # (relative to 1/(j+1)**2: the sums round to ~1e-14 at the highest degrees, whose terms span decades)
+    x, w = gauss_log(n)
+    assert np.all((x > 0) & (x < 1)) and np.all(w > 0) and abs(w.sum() - 1) < 1e-14
+    for j in range(2 * n):
+        assert abs(np.sum(w * x ** j) * (j + 1) ** 2 - 1) < 1e-13, j
+
+
+@pytest.mark.parametrize("m1", [1e-300, 1e-12, 1e-4, 0.05, 0.1999, 0.2, 0.35, 0.7, 0.999, 1.0])
+def test_ellipk_parts_add_up_to_k(m1):
+    # reference: scipy's ellipkm1 for K; A is the log series' coefficient sum (DLMF 19.12.1), which for
+    # small m1 is (2/pi) K at parameter m1 (DLMF 19.5.1) to within its cut-off tail
+    A, B = elliptic.ellipk_parts(m1)
+    L = -0.5 * np.log(m1)
+    assert A * L + B == pytest.approx(special.ellipkm1(m1), rel=4e-16 * max(1.0, L)), m1
+    if m1 < 0.2:
+        assert A == pytest.approx(2.0 / np.pi * special.ellipk(m1), rel=1e-15)

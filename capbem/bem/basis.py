@@ -9,12 +9,13 @@ edge behaviour it carries exactly.
 """
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
 from capbem.bem import elliptic, kernels
 from capbem.bem.mesh import RingMesh
-from capbem.calculus.quadrature import gauss_legendre, legendre_nodes, tanh_sinh
+from capbem.calculus.quadrature import gauss_legendre, gauss_log, legendre_nodes, tanh_sinh
 
 __all__ = ["RingBasis", "disk_displacement", "ellipk", "ellipe"]
 
@@ -30,12 +31,35 @@ _RULES = ((4, 14, 1.0 / 8.0), (8, 16, 1.0 / 10.0), (12, 20, 1.0 / 12.0), (20, 24
 _DE_RANGE = 3.4
 
 
+def _stretch_points(degree):
+    """Points of each of the two rules on the stretch at a log singularity (kernels._log_stretch): the fewest
+    that reproduce the tanh-sinh rules before them to rounding (3e-15 of the largest entry) at every degree
+    2 ... 40 on meshes graded to delta = 0.3 ... 1e-4, where degree + 4 leaves 7e-13 at degree 6 and 7e-14 at 8.
+    The polynomial part has degree 2 degree in t there."""
+    return max(10, degree + 6)
+
+
 def _rules(degree):
-    """(Gauss nodes, weights, tanh-sinh nodes, weights) for the elements of polynomial degree ``degree``."""
+    """(Gauss-Legendre nodes, weights, tanh-sinh nodes, weights, -ln-weight Gauss nodes, weights) for the
+    elements of polynomial degree ``degree``.
+
+    The influence kernels integrate the stretch at a log singularity with the -ln-weight rule and
+    Gauss-Legendre, as many points each as a well-separated panel takes; the moments and the annulus
+    integrals, whose singularity is that of D(r, beta) at the end of their range, take tanh-sinh.
+    """
     n, h = next((n, h) for top, n, h in _RULES if top is None or degree <= top)
     gx, gw = gauss_legendre(n)
     dx, dw = tanh_sinh(h, _DE_RANGE)
-    return gx, gw, dx, dw
+    return (gx, gw, dx, dw) + _stretch_rule(_stretch_points(degree))
+
+
+@lru_cache(maxsize=None)
+def _stretch_rule(n):
+    """(nodes, weights), each two rows: the -ln-weight Gauss rule and Gauss-Legendre, n points each."""
+    lx, lw = gauss_log(n)
+    gx, gw = gauss_legendre(n)
+    return np.ascontiguousarray(np.vstack([lx, gx])), np.ascontiguousarray(np.vstack([lw, gw]))
+
 
 
 def ellipk(m):
@@ -94,10 +118,10 @@ class RingBasis:
         pts = np.ascontiguousarray(np.asarray(points, dtype=float).ravel())
         if np.any(pts < 0):
             raise ValueError("evaluation radii must be non-negative")
-        gx, gw, dx, dw = _rules(self.degree)
+        gx, gw, _, _, lx, lw = _rules(self.degree)
         # threads pay off only for large assemblies; small ones are faster serial
         kernel = kernels.influence_matrix_parallel if pts.size * self.size >= 200_000 else kernels.influence_matrix
-        return 4.0 * kernel(pts, self.mode, self.mesh.array(), self.degree, gx, gw, dx, dw, _ETA)
+        return 4.0 * kernel(pts, self.mode, self.mesh.array(), self.degree, gx, gw, lx, lw, _ETA)
 
     def moments(self, beta):
         """Columns int p_j r dr and int p_j r u_beta dr per basis function (beta >= 1).
@@ -106,7 +130,7 @@ class RingBasis:
         disk of radius beta. By reciprocity int_1^beta r u_j dr equals
         int_0^1 r p_j (u_beta - u_1) dr.
         """
-        gx, gw, dx, dw = _rules(self.degree)
+        gx, gw, dx, dw, _, _ = _rules(self.degree)
         m = kernels.weighted_moments(self.mode, self.mesh.array(), self.degree, float(beta), gx, gw, dx, dw)
         m[:, 1] *= 4.0
         return m
@@ -119,9 +143,8 @@ class RingBasis:
         int p_j r u_beta dr (column 1 of :meth:`moments`) and
         4 int_1^beta r D(r, beta) dr, the annulus' own share of the reciprocity volume.
         """
-        gx, gw, dx, dw = _rules(self.degree)
         row, recip, self_int = kernels.annulus_terms(self.mode, self.mesh.array(), self.degree, float(beta),
-                                                     gx, gw, dx, dw, _ETA)
+                                                     *_rules(self.degree), _ETA)
         return 4.0 * row, 4.0 * recip, 4.0 * self_int
 
     def pressure(self, coeffs, r):

@@ -72,6 +72,23 @@ def _k_series(m1):
 
 
 @njit(**_JIT)
+def ellipk_parts(m1):
+    """(A, B) with K = A ln(1/sqrt(m1)) + B for 0 < m1 <= 1: the split of K at its log end.
+
+    A = sum_{n < _SERIES_TERMS} c_n m1**n, the log series' coefficient of ln(1/sqrt(m1)) cut where
+    :func:`_k_series` cuts it (DLMF 19.12.1), and B = K - A ln(1/sqrt(m1)): below _SERIES_M1 the
+    series' other Horner sum, above it K less A's share (both terms of order 1 there). The kernels
+    integrate the log part with a rule for the weight -ln, on stretches where m1 <= 1/9: the split
+    is exact for every m1, but A, a polynomial of degree 21, grows fast off [0, 1], so a Gauss rule
+    converges on it only away from m1 = 1 (r' = 0).
+    """
+    A = _horner(_K_LOG, m1)
+    if m1 < _SERIES_M1:
+        return A, _horner(_K_ONE, m1)
+    return A, ellipk_m1(m1) + 0.5 * math.log(m1) * A
+
+
+@njit(**_JIT)
 def _e_series(m1):
     L = -0.5 * math.log(m1)
     return 1.0 + m1 * (L * _horner(_E_LOG, m1) + _horner(_E_ONE, m1))

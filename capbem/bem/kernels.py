@@ -24,7 +24,7 @@ import numpy as np
 from numba import njit, prange
 
 from ._jit import JIT as _JIT
-from .elliptic import disk_integral, green
+from .elliptic import disk_integral, ellipk_parts, green
 from .linalg import lu_solve
 
 _PI = math.pi
@@ -101,42 +101,76 @@ def _jac_weight(mode, t):
 
 
 @njit(**_JIT)
-def _accumulate(r, rp, diff, jw, x0, x1, deg, pk, out):
+def _add(rp, val, x0, x1, deg, pk, out):
+    """out[k] += val P_k(xi(rp)) on the element [x0, x1]."""
     # xi may leave [-1, 1] slightly in the extension pieces; the basis is polynomial there
     xi = (2.0 * rp - x0 - x1) / (x1 - x0)
     _legendre(xi, deg, pk)
-    val = jw * green(r, rp, diff)
     for k in range(deg + 1):
         out[k] += val * pk[k]
+
+
+@njit(**_JIT)
+def _accumulate(r, rp, diff, jw, x0, x1, deg, pk, out):
+    _add(rp, jw * green(r, rp, diff), x0, x1, deg, pk, out)
 
 
 @njit(**_JIT)
 def _offset_node(r, mode, ts, sgn, off, w, x0, x1, deg, pk, out):
     """One node at t = ts + sgn*off, with r - r'(t) formed from the offset."""
     t = ts + sgn * off
-    rp = _map_r(mode, t)
-    if mode == 0:
-        diff = -sgn * off
-    else:
-        diff = (sgn * off) * (2.0 * ts + sgn * off)
-    _accumulate(r, rp, diff, w * _jac_weight(mode, t), x0, x1, deg, pk, out)
+    _accumulate(r, _map_r(mode, t), _offset_diff(mode, ts, sgn, off), w * _jac_weight(mode, t), x0, x1, deg, pk, out)
 
 
 @njit(**_JIT)
-def _piece_singular(r, mode, ts, tend, sign, scale, x0, x1, deg, gl_x, gl_w, de_x, de_w, pk, out):
+def _offset_diff(mode, ts, sgn, off):
+    """r - r'(t) at t = ts + sgn*off, formed from the offset (no cancellation near ts)."""
+    return -sgn * off if mode == 0 else (sgn * off) * (2.0 * ts + sgn * off)
+
+
+@njit(**_JIT)
+def _log_stretch(r, mode, ts, sgn, lam, sign, x0, x1, deg, lg_x, lg_w, pk, out):
+    """sign * the integral over the offsets s in (0, lam) of t = ts + sgn s, by product integration.
+
+    With K = A ln(1/sqrt(m1)) + B (elliptic.ellipk_parts) and m1 = ((r - r') / (r + r'))**2,
+    ln(1/sqrt(m1)) = -c ln s - ln q(s) + ln(r + r'), where |r - r'| = s**c q(s): c = 1 and q = 1 (mode 0)
+    or q = |2 ts + sgn s| (mode 1), and c = 2, q = 1 at the contact edge (mode 1, ts = 0). q, A, B and
+    the weight are analytic on the stretch, which ends at half the distance to the kernel's next
+    singularity, so the part in -ln s takes the Gauss rule of that weight (row 0 of lg) and the rest
+    Gauss-Legendre (row 1): int_0^lam -ln(s) phi ds = lam (int_0^1 -ln(x) phi(lam x) dx - ln(lam) int_0^1 phi).
+    """
+    c = 2.0 if mode == 1 and ts == 0.0 else 1.0
+    log_lam = math.log(lam)
+    for row in range(2):
+        for q in range(lg_x.shape[1]):
+            off = lam * lg_x[row, q]
+            t = ts + sgn * off
+            rp = _map_r(mode, t)
+            S = r + rp
+            A, B = ellipk_parts((_offset_diff(mode, ts, sgn, off) / S) ** 2)
+            if row == 0:
+                part = c * A  # the factor of -ln s
+            else:
+                log_q = 0.0 if c == 2.0 or mode == 0 else math.log(abs(2.0 * ts + sgn * off))
+                part = A * (math.log(S) - log_q - c * log_lam) + B
+            _add(rp, sign * lam * lg_w[row, q] * _jac_weight(mode, t) * part * rp / S, x0, x1, deg, pk, out)
+
+
+@njit(**_JIT)
+def _piece_singular(r, mode, ts, tend, sign, scale, x0, x1, deg, gl_x, gl_w, lg_x, lg_w, pk, out):
     """sign * integral over t from ts (log singularity of G) to tend.
 
-    Tanh-sinh on the first stretch, no longer than half the distance ``scale``
-    from ts to the kernel's next singularity; beyond it, pieces growing by a
-    factor 3 with Gauss-Legendre, each at least half its length away from ts.
+    Product integration on the first stretch (:func:`_log_stretch`), no longer
+    than half the distance ``scale`` from ts to the kernel's next singularity;
+    beyond it, pieces growing by a factor 3 with Gauss-Legendre, each at least
+    half its length away from ts.
     """
     L = abs(tend - ts)
     if L == 0.0:
         return
     sgn = 1.0 if tend > ts else -1.0
     lam = min(L, 0.5 * scale)
-    for q in range(de_x.size):
-        _offset_node(r, mode, ts, sgn, lam * de_x[q], sign * de_w[q] * lam, x0, x1, deg, pk, out)
+    _log_stretch(r, mode, ts, sgn, lam, sign, x0, x1, deg, lg_x, lg_w, pk, out)
     u = lam
     while u < L:
         v = min(3.0 * u, L)
@@ -173,12 +207,14 @@ def _graded_gauss(r, mode, start, stop, first, x0, x1, deg, gl_x, gl_w, pk, out)
 
 
 @njit(**_JIT)
-def element_integrals(r, mode, x0, x1, deg, gl_x, gl_w, de_x, de_w, eta, out):
+def element_integrals(r, mode, x0, x1, deg, gl_x, gl_w, lg_x, lg_w, eta, out):
     """out[k] = int_{x0}^{x1} w(r') P_k(xi(r')) G(r, r') dr' for k = 0..deg.
 
-    gl_x, gl_w: Gauss-Legendre rule on [0, 1]; de_x, de_w: tanh-sinh rule on
-    [0, 1] with nodes as offsets from its singular end 0; eta: separation, in
-    panel lengths, below which a point counts as near.
+    gl_x, gl_w: Gauss-Legendre rule on [0, 1]; lg_x, lg_w: two rows, the Gauss
+    rule of the weight -ln(x) on [0, 1] (calculus.quadrature.gauss_log) and
+    Gauss-Legendre of as many points, for the stretch at a log singularity
+    (:func:`_log_stretch`); eta: separation, in panel lengths, below which a
+    point counts as near.
 
     The panel is split at a log singularity inside it. A singularity just
     outside (closer than 1e-3 panel lengths) is moved to the end of the pieces,
@@ -206,13 +242,16 @@ def element_integrals(r, mode, x0, x1, deg, gl_x, gl_w, de_x, de_w, eta, out):
         else:
             _graded_gauss(r, mode, t0, t1, delta, x0, x1, deg, gl_x, gl_w, pk, out)
         return
+    # scale: the distance from ts to the kernel's next singularity (its mirrors at r' = -r) or to r' = 0,
+    # where the log split of the first stretch is no longer analytic (_log_stretch): that stretch, half
+    # of scale at most, keeps m1 <= 1/9, inside the log series of elliptic.ellipk_parts
     if mode == 0:
         ts = r
-        scale = 2.0 * r  # the kernel is also singular at r' = -r
+        scale = r  # r' = 0; the mirror at r' = -r lies twice as far
     else:
         ts = math.sqrt(max(1.0 - r, 0.0))
-        # mirror singularities at t = -ts and t = +-sqrt(1 + r)
-        scale = min(2.0 * ts, math.sqrt(1.0 + r) - ts) if ts > 0.0 else math.sqrt(1.0 + r)
+        # r' = 0 at t = 1; the mirrors at t = -ts and t = +-sqrt(1 + r) lie farther
+        scale = min(2.0 * ts, 1.0 - ts) if ts > 0.0 else 1.0
     dist = max(t0 - ts, ts - t1, 0.0)
     if dist > eta * h:
         _gauss_piece(r, mode, t0, t1, x0, x1, deg, gl_x, gl_w, pk, out)
@@ -220,8 +259,8 @@ def element_integrals(r, mode, x0, x1, deg, gl_x, gl_w, de_x, de_w, eta, out):
     if dist == 0.0 or dist < 1e-3 * h:
         s1 = 1.0 if ts <= t1 else -1.0
         s0 = 1.0 if ts >= t0 else -1.0
-        _piece_singular(r, mode, ts, t1, s1, scale, x0, x1, deg, gl_x, gl_w, de_x, de_w, pk, out)
-        _piece_singular(r, mode, ts, t0, s0, scale, x0, x1, deg, gl_x, gl_w, de_x, de_w, pk, out)
+        _piece_singular(r, mode, ts, t1, s1, scale, x0, x1, deg, gl_x, gl_w, lg_x, lg_w, pk, out)
+        _piece_singular(r, mode, ts, t0, s0, scale, x0, x1, deg, gl_x, gl_w, lg_x, lg_w, pk, out)
         return
     if ts < t0:
         _graded_gauss(r, mode, t0, t1, dist, x0, x1, deg, gl_x, gl_w, pk, out)
@@ -230,30 +269,30 @@ def element_integrals(r, mode, x0, x1, deg, gl_x, gl_w, de_x, de_w, eta, out):
 
 
 @njit(**_JIT)
-def _influence_row(r, mode, edges, deg, gl_x, gl_w, de_x, de_w, eta, row):
+def _influence_row(r, mode, edges, deg, gl_x, gl_w, lg_x, lg_w, eta, row):
     nb = deg + 1
     buf = np.empty(nb)
     for e in range(edges.size - 1):
-        element_integrals(r, mode, edges[e], edges[e + 1], deg, gl_x, gl_w, de_x, de_w, eta, buf)
+        element_integrals(r, mode, edges[e], edges[e + 1], deg, gl_x, gl_w, lg_x, lg_w, eta, buf)
         for k in range(nb):
             row[e * nb + k] = buf[k]
 
 
 @njit(**_JIT)
-def influence_matrix(pts, mode, edges, deg, gl_x, gl_w, de_x, de_w, eta):
+def influence_matrix(pts, mode, edges, deg, gl_x, gl_w, lg_x, lg_w, eta):
     """M[i, e*(deg+1)+k] = element_integrals(pts[i], element e)[k]."""
     out = np.empty((pts.size, (edges.size - 1) * (deg + 1)))
     for i in range(pts.size):
-        _influence_row(pts[i], mode, edges, deg, gl_x, gl_w, de_x, de_w, eta, out[i])
+        _influence_row(pts[i], mode, edges, deg, gl_x, gl_w, lg_x, lg_w, eta, out[i])
     return out
 
 
 @njit(parallel=True, **_JIT)
-def influence_matrix_parallel(pts, mode, edges, deg, gl_x, gl_w, de_x, de_w, eta):
+def influence_matrix_parallel(pts, mode, edges, deg, gl_x, gl_w, lg_x, lg_w, eta):
     """As :func:`influence_matrix`, rows in parallel (each row is written by one thread)."""
     out = np.empty((pts.size, (edges.size - 1) * (deg + 1)))
     for i in prange(pts.size):
-        _influence_row(pts[i], mode, edges, deg, gl_x, gl_w, de_x, de_w, eta, out[i])
+        _influence_row(pts[i], mode, edges, deg, gl_x, gl_w, lg_x, lg_w, eta, out[i])
     return out
 
 
@@ -315,7 +354,7 @@ def annulus_self_integral(beta, de_x, de_w):
 
 
 @njit(**_JIT)
-def annulus_terms(mode, edges, deg, beta, gl_x, gl_w, de_x, de_w, eta):
+def annulus_terms(mode, edges, deg, beta, gl_x, gl_w, de_x, de_w, lg_x, lg_w, eta):
     """The beta-dependent data of one meniscus evaluation, in one pass.
 
     Returns (row, recip, self_int): row[j] the influence of basis function j at
@@ -327,7 +366,7 @@ def annulus_terms(mode, edges, deg, beta, gl_x, gl_w, de_x, de_w, eta):
     n_el = edges.size - 1
     nb = deg + 1
     row = np.empty(n_el * nb)
-    _influence_row(beta, mode, edges, deg, gl_x, gl_w, de_x, de_w, eta, row)
+    _influence_row(beta, mode, edges, deg, gl_x, gl_w, lg_x, lg_w, eta, row)
     recip = np.zeros((n_el * nb, 2))
     pk = np.empty(nb)
     for e in range(n_el):
@@ -338,7 +377,7 @@ def annulus_terms(mode, edges, deg, beta, gl_x, gl_w, de_x, de_w, eta):
 
 @njit(**_JIT)
 def meniscus_response(lu, piv, points, rhs_f, beta_p, load_moment, edge_row, edge_moment, mode, edges, deg,
-                      beta, gl_x, gl_w, de_x, de_w, eta):
+                      beta, gl_x, gl_w, de_x, de_w, lg_x, lg_w, eta):
     """One meniscus evaluation on a factorised collocation system, in one call (lengths in units of a).
 
     Solves for the dry right-hand side ``rhs_f`` and for a unit pressure on the disk of radius
@@ -354,7 +393,7 @@ def meniscus_response(lu, piv, points, rhs_f, beta_p, load_moment, edge_row, edg
         rhs[i, 0] = rhs_f[i]
         rhs[i, 1] = 4.0 * disk_integral(points[i], beta_p)
     sol = lu_solve(lu, piv, rhs)
-    row, recip, self_int = annulus_terms(mode, edges, deg, beta, gl_x, gl_w, de_x, de_w, eta)
+    row, recip, self_int = annulus_terms(mode, edges, deg, beta, gl_x, gl_w, de_x, de_w, lg_x, lg_w, eta)
     terms = np.zeros(8)
     for j in range(row.size):
         d_row = 4.0 * row[j] - edge_row[j]

@@ -154,11 +154,10 @@ class ContactOperator:
         gamma = 1.0 / beta
         beta_p = 1.0 / gamma  # the disk radius of solve(), which may differ from beta in the last bit
         basis = self.basis
-        gx, gw, dx, dw = self._rules
         lu, piv = self._lu
         sol, t = kernels.meniscus_response(lu, piv, self.points, self._profile_rhs(profile, a), beta_p,
                                            self.load_moment, self.edge_row, self.edge_moment, basis.mode,
-                                           self._edges, basis.degree, beta, gx, gw, dx, dw, _ETA)
+                                           self._edges, basis.degree, beta, *self._rules, _ETA)
         t = t.tolist()
         scale = 2.0 * math.pi * a * a
         resp = LinearResponse(a, gamma, sol[:-1, 0], sol[:-1, 1], a * float(sol[-1, 0]), a * float(sol[-1, 1]),
