@@ -20,11 +20,13 @@ from capbem.calculus.quadrature import gauss_legendre, gauss_log, legendre_nodes
 __all__ = ["RingBasis", "disk_displacement", "ellipk", "ellipe"]
 
 _ETA = 1.0  # near-field threshold in panel lengths
-# (highest degree, Gauss-Legendre points per well-separated panel, tanh-sinh step): the coarsest rules
-# that reproduce the kernels of a rule twice as fine to rounding (a few 1e-15 of the largest entry) on
-# meshes graded to delta = 0.3 ... 1e-4 (benchmarks/quadrature_rules.py; tests/test_kernels.py checks
-# each rule). A rule too coarse for its degree fails fast: 20 points and step 1/12, once used for every
-# degree above 8, were off by 7e-10 at degree 20 and 2e-2 at degree 28.
+# (highest degree, Gauss-Legendre points per well-separated panel and per graded piece, tanh-sinh step of
+# the moments and the annulus integrals; tanh-sinh was also the influence kernels' rule on the stretch at
+# the log singularity until session 7): the coarsest rules that reproduce the kernels of a rule twice as
+# fine to rounding (a few 1e-15 of the largest entry) on meshes graded to delta = 0.3 ... 1e-4
+# (benchmarks/quadrature_rules.py; tests/test_kernels.py checks each rule). A rule too coarse for its
+# degree fails fast: 20 points and step 1/12, once used for every degree above 8, were off by 7e-10 at
+# degree 20 and 2e-2 at degree 28.
 _RULES = ((4, 14, 1.0 / 8.0), (8, 16, 1.0 / 10.0), (12, 20, 1.0 / 12.0), (20, 24, 1.0 / 14.0),
           (24, 28, 1.0 / 16.0), (30, 32, 1.0 / 18.0), (36, 36, 1.0 / 20.0), (None, 44, 1.0 / 24.0))
 # tanh-sinh nodes beyond |t| = 3.4 weigh below 1e-19: they add nothing to a log-singular integrand
