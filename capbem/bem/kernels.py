@@ -236,11 +236,13 @@ def element_integrals(r, mode, x0, x1, deg, gl_x, gl_w, lg_x, lg_w, eta, out):
         _gauss_piece(r, mode, t0, t1, x0, x1, deg, gl_x, gl_w, pk, out)
         return
     if mode == 1 and r > 1.0:
-        delta = math.sqrt(r - 1.0)
-        if math.sqrt(t0 * t0 + delta * delta) > eta * h:
+        # the singularity at t = +-i sqrt(r - 1) lies sqrt(t0**2 + r - 1) from the element's near end: the
+        # first graded piece is that long, as a real near singularity's is its distance (below)
+        near = math.sqrt(t0 * t0 + (r - 1.0))
+        if near > eta * h:
             _gauss_piece(r, mode, t0, t1, x0, x1, deg, gl_x, gl_w, pk, out)
         else:
-            _graded_gauss(r, mode, t0, t1, delta, x0, x1, deg, gl_x, gl_w, pk, out)
+            _graded_gauss(r, mode, t0, t1, near, x0, x1, deg, gl_x, gl_w, pk, out)
         return
     # scale: the distance from ts to the kernel's next singularity (its mirrors at r' = -r) or to r' = 0,
     # where the log split of the first stretch is no longer analytic (_log_stretch): that stretch, half
