@@ -16,7 +16,9 @@ are forward differences. The step is damped by backtracking on the residual.
 """
 
 from dataclasses import dataclass, field
+from itertools import chain
 import math
+import operator
 from typing import NamedTuple
 
 import numpy as np
@@ -258,7 +260,12 @@ def _norm(r):
 
 
 def _finite(r, floor):
-    return all(math.isfinite(v) for v in r) and math.isfinite(floor)
+    return _all_finite(r) and math.isfinite(floor)
+
+
+def _all_finite(values):
+    """Whether every float of ``values`` is finite (map runs the test in C: the Newton loop asks often)."""
+    return all(map(math.isfinite, values))
 
 
 def _jacobian(evaluate, x, r, aff, names):
@@ -278,12 +285,12 @@ def _jacobian(evaluate, x, r, aff, names):
 def _broyden(J, dx, dr):
     """Broyden's rank-one update of J to the secant of the step taken: superlinear
     convergence from a stale or nearby Jacobian without new finite differences."""
-    denom = math.fsum(v * v for v in dx)
+    denom = math.fsum([v * v for v in dx])
     if not denom > 0.0:
         return J
-    miss = [dr[i] - sum(Jij * v for Jij, v in zip(row, dx)) for i, row in enumerate(J)]
-    J = [[Jij + miss[i] * v / denom for Jij, v in zip(row, dx)] for i, row in enumerate(J)]
-    return J if all(math.isfinite(v) for row in J for v in row) else None
+    miss = [dri - sum(map(operator.mul, row, dx)) for dri, row in zip(dr, J)]
+    J = [[Jij + m * v / denom for Jij, v in zip(row, dx)] for m, row in zip(miss, J)]
+    return J if _all_finite(chain.from_iterable(J)) else None
 
 
 def _gauss_solve(J, b):
@@ -291,31 +298,37 @@ def _gauss_solve(J, b):
     n = len(b)
     A = [list(row) + [v] for row, v in zip(J, b)]
     for k in range(n):
-        p = max(range(k, n), key=lambda i: abs(A[i][k]))
+        p = k  # the first row of the largest pivot
+        for i in range(k + 1, n):
+            if abs(A[i][k]) > abs(A[p][k]):
+                p = i
         if A[p][k] == 0.0:
             return None
         A[k], A[p] = A[p], A[k]
+        pivot_row = A[k]
         for i in range(k + 1, n):
-            f = A[i][k] / A[k][k]
+            row = A[i]
+            f = row[k] / pivot_row[k]
             for j in range(k, n + 1):
-                A[i][j] -= f * A[k][j]
+                row[j] -= f * pivot_row[j]
     y = [0.0] * n
     for k in range(n - 1, -1, -1):
-        y[k] = (A[k][n] - sum(A[k][j] * y[j] for j in range(k + 1, n))) / A[k][k]
+        row = A[k]
+        y[k] = (row[n] - sum([row[j] * y[j] for j in range(k + 1, n)])) / row[k]
     return y
 
 
 def _step(J, r):
     """The Newton step, each log-component at most 1; None when J is singular."""
-    if not all(math.isfinite(v) for row in J for v in row):
+    if not _all_finite(chain.from_iterable(J)):
         return None
     minus_r = [-v for v in r]
     step = _gauss_solve(J, minus_r) if len(J) == len(J[0]) else None
     if step is None:  # singular or not square: the least-squares step
         step = np.linalg.lstsq(np.array(J), np.array(minus_r), rcond=None)[0].tolist()
-    if not all(math.isfinite(v) for v in step):
+    if not _all_finite(step):
         return None
-    big = max(abs(v) for v in step)
+    big = max(map(abs, step))
     return [v / big for v in step] if big > 1.0 else step
 
 
@@ -375,13 +388,13 @@ def _newton(problem, evaluator, a0, delta0, p00, tol, max_iter, jacobian, xtol):
     if not _finite(r, floor):
         raise failure("the residuals at the start are not finite: the liquid or the load is beyond what "
                       "double precision resolves")
-    history.append(tuple(float(v) for v in r))
+    history.append(tuple(map(float, r)))
     it = 0
     step_left = 0.0
     # a Jacobian from a nearby solve (the previous degree) starts the chord iteration
     J = jacobian.tolist() if jacobian is not None and np.shape(jacobian) == (len(r), len(names)) else None
     last_J = J
-    while names and max(abs(v) for v in r) > floor:
+    while names and max(map(abs, r)) > floor:
         if it >= max_iter:
             raise failure(f"Newton did not converge in {max_iter} iterations; try more rings, "
                           "a continuation start from a nearby state, or the contact-radius control")
@@ -392,10 +405,10 @@ def _newton(problem, evaluator, a0, delta0, p00, tol, max_iter, jacobian, xtol):
         step = _step(J, r)
         if step is None:
             raise failure("singular Newton Jacobian")
-        if max(abs(v) for v in step) <= xtol:
+        if max(map(abs, step)) <= xtol:
             it -= 1  # no step taken: the iterate is within xtol of the root
             last_J = J
-            step_left = max(abs(v) for v in step)
+            step_left = max(map(abs, step))
             break
         norm0 = _norm(r)
         ok, xn, rn, affn, floor_n = _line_search(evaluate, x, step, norm0)
@@ -413,7 +426,7 @@ def _newton(problem, evaluator, a0, delta0, p00, tol, max_iter, jacobian, xtol):
         else:
             J = _broyden(J, [u - v for u, v in zip(xn, x)], [u - v for u, v in zip(rn, r)])
         x, r, aff, floor = xn, rn, affn, floor_n
-        history.append(tuple(float(v) for v in r))
+        history.append(tuple(map(float, r)))
     state = _state(problem, evaluator, unpack(x), aff, it, history,
                    None if last_J is None else np.array(last_J, dtype=float), step_left)
     if state is None:
@@ -428,7 +441,7 @@ def _state(problem, evaluator, unknowns, aff, iterations, history, jacobian, ste
     a, d, p0 = unknowns
     resp = aff.response
     c, q, volume, h_b = resp.c(p0), resp.q(p0), aff.v0 + p0 * aff.v1, aff.h0 + p0 * aff.h1
-    if not all(math.isfinite(v) for v in (c, q, resp.q_dry, volume, h_b)):
+    if not _all_finite((c, q, resp.q_dry, volume, h_b)):
         return None
     return State(
         a=a,
