@@ -42,12 +42,13 @@ def _stretch_points(degree):
 
 
 def _rules(degree):
-    """(Gauss-Legendre nodes, weights, tanh-sinh nodes, weights, -ln-weight Gauss nodes, weights) for the
-    elements of polynomial degree ``degree``.
+    """(Gauss-Legendre nodes, weights, tanh-sinh nodes, weights, stretch nodes, weights) for the elements
+    of polynomial degree ``degree``.
 
-    The influence kernels integrate the stretch at a log singularity with the -ln-weight rule and
-    Gauss-Legendre, as many points each as a well-separated panel takes; the moments and the annulus
-    integrals, whose singularity is that of D(r, beta) at the end of their range, take tanh-sinh.
+    The influence kernels integrate the stretch at a log singularity with the two-row rule of
+    :func:`_stretch_rule` (the -ln-weight Gauss rule and Gauss-Legendre, :func:`_stretch_points` each);
+    the moments and the annulus integrals, whose singularity is that of D(r, beta) at the end of their
+    range, take tanh-sinh.
     """
     n, h = next((n, h) for top, n, h in _RULES if top is None or degree <= top)
     gx, gw = gauss_legendre(n)

@@ -66,9 +66,16 @@ def _horner(coef, x):
 
 
 @njit(**_JIT)
+def _k_sums(m1):
+    """The two Horner sums of K's log series (DLMF 19.12.1): K = ln(1/sqrt(m1)) first + second."""
+    return _horner(_K_LOG, m1), _horner(_K_ONE, m1)
+
+
+@njit(**_JIT)
 def _k_series(m1):
     L = -0.5 * math.log(m1)
-    return L * _horner(_K_LOG, m1) + _horner(_K_ONE, m1)
+    A, B = _k_sums(m1)
+    return L * A + B
 
 
 @njit(**_JIT)
@@ -82,9 +89,9 @@ def ellipk_parts(m1):
     is exact for every m1, but A, a polynomial of degree 21, grows fast off [0, 1], so a Gauss rule
     converges on it only away from m1 = 1 (r' = 0).
     """
-    A = _horner(_K_LOG, m1)
     if m1 < _SERIES_M1:
-        return A, _horner(_K_ONE, m1)
+        return _k_sums(m1)
+    A = _horner(_K_LOG, m1)
     return A, ellipk_m1(m1) + 0.5 * math.log(m1) * A
 
 
@@ -180,7 +187,8 @@ def _e_minus_m1k(m, m1):
     if m1 < _SERIES_M1:
         L = -0.5 * math.log(m1)
         e_part = m1 * (L * _horner(_E_LOG, m1) + _horner(_E_ONE, m1))
-        return 1.0 + e_part - m1 * (L * _horner(_K_LOG, m1) + _horner(_K_ONE, m1))
+        A, B = _k_sums(m1)
+        return 1.0 + e_part - m1 * (L * A + B)
     return _e_minus_m1k_landen(m1)
 
 

@@ -405,10 +405,11 @@ def _newton(problem, evaluator, a0, delta0, p00, tol, max_iter, jacobian, xtol):
         step = _step(J, r)
         if step is None:
             raise failure("singular Newton Jacobian")
-        if max(map(abs, step)) <= xtol:
+        size = max(map(abs, step))
+        if size <= xtol:
             it -= 1  # no step taken: the iterate is within xtol of the root
             last_J = J
-            step_left = max(map(abs, step))
+            step_left = size
             break
         norm0 = _norm(r)
         ok, xn, rn, affn, floor_n = _line_search(evaluate, x, step, norm0)
