@@ -158,6 +158,24 @@ def test_simplified_approach_reproduces_2_21_and_2_22(n, alpha):
     assert sol.q == pytest.approx(ref.Q, abs=est * scales(sol)["q"])
 
 
+@pytest.mark.parametrize("n", [1, 2, 3])
+@pytest.mark.parametrize("alpha,volume", [(1e-4, 1e-6), (1e-3, 1e-4), (0.03, 1e-4), (0.3, 1e-2), (0.3, 1e-7)])
+def test_the_simplified_start_meets_2_22_and_2_21(n, alpha, volume):
+    # the rigid-gap meniscus radius that starts every solve, from narrow (b/a - 1 ~ 1e-3) to wide (~2e3):
+    # (2.22) gives its volume, (2.21) its Laplace pressure, in closed form (docs/errata.md)
+    from capbem.model.meniscus import simplified_geometry
+
+    prob = Problem(PowerProfile(n), "alpha", alpha, K=K, V=volume)
+    b, p0 = simplified_geometry(prob, alpha)
+    g = alpha / b
+    closed = math.pi * b ** (2 * n + 2) * (1 - (n + 1) * g ** (2 * n) + n * g ** (2 * n + 2)) / (n + 1)
+    # the start is located to 1e-12 in log(b/a - 1), and log V moves at most 2n + 2 times as fast
+    assert closed == pytest.approx(volume, rel=(2 * n + 2) * 1e-12 + 1e-13)
+    assert p0 == pytest.approx(2 * K / (b ** (2 * n) * (1 - g ** (2 * n))), rel=1e-12)
+    fixed = Problem(PowerProfile(n), "alpha", alpha, K=K, V=None, P0=p0)
+    assert simplified_geometry(fixed, alpha)[0] == pytest.approx(b, rel=1e-11)
+
+
 def test_gamma_control_matches_alpha_control():
     ref = analytic.solve_alpha(0.1, 2, K, V)
     prob = Problem(PowerProfile(2), "gamma", ref.gamma, K=K, V=V)

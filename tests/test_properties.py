@@ -79,3 +79,33 @@ def test_simplified_laplace_pressure_is_independent_of_the_load_for_n1(lk, lv, f
     # (2.21)-(2.22) for n = 1: P0 = 2K / sqrt(2V/pi) whatever alpha (and so Q)
     ref = 2 * 10 ** lk / math.sqrt(2 * 10 ** lv / math.pi)
     assert abs(p1 / ref - 1) < 1e-12 and abs(p2 / ref - 1) < 1e-12
+
+
+entries = st.floats(min_value=-1e3, max_value=1e3, allow_nan=False)
+
+
+@settings(max_examples=200, deadline=None, derandomize=True)
+@given(st.sampled_from([2, 3]), st.lists(entries, min_size=12, max_size=12))
+def test_newtons_step_solve_agrees_with_lapack(n, values):
+    # newton._gauss_solve (partial pivoting; the 2 x 2 system written out) against numpy's LAPACK gesv, to
+    # the rounding that the conditioning allows; None exactly where the matrix is singular in floating point
+    import numpy as np
+
+    from capbem.equilibrium.newton import _gauss_solve
+
+    J = [values[i * n:(i + 1) * n] for i in range(n)]
+    b = values[9:9 + n]
+    y = _gauss_solve(J, b)
+    A = np.array(J)
+    cond = np.linalg.cond(A)
+    if y is None:
+        assert not cond < 1e12
+        return
+    if cond < 1e8:
+        ref = np.linalg.solve(A, np.array(b))
+        assert np.allclose(y, ref, rtol=0.0, atol=50 * cond * 2.2e-16 * max(1.0, np.max(np.abs(ref))))
+    # partial pivoting is backward stable in norm (Higham 2002, thm 9.5, growth <= 2**(n-1)): the residual
+    # within rounding of ||J|| ||y|| + ||b||
+    yv, bv = np.array(y), np.array(b)
+    scale = np.linalg.norm(A, np.inf) * np.max(np.abs(yv)) + np.max(np.abs(bv))
+    assert np.max(np.abs(A @ yv - bv)) <= 50 * 2.2e-16 * scale

@@ -296,6 +296,8 @@ def _broyden(J, dx, dr):
 def _gauss_solve(J, b):
     """J y = b by Gaussian elimination with partial pivoting (the few unknowns of a Newton step); None if singular."""
     n = len(b)
+    if n == 2:
+        return _gauss_solve_2(J, b)
     A = [list(row) + [v] for row, v in zip(J, b)]
     for k in range(n):
         p = k  # the first row of the largest pivot
@@ -316,6 +318,24 @@ def _gauss_solve(J, b):
         row = A[k]
         y[k] = (row[n] - sum([row[j] * y[j] for j in range(k + 1, n)])) / row[k]
     return y
+
+
+def _gauss_solve_2(J, b):
+    """:func:`_gauss_solve` of a 2 x 2 system written out: the same operations in the same order (the
+    same bits), without the loops, which cost more than the arithmetic (the usual Newton step)."""
+    (p00, p01), (q00, q01) = J
+    p2, q2 = b
+    if abs(q00) > abs(p00):
+        p00, p01, p2, q00, q01, q2 = q00, q01, q2, p00, p01, p2
+    if p00 == 0.0:
+        return None
+    f = q00 / p00
+    q01 -= f * p01
+    q2 -= f * p2
+    if q01 == 0.0:
+        return None
+    y1 = q2 / q01
+    return [(p2 - y1 * p01) / p00, y1]
 
 
 def _step(J, r):

@@ -1,8 +1,11 @@
 """Stability of an equilibrium at fixed liquid: the sign of dq/da along the load curve, and the slopes of the curve."""
 
+from itertools import chain
 import math
 
 import numpy as np
+
+from capbem.equilibrium.newton import _all_finite, _gauss_solve
 
 __all__ = ["is_stable", "curve_derivatives"]
 
@@ -35,37 +38,41 @@ def curve_derivatives(problem, evaluator, state):
         try:
             with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
                 return _derivatives(problem, evaluator, state)
-        except (ArithmeticError, np.linalg.LinAlgError):
+        except ArithmeticError:
             pass
     return dict.fromkeys(_MOVING, math.nan)
 
 
 def _derivatives(problem, evaluator, state):
+    # on plain floats, as Newton's loop: numpy's per-call cost would exceed the arithmetic on these few values
     a, d, p0 = state.start()
     h = 1e-7
 
     def loads(aff):
         # c, q and the dry load q_dry of an affine evaluation
         r = aff.response
-        return np.array([r.c(p0), r.q(p0), r.q_dry])
+        return r.c(p0), r.q(p0), r.q_dry
 
-    f0, aff0 = evaluator.residuals(a, d, p0)
+    def quotient(xs, x0s):
+        return [(x - x0) / h for x, x0 in zip(xs, x0s)]
+
+    f0, aff0 = evaluator.residual_list(a, d, p0)
     x0 = loads(aff0)
-    fa, affa = evaluator.residuals(a * (1 + h), d, p0)
-    fd, affd = evaluator.residuals(a, d * (1 + h), p0)
-    cols = [(fd - f0) / h]
-    xx = [(loads(affd) - x0) / h]
+    fa, affa = evaluator.residual_list(a * (1 + h), d, p0)
+    fd, affd = evaluator.residual_list(a, d * (1 + h), p0)
+    cols = [quotient(fd, f0)]
+    xx = [quotient(loads(affd), x0)]
     if problem.P0 is None:
-        cols.append((evaluator.residuals(a, d, p0 * (1 + h), aff0)[0] - f0) / h)
+        cols.append(quotient(evaluator.residual_list(a, d, p0 * (1 + h), aff0)[0], f0))
         r = aff0.response
-        xx.append(np.array([r.c_p, r.q_p, 0.0]) * p0)  # exact: every load is affine in p0
-    Fx = np.column_stack(cols)
-    rhs = -(fa - f0) / h
-    if not (np.all(np.isfinite(Fx)) and np.all(np.isfinite(rhs))):
+        xx.append([r.c_p * p0, r.q_p * p0, 0.0])  # exact: every load is affine in p0
+    Fx = [list(row) for row in zip(*cols)]
+    rhs = [-v for v in quotient(fa, f0)]
+    dx = _gauss_solve(Fx, rhs) if _all_finite(chain(rhs, *Fx)) else None
+    if dx is None or not _all_finite(dx):
         return dict.fromkeys(_MOVING, math.nan)
-    dx = np.linalg.solve(Fx, rhs)
-    dc, dq, dq_dry = (loads(affa) - x0) / h + np.column_stack(xx) @ dx
-    dlog_p0 = float(dx[1]) if problem.P0 is None else 0.0
+    dc, dq, dq_dry = (v + sum(col[i] * x for col, x in zip(xx, dx)) for i, v in enumerate(quotient(loads(affa), x0)))
+    dlog_p0 = dx[1] if problem.P0 is None else 0.0
     # per unit a, not log a; b = a (1 + delta)
-    return {"b": (state.b + a * d * float(dx[0])) / a, "p0": p0 * dlog_p0 / a, "c": dc / a, "q": dq / a,
+    return {"b": (state.b + a * d * dx[0]) / a, "p0": p0 * dlog_p0 / a, "c": dc / a, "q": dq / a,
             "fa": (dq_dry - dq) / a}

@@ -95,10 +95,10 @@ def start(a, b, p0):
     return a, b / a - 1.0 if b > a else 0.0, p0
 
 
-def _root(f, lo, hi, xtol, what):
+def _root(f, lo, hi, xtol, what, f_lo=None, f_hi=None):
     """find_root, with its own failures (no sign change, no convergence) as a ConvergenceError."""
     try:
-        return find_root(f, lo, hi, xtol=xtol)
+        return find_root(f, lo, hi, xtol=xtol, fa=f_lo, fb=f_hi)
     except CapbemError:
         raise
     except (RuntimeError, ValueError) as exc:
@@ -131,30 +131,48 @@ def simplified_geometry(problem, a):
     rmax = problem.profile.r_max
 
     if problem.P0 is not None:
-        def g(b):
-            return rigid_laplace_pressure(problem, a, b) - problem.P0
+        def ratio(b):
+            return rigid_laplace_pressure(problem, a, b) / problem.P0
     else:
-        def g(b):
-            return rigid_volume(problem, a, b, rule) - problem.V
+        def ratio(b):
+            return rigid_volume(problem, a, b, rule) / problem.V
+
+    def g(log_delta):
+        return _log(ratio(a * (1.0 + math.exp(log_delta))))
+
     g = _checked(g, f"the rigid-gap meniscus at a = {a:.6g}")
     with np.errstate(all="ignore"):
-        b = _bracketed_radius(g, a, rmax)
+        b = a * (1.0 + math.exp(_bracketed_log_delta(g, a, rmax)))
     p0 = problem.P0 if problem.P0 is not None else rigid_laplace_pressure(problem, a, b)
     return b, p0
 
 
-def _bracketed_radius(g, a, rmax):
-    """The meniscus radius b in (a, r_max) where g changes sign: the bracket widened from (a, 2a), then Brent."""
-    lo = a * (1.0 + 1e-14)
-    hi = min(a * 2.0, rmax * (1.0 - 1e-12))
-    while g(hi) * g(lo) > 0:
-        if hi >= rmax * (1.0 - 1e-12) or hi > 1e12 * max(a, 1e-300):
+_LOG_DELTA_LO = math.log(1e-14)  # b = a (1 + 1e-14): the narrowest meniscus the bracket starts from
+_LOG_DELTA_TOL = 1e-12  # the start's relative precision in delta: Newton refines it, on the deformed gap
+
+
+def _bracketed_log_delta(g, a, rmax):
+    """log(b/a - 1) where g (the log of a ratio that is 1 at the meniscus radius) changes sign.
+
+    The bracket starts at delta = 1e-14 and 1 and widens the upper end 16-fold in delta, up to the
+    profile's end. In log delta the log of the rigid volume's ratio (or of the Laplace pressure's) is
+    nearly linear, with slope 2 for a narrow meniscus (-1 for the pressure), so Brent's interpolation
+    meets the tolerance in a few steps: a Newton start needs no more.
+    """
+    room = rmax * (1.0 - 1e-12) / a - 1.0
+    cap = min(math.log(room) if room > 0 else -math.inf, math.log(1e12))
+    lo, hi = _LOG_DELTA_LO, min(0.0, cap)
+    g_lo = g(lo)
+    g_hi = g(hi) if hi > lo else g_lo
+    while g_hi * g_lo > 0:
+        if hi >= cap:
             raise NoEquilibrium(
                 f"no meniscus radius fits the liquid at a = {a:.6g} with the rigid gap"
                 + (f" within the profile (r_max = {rmax:.6g})" if math.isfinite(rmax) else "")
             )
-        hi = min(a + 2.0 * (hi - a), rmax * (1.0 - 1e-12))
-    return _root(g, lo, hi, 1e-15 * a, f"the rigid-gap meniscus radius at a = {a:.6g}")
+        hi = min(hi + math.log(16.0), cap)
+        g_hi = g(hi)
+    return _root(g, lo, hi, _LOG_DELTA_TOL, f"the rigid-gap meniscus radius at a = {a:.6g}", g_lo, g_hi)
 
 
 def simplified_contact_radius(problem, g):
