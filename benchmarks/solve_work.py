@@ -7,8 +7,10 @@ Plain script (not part of CI, a few seconds):
 For the cases of ``benchmarks/accuracy_vs_time.py`` (one solve at tol 1e-6, a load control, a
 100-point curve; n = 2, K = V = 1e-4) it counts, from empty operator caches, the affine evaluations
 of the meniscus equations (``newton.Evaluator._affine``, by degree), the operators assembled
-(``ContactOperator`` built, by degree) and the Newton solves (``newton.solve_state``). These counts,
-unlike times, do not depend on the machine's speed. Prints a Markdown table.
+(``ContactOperator`` built, by degree), the Newton solves (``newton.solve_state``) and the rigid-gap
+evaluations of the simplified starts (the rigid volume or Laplace pressure inside
+``meniscus.simplified_geometry``). These counts, unlike times, do not depend on the machine's speed.
+Prints a Markdown table.
 """
 
 import collections
@@ -21,6 +23,7 @@ import accuracy_vs_time as cases  # noqa: E402
 
 from capbem.bem import operator  # noqa: E402
 from capbem.equilibrium import ladder, newton  # noqa: E402
+from capbem.model import meniscus  # noqa: E402
 
 CASES = (("one solve at tol 1e-6 (alpha = 0.13)", lambda: cases._solve_radius(1e-6, fresh=True)),
          ("load control with every root (Q = 0)", cases._load_control),
@@ -28,9 +31,12 @@ CASES = (("one solve at tol 1e-6 (alpha = 0.13)", lambda: cases._solve_radius(1e
 
 
 def counted(fn):
-    """(evaluations by degree, assemblies by degree, Newton solves) of one call of fn."""
-    evals, assemblies, solves = collections.Counter(), collections.Counter(), [0]
+    """(evaluations by degree, assemblies by degree, Newton solves, rigid-gap evaluations of the starts) of
+    one call of fn."""
+    evals, assemblies, solves, rigid = collections.Counter(), collections.Counter(), [0], [0]
     affine, build, solve_state = newton.Evaluator._affine, operator.ContactOperator.__init__, ladder.solve_state
+    start, volume, pressure = meniscus.simplified_geometry, meniscus.rigid_volume, meniscus.rigid_laplace_pressure
+    inside = [False]
 
     def counting_affine(self, a, delta):
         evals[self.basis.degree] += 1
@@ -44,15 +50,31 @@ def counted(fn):
         solves[0] += 1
         return solve_state(*args, **kwargs)
 
+    def counting_start(*args, **kwargs):
+        inside[0] = True
+        try:
+            return start(*args, **kwargs)
+        finally:
+            inside[0] = False
+
+    def counted_rigid(f):
+        def g(*args, **kwargs):
+            rigid[0] += inside[0]
+            return f(*args, **kwargs)
+        return g
+
     newton.Evaluator._affine, operator.ContactOperator.__init__ = counting_affine, counting_build
     ladder.solve_state = counting_solve
+    meniscus.simplified_geometry = counting_start
+    meniscus.rigid_volume, meniscus.rigid_laplace_pressure = counted_rigid(volume), counted_rigid(pressure)
     try:
         cases._fresh_operators()
         fn()
     finally:
         newton.Evaluator._affine, operator.ContactOperator.__init__ = affine, build
         ladder.solve_state = solve_state
-    return evals, assemblies, solves[0]
+        meniscus.simplified_geometry, meniscus.rigid_volume, meniscus.rigid_laplace_pressure = start, volume, pressure
+    return evals, assemblies, solves[0], rigid[0]
 
 
 def _by_degree(counter):
@@ -62,12 +84,13 @@ def _by_degree(counter):
 def main():
     for _, fn in CASES:
         fn()  # compile and warm the caches the counts do not measure (the quadrature rules)
-    print("| work | evaluations (by degree) | operators assembled (by degree) | Newton solves |")
-    print("|---|---|---|---|")
+    print("| work | evaluations (by degree) | operators assembled (by degree) | Newton solves | "
+          "rigid-gap evaluations of the starts |")
+    print("|---|---|---|---|---|")
     for name, fn in CASES:
-        evals, assemblies, solves = counted(fn)
+        evals, assemblies, solves, rigid = counted(fn)
         print(f"| {name} | {sum(evals.values())} ({_by_degree(evals)}) | {sum(assemblies.values())} "
-              f"({_by_degree(assemblies)}) | {solves} |")
+              f"({_by_degree(assemblies)}) | {solves} | {rigid} |")
 
 
 if __name__ == "__main__":
