@@ -17,16 +17,16 @@ across the JSON's records). Two kinds get the scale their error has:
 
 * loads (Q, q, F_a, force, pull-off) cross zero and are sums of parts that
   cancel: all of them share one scale, the largest load in the output;
-* the radius of a pull-off is located by the minimiser to 1e-7 relative
-  (``continuation._pulloff_from``, xatol), so the geometry of a pull-off state
-  (the records under ``pulloff`` and the rows of a humidity sweep) is compared
-  to max(2 tol, 2e-7). Its load, flat in the radius there, keeps 2 tol. The
-  same holds for the folds of a force-distance curve (its ``jumps`` and the
-  curve's rows at their positions): a fold is an extremum of the control along
-  the curve, located by a minimiser on solves whose errors are not smooth in
-  the curve parameter, so its radius is determined far less well than its
-  control (afm_force_distance at tol 1e-8: a snap-off radius 1.5e-8 from a
-  solve at tol 1e-11 in session 4's code, 1.1e-7 in session 5's).
+* the radius of a pull-off was located by the minimiser only to ~1e-7 relative
+  before session 8 (the load is flat in the radius there), so the geometry of a
+  pull-off state (the records under ``pulloff`` and the rows of a humidity
+  sweep) is compared to max(2 tol, 2e-7). Its load keeps 2 tol. The same holds
+  for the folds of a force-distance curve (its ``jumps`` and the curve's rows at
+  their positions). Since session 8 both are located by a fit
+  (``calculus.extremum``) to within their own estimates, which carry the
+  location's error; the wider allowance stays for comparisons with outputs of
+  earlier code (afm_force_distance at tol 1e-8: the snap-off radius was 1.0e-8
+  off before the fit, 5.5e-10 after).
 
 A rough surface's numbers come from its asperity tables, whose measured error
 is at most 1e-6 (``ROUGH_TABLE_TOL``), so they are compared to 2e-6.

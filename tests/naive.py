@@ -104,3 +104,16 @@ def expanded_pressure(coeffs, edges, degree, weighted, r):
     xi = (2.0 * r - x0 - x1) / (x1 - x0)
     v = sum(coeffs[e * (degree + 1) + k] * special.eval_legendre(k, xi) for k in range(degree + 1))
     return v * math.sqrt((1.0 - r) * (1.0 + r)) if weighted else v
+
+
+def sextic_stationary(f, x0, h, side=6):
+    """The stationary point of f nearest x0: the root of the derivative of a least-squares sextic
+    through f at x0 + k h, |k| <= side. A reference for capbem.calculus.extremum (a quartic on 9
+    points): another polynomial order, another stencil, and in the tests another discretisation."""
+    import numpy as np
+
+    ks = np.arange(-side, side + 1, dtype=float)
+    vals = np.array([f(x0 + h * k) for k in ks])
+    coef = np.polyfit(ks, vals - vals[side], 6)
+    roots = [r.real for r in np.roots(np.polyder(coef)) if abs(r.imag) < 1e-9 and abs(r.real) < side]
+    return x0 + h * min(roots, key=abs)

@@ -101,8 +101,15 @@ def test_pulloff_matches_series(n):
     curve = trace(prob, points=30, stability=False)
     ref = analytic.pulloff(n, K, V)
     assert curve.pulloff.q == pytest.approx(ref.Q, rel=1e-7)
-    # q is flat at its minimum, so a is fixed only to about sqrt(tol)
-    assert curve.pulloff.a == pytest.approx(ref.alpha, rel=1e-3)
+    # q is flat at its minimum: both locate it by a fit of q near the minimiser's location
+    # (calculus.extremum), the BEM's with the error of its radius in its estimate, carried into b. The
+    # two agree with a sextic through degree-20 BEM loads to 1e-11 (series) and within the estimate
+    # (BEM); without the fit the radii were 1e-9 to 7e-9 apart, beyond a zero estimate of a
+    est = curve.pulloff.error_estimate
+    for name, value, series in (("a", curve.pulloff.a, ref.alpha), ("b", curve.pulloff.b, ref.beta)):
+        true = abs(value / series - 1.0)
+        assert true <= est[name] + 1e-10  # 1e-10: the series' own fit, 1e-11 measured
+        assert est[name] <= 10.0 * true + 1e-10  # and not far above; the fit's floor ~2e-11 to 1e-10
 
 
 @pytest.mark.parametrize("n", [1, 2])

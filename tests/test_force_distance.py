@@ -483,3 +483,39 @@ def test_cli_solve_at_an_approach_prints_json_with_residuals(tmp_path, capsys):
                 assert max(s["residuals"].values()) < 1e-8
             else:
                 assert s["paper"]["alpha"] == 0.0
+
+
+@pytest.mark.parametrize("tol", [1e-6, 1e-8])
+def test_a_fold_lies_within_its_estimate(tol):
+    # examples/afm_force_distance.toml snaps off at a fold of Z = c + q/k on the contact branch. Reference:
+    # the stationary point of Z by a sextic through 13 solves at degree 20 on the fold's mesh
+    # (tests/naive.py; another degree, polynomial and stencil than the solver's quartic on its own
+    # level). Before the fold was fitted (calculus.extremum) its radius was 1e-8 to 4e-8 off at every
+    # tol, with no estimate of a, and c 23x beyond its estimate at tol 1e-8
+    import dataclasses
+
+    from capbem.api.run import sweep
+    from capbem.scene.scene import load_scene
+    from naive import sextic_stationary
+
+    scene = load_scene("examples/afm_force_distance.toml")
+    scene = dataclasses.replace(scene, numerics=dataclasses.replace(scene.numerics, tol=tol))
+    fd = sweep(scene).curve
+    fold = next(j.start for j in fd.jumps if j.kind == "snap-off")
+    curve, sol = fd.curve, fold.solution
+    fine = curve.problem.replace(numerics=Numerics(degree=20))
+
+    def state(a):
+        return solve_at_radius(fine, a, sol.start(), mesh=sol.mesh)
+
+    a_ref = sextic_stationary(lambda a: curve.position(ap._point_of(state(a))), fold.s, 1e-3 * fold.s)
+    ref = state(a_ref)
+    scales = dict(zip(("a", "b", "p0", "c", "q", "fa"), ref.error_scales()))
+    est = fold.error_estimate
+    for name in ("a", "b", "c", "q"):
+        true = abs(getattr(fold, name) - getattr(ref, name)) / scales[name]
+        # within the estimate, and not 10x above it; 1e-12: the reference's rounding (its two spacings
+        # 1e-3 and 3e-3 agree to 3e-12 in a)
+        assert true <= est[name] + 1e-12
+        assert est[name] <= 10.0 * true + 1e-12
+    assert est["a"] <= tol

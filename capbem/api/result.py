@@ -154,9 +154,13 @@ class ForceCurve:
     def _state(self, pt, position):
         if pt is None:
             return {"branch": "none", "position": self._convert("length", position), "q": 0.0}
-        return {"branch": pt.branch, "position": self._convert("length", position),
-                "c": self._convert("length", pt.c), "q": self._convert("force", pt.q),
-                "a": self._convert("length", pt.a), "b": self._convert("length", pt.b)}
+        out = {"branch": pt.branch, "position": self._convert("length", position),
+               "c": self._convert("length", pt.c), "q": self._convert("force", pt.q),
+               "a": self._convert("length", pt.a), "b": self._convert("length", pt.b)}
+        if pt.error_estimate:
+            # relative, as a solve's; a fold's includes the error of its location (continuation.located_extremum)
+            out["error_estimate"] = {k: _finite(float(v)) for k, v in pt.error_estimate.items()}
+        return out
 
     def jumps(self):
         return [{"direction": j.direction, "kind": j.kind, "position": self._convert("length", j.position),

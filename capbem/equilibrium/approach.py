@@ -26,9 +26,10 @@ import numpy as np
 from capbem.calculus.roots import find_root, minimise
 from capbem.errors import NoEquilibrium
 from capbem.equilibrium.bridge import bridge_at_radius, touchdown
-from capbem.equilibrium.continuation import solve_at_radius
+from capbem.calculus.extremum import FIT_STEP, fitted_extremum
+from capbem.equilibrium.continuation import located_extremum, solve_at_radius
 from capbem.equilibrium.rootsolve import root_solution
-from capbem.equilibrium.ladder import Solution
+from capbem.equilibrium.ladder import QUANTITIES, Solution
 
 __all__ = ["CurvePoint", "ApproachCurve", "trace_approach", "equilibria_at_position", "equilibria_at_approach",
            "as_solution", "rupture_distance", "state_on_piece"]
@@ -57,7 +58,7 @@ class CurvePoint:
 
     def position(self, stiffness=None):
         """The control Z: the approach c, or the spring's base position c + q/k."""
-        return self.c if stiffness is None else self.c + self.q / stiffness
+        return _position(self.c, self.q, stiffness)
 
 
 def rupture_distance(problem):
@@ -79,8 +80,12 @@ def _bridge_point(problem, b, b_touch):
 
 
 def _contact_point(problem, a, seed=None):
-    sol = solve_at_radius(problem, a, seed.start() if seed is not None else None)
-    return CurvePoint(s=a, branch="contact", a=sol.a, b=sol.b, p0=sol.p0, c=sol.c, q=sol.q,
+    return _point_of(solve_at_radius(problem, a, seed.start() if seed is not None else None))
+
+
+def _point_of(sol):
+    """The contact CurvePoint of a Solution."""
+    return CurvePoint(s=sol.a, branch="contact", a=sol.a, b=sol.b, p0=sol.p0, c=sol.c, q=sol.q,
                       volume=sol.volume, h_b=sol.state.h_b, error_estimate=sol.error_estimate, solution=sol)
 
 
@@ -206,7 +211,11 @@ def _refined(problem, pts, stiffness, samples, contact_at=_contact_point):
 
 
 def _fold(curve, left, mid, right, maximum):
-    """Refine an extremum of Z(s) bracketed by three neighbouring points."""
+    """Refine an extremum of Z(s) bracketed by three neighbouring points.
+
+    Brent's minimiser on Z brackets it, to about sqrt(eps) of s (Z is flat there); the fit of
+    :func:`_fitted_fold` then locates it to the accuracy of Z.
+    """
     sign = -1.0 if maximum else 1.0
     seed = mid.solution if mid.branch == "contact" else None
 
@@ -214,7 +223,32 @@ def _fold(curve, left, mid, right, maximum):
         return sign * curve.position(curve.point_at(s, seed))
 
     s, _ = minimise(z, left.s, right.s, xatol=1e-9 * max(abs(right.s), abs(left.s)))
-    return curve.point_at(s, seed)
+    return _fitted_fold(curve, curve.point_at(s, seed), seed)
+
+
+def _fitted_fold(curve, pt, seed):
+    """The fold near ``pt``, located by :func:`capbem.calculus.extremum.fitted_extremum`.
+
+    A BEM contact point: by ``continuation.located_extremum`` on its own mesh at the degree it answered
+    at, with the estimate of the fold's state measured against the finer level's fold. A bridge point
+    (explicit, to rounding) or an interpolated contact state (a fit's, ``contact_at``): on its own
+    values, with no estimate to add.
+    """
+    sol = pt.solution
+    if pt.branch == "bridge" or not isinstance(sol, Solution) or curve.contact_at is not None:
+        s, _, _ = fitted_extremum(lambda x: (curve.position(curve.point_at(x, seed)), None), pt.s,
+                                  FIT_STEP * abs(pt.s))
+        return curve.point_at(s, seed)
+    c_index, q_index = QUANTITIES.index("c"), QUANTITIES.index("q")
+    near = dict(jacobian=sol.state.jacobian, mesh=sol.mesh)
+    fold = located_extremum(curve.problem, lambda v: _position(v[c_index], v[q_index], curve.stiffness), pt.s,
+                            False, sol.start(), near, sol.degree)
+    return _point_of(fold)
+
+
+def _position(c, q, stiffness):
+    """The control Z of (c, q): the approach c, or the spring's base position c + q/k."""
+    return c if stiffness is None else c + q / stiffness
 
 
 def _folds(curve, pts):

@@ -18,8 +18,9 @@ import numpy as np
 
 from capbem.calculus.roots import find_root, minimise
 from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium
-from capbem.equilibrium.ladder import QUANTITIES, initial_state, solve_at
-from capbem.equilibrium.rootsolve import root_solution
+from capbem.equilibrium.ladder import QUANTITIES, initial_state, level_estimates, solve_at
+from capbem.calculus.extremum import FIT_STEP, fitted_extremum
+from capbem.equilibrium.rootsolve import located_estimates, root_solution
 
 __all__ = ["Trace", "trace", "solve_at_radius", "find_pulloff", "bracketing_curve", "refine_pulloff", "equilibria_at_load",
            "default_range"]
@@ -177,9 +178,41 @@ def _pulloff_from(problem, sols, refine=True):
         return solve_at_radius(problem, math.exp(log_a), seed, **near).q
 
     best, _ = minimise(load, math.log(lo), math.log(hi), xatol=1e-7)
-    sol = solve_at_radius(problem, math.exp(best), seed)
-
+    degree = solve_at_radius(problem, math.exp(best), seed, **near).degree
+    q_index = QUANTITIES.index("q")
+    sol = located_extremum(problem, lambda v: v[q_index], best, True, seed, near, degree)
     return dataclasses.replace(sol, stable=None), False
+
+
+def located_extremum(problem, control, x0, in_log, seed, near, degree):
+    """The extremum of ``control`` along the curve near x = x0, located on one discretisation: a Solution.
+
+    ``control(values)`` maps the quantities (a, b, p0, c, q, F_a) to the function whose extremum is
+    sought (q at the pull-off, the control Z at a fold); x is log a (``in_log``) or a. On the mesh of
+    ``near`` at the explicit ``degree`` every solve gives that level and the finer one that measures
+    it, and :func:`capbem.calculus.extremum.fitted_extremum` locates the extremum of each. The answer
+    is the degree's state at its own extremum; its estimate is the ladder's measure of one level by
+    the next (``ladder.level_estimates``) taken between the two levels' extremum states, signed as
+    the discretisation moves them, with the fit's floor carried into every quantity that moves with a
+    (``rootsolve.located_estimates``).
+    """
+    fixed = problem.replace(numerics=dataclasses.replace(problem.numerics, degree=degree))
+    radius = math.exp if in_log else float
+
+    def solve(x):
+        return solve_at_radius(fixed, radius(x), seed, **near)
+
+    def controls(x):
+        sol = solve(x)
+        return control(sol.levels[-1]), control(sol.levels[0])
+
+    x, x_fine, floor = fitted_extremum(controls, x0, FIT_STEP if in_log else FIT_STEP * abs(x0))
+    sol = solve(x)
+    finer = np.asarray(solve(x_fine).levels[0], dtype=float)  # the finer level at its own extremum
+    answer = np.asarray(sol.levels[-1], dtype=float)
+    est = dict(zip(QUANTITIES, map(float, level_estimates((finer, answer), sol.error_scales()))))
+    est = located_estimates(sol, est, floor if in_log else floor / x)
+    return dataclasses.replace(sol, error_estimate=est, levels=(tuple(finer), tuple(answer)))
 
 
 def find_pulloff(problem, lo=None, hi=None, points=40):

@@ -15,7 +15,7 @@ import numpy as np
 from capbem.equilibrium.ladder import QUANTITIES, derivatives_at, level_estimates, solve_at
 from capbem.equilibrium.residuals import check_residuals
 
-__all__ = ["root_solution"]
+__all__ = ["root_solution", "located_estimates"]
 
 _TARGET_STEPS = 4  # Newton steps in a onto the control's value (load or approach), at most
 
@@ -48,6 +48,22 @@ def root_solution(problem, sol, stable, control="Q", stiffness=None):
         full = solve_at(prob, full.start(), check=False, stability=False)
         prob, full, est = _onto_target(problem, prob, full, control, stiffness)
     return dataclasses.replace(full, stable=stable, error_estimate=est, residuals=check_residuals(prob, full.state))
+
+
+def located_estimates(sol, est, da):
+    """The error estimates ``est`` of ``sol`` with its contact radius located to ``da`` (relative) besides.
+
+    An extremum (the pull-off, a fold of a force curve) is located by a search, not fixed by a control:
+    a radius off by da moves each quantity X that moves with a by |dX/da| da a, on top of its
+    estimate, and a itself by da. The slopes are those of a root (:func:`_slopes`).
+    """
+    slopes = _slopes(sol.problem, sol, {})
+    est = dict(est)
+    est["a"] = est.get("a", 0.0) + da
+    scales = dict(zip(QUANTITIES, sol.error_scales()))
+    for name, slope in slopes.items():
+        est[name] = est[name] + abs(slope) * da * sol.a / max(scales[name], 1e-300)
+    return est
 
 
 def _onto_target(problem, prob, full, control, stiffness):

@@ -12,6 +12,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy import special
 
+from capbem.calculus.extremum import FIT_STEP, fitted_extremum
 from capbem.calculus.roots import find_root, minimise
 from capbem.errors import ConvergenceError, NoEquilibrium
 from capbem.series import terms
@@ -163,7 +164,8 @@ def _grid_with_extrema(n, K, V, approach):
             # a local minimum (sign 1) or maximum (sign -1) standing clear of rounding noise
             if sign * left >= 0 and sign * right >= 0 and max(sign * left, sign * right) > 10.0 * tol[i]:
                 t, _ = minimise(lambda t: sign * load_at(t), _T_GRID[i - 1], _T_GRID[i + 1], xatol=1e-14)
-                extrema.append(t)
+                # the minimiser stops ~sqrt(eps) from the extremum, where Q is flat: the fit locates it
+                extrema.append(fitted_extremum(lambda x: (load_at(x), None), t, FIT_STEP)[0])
     t_grid = np.union1d(_T_GRID, extrema)
     q, tol = _load_and_rounding(n, K, V, special.expit(t_grid), approach)
     return t_grid, q, tol, load_at
