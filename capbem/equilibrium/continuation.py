@@ -16,14 +16,14 @@ import math
 
 import numpy as np
 
+from capbem.calculus.extremum import FIT_STEP, fitted_extremum
 from capbem.calculus.roots import find_root, minimise
 from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium
 from capbem.equilibrium.ladder import QUANTITIES, initial_state, level_estimates, solve_at
-from capbem.calculus.extremum import FIT_STEP, fitted_extremum
 from capbem.equilibrium.rootsolve import located_estimates, root_solution
 
-__all__ = ["Trace", "trace", "solve_at_radius", "find_pulloff", "bracketing_curve", "refine_pulloff", "equilibria_at_load",
-           "default_range"]
+__all__ = ["Trace", "trace", "solve_at_radius", "find_pulloff", "bracketing_curve", "refine_pulloff",
+           "equilibria_at_load", "default_range", "located_extremum"]
 
 _STRIDE = 2  # a load control's bracketing curve traces every other point of its grid first
 
@@ -266,8 +266,12 @@ def _bracketing(coarse, Q, points, stride):
 def refine_pulloff(problem, curve):
     """The curve with its pull-off re-located at the tolerance of ``problem`` (if it was coarser)."""
     pull = curve.pulloff
+    # refined at this tolerance already: its location's floor (located_extremum) may keep the estimate of
+    # a above a tight tol, which another refinement would not change
+    refined_here = (pull is not None and pull.problem is not None
+                    and pull.problem.numerics.tol <= problem.numerics.tol)
     if pull is None or curve.pulloff_at_vanishing_contact or (
-            curve.pulloff_refined and (not pull.error_estimate
+            curve.pulloff_refined and (refined_here or not pull.error_estimate
                                        or max(pull.error_estimate.values()) <= problem.numerics.tol)):
         return curve
     sols = list(curve.solutions)
