@@ -122,7 +122,9 @@ def stable_solution(problem, curve=None):
     return max(stable, key=lambda s: s.a)
 
 
-_SHARED = {}  # repr(the problem at its load axis' largest load) -> its bracketing curve, the newest _SHARED_MAX
+# repr(the problem at its load axis' largest load) -> [its bracketing curve, the same with its pull-off
+# refined, once a point near it asked], the newest _SHARED_MAX
+_SHARED = {}
 _SHARED_MAX = 32
 
 
@@ -133,9 +135,10 @@ def _shared_curve(scene, x, y, outer_deformation):
     only in its load. Its segments do not depend on the load, so each point's own
     curve is its beginning, and each point's roots are the ones it would find alone
     (:func:`capbem.equilibrium.continuation.bracketing_curve`). A curve that breaks
-    off is not shared, since a point's own curve is then traced again on the full grid.
+    off is not shared, since a point's own curve is then traced again on the full grid. A point whose load
+    comes near the curve's pull-off gets the curve with its pull-off refined, refined once for them all.
     """
-    from capbem.equilibrium.continuation import bracketing_curve
+    from capbem.equilibrium.continuation import bracketing_curve, near_pulloff, refine_pulloff
 
     axis = next((name for name, ax in (("x", scene.map.x), ("y", scene.map.y))
                  if ax.quantity == scene_key(scene.units, "Q")), None)
@@ -150,9 +153,17 @@ def _shared_curve(scene, x, y, outer_deformation):
     if key not in _SHARED:
         if len(_SHARED) >= _SHARED_MAX:
             del _SHARED[next(iter(_SHARED))]
-        _SHARED[key] = bracketing_curve(problem, retrace=False)
-    curve = _SHARED[key]
-    return curve if curve.complete else None
+        _SHARED[key] = [bracketing_curve(problem, retrace=False), None]
+    shared = _SHARED[key]
+    curve = shared[0]
+    if not curve.complete:
+        return None
+    if near_pulloff(curve, _point(scene, x, y)[0].value):
+        # the point needs the pull-off refined (equilibria_at_load would refine it alone): once per curve
+        if shared[1] is None:
+            shared[1] = refine_pulloff(problem, curve)
+        curve = shared[1]
+    return curve
 
 
 def _pulloff(problem):

@@ -213,8 +213,8 @@ def _refined(problem, pts, stiffness, samples, contact_at=_contact_point):
 def _fold(curve, left, mid, right, maximum):
     """Refine an extremum of Z(s) bracketed by three neighbouring points.
 
-    Brent's minimiser on Z brackets it, to about sqrt(eps) of s (Z is flat there); the fit of
-    :func:`_fitted_fold` then locates it to the accuracy of Z.
+    Brent's minimiser on Z brackets it to FIT_STEP of s (it could not go below ~sqrt(eps): Z is flat
+    there); the fit of :func:`_fitted_fold` then locates it to the accuracy of Z.
     """
     sign = -1.0 if maximum else 1.0
     seed = mid.solution if mid.branch == "contact" else None
@@ -222,7 +222,8 @@ def _fold(curve, left, mid, right, maximum):
     def z(s):
         return sign * curve.position(curve.point_at(s, seed))
 
-    s, _ = minimise(z, left.s, right.s, xatol=1e-9 * max(abs(right.s), abs(left.s)))
+    # the minimiser only brackets the fold for the fit, whose stencil spans +-4 FIT_STEP |s|
+    s, _ = minimise(z, left.s, right.s, xatol=FIT_STEP * max(abs(right.s), abs(left.s)))
     return _fitted_fold(curve, curve.point_at(s, seed), seed)
 
 

@@ -23,7 +23,7 @@ from capbem.equilibrium.ladder import QUANTITIES, initial_state, level_estimates
 from capbem.equilibrium.rootsolve import located_estimates, root_solution
 
 __all__ = ["Trace", "trace", "solve_at_radius", "find_pulloff", "bracketing_curve", "refine_pulloff",
-           "equilibria_at_load", "default_range", "located_extremum"]
+           "equilibria_at_load", "default_range", "located_extremum", "near_pulloff"]
 
 _STRIDE = 2  # a load control's bracketing curve traces every other point of its grid first
 
@@ -174,11 +174,15 @@ def _pulloff_from(problem, sols, refine=True):
     seed = sols[i].start()
     near = dict(jacobian=sols[i].state.jacobian, mesh=sols[i].mesh)  # the search shares one discretisation
 
-    def load(log_a):
-        return solve_at_radius(problem, math.exp(log_a), seed, **near).q
+    last = []
 
-    best, _ = minimise(load, math.log(lo), math.log(hi), xatol=1e-7)
-    degree = solve_at_radius(problem, math.exp(best), seed, **near).degree
+    def load(log_a):
+        last[:] = [solve_at_radius(problem, math.exp(log_a), seed, **near)]
+        return last[0].q
+
+    # the minimiser only brackets the minimum for the fit, whose stencil spans +-4 FIT_STEP
+    best, _ = minimise(load, math.log(lo), math.log(hi), xatol=FIT_STEP)
+    degree = last[0].degree
     q_index = QUANTITIES.index("q")
     sol = located_extremum(problem, lambda v: v[q_index], best, True, seed, near, degree)
     return dataclasses.replace(sol, stable=None), False
@@ -290,7 +294,7 @@ def equilibria_at_load(problem, curve=None, points=24):
     Q = problem.value
     if curve is None:
         curve = bracketing_curve(problem, points)
-    if _near_pulloff(curve, Q):
+    if near_pulloff(curve, Q):
         # near the pull-off its coarse value decides: refine it at the full tolerance
         curve = refine_pulloff(problem, curve)
     sols = list(curve.solutions)
@@ -336,7 +340,7 @@ def equilibria_at_load(problem, curve=None, points=24):
     return sorted(out, key=lambda s: s.a)
 
 
-def _near_pulloff(curve, Q):
+def near_pulloff(curve, Q):
     """Whether the load Q comes near the lowest load of the curve, where only the refined pull-off decides.
 
     An unrefined pull-off is the lowest traced point i; the true minimum lies
