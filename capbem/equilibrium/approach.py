@@ -23,10 +23,10 @@ import math
 
 import numpy as np
 
+from capbem.calculus.extremum import FIT_STEP, fitted_extremum
 from capbem.calculus.roots import find_root, minimise
 from capbem.errors import NoEquilibrium
 from capbem.equilibrium.bridge import bridge_at_radius, touchdown
-from capbem.calculus.extremum import FIT_STEP, fitted_extremum
 from capbem.equilibrium.continuation import located_extremum, solve_at_radius
 from capbem.equilibrium.rootsolve import root_solution
 from capbem.equilibrium.ladder import QUANTITIES, Solution
