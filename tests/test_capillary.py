@@ -112,6 +112,25 @@ def test_pulloff_matches_series(n):
         assert est[name] <= 10.0 * true + 1e-10  # and not far above; the fit's floor ~2e-11 to 1e-10
 
 
+def test_a_pulloff_refined_for_its_load_alone_says_so_and_is_located_when_asked():
+    # equilibria_at_load refines only the pull-off's load (its roots need no more): its radius, Brent's,
+    # is not located, and every estimate but q's is infinite. A caller that reports it locates it, with a
+    # finite estimate that the series' pull-off meets (test_pulloff_matches_series)
+    from capbem.equilibrium.continuation import bracketing_curve, refine_pulloff
+
+    prob = Problem(PowerProfile(2), "Q", 0.0, K=K, V=V)
+    coarse = bracketing_curve(prob)
+    loaded = refine_pulloff(prob, coarse, locate=False)
+    est = loaded.pulloff.error_estimate
+    assert math.isinf(est["a"]) and math.isinf(est["c"]) and est["q"] <= prob.numerics.tol
+    assert refine_pulloff(prob, loaded, locate=False) is loaded  # refined at this tol: not again
+    located = refine_pulloff(prob, loaded)
+    ref = analytic.pulloff(2, K, V)
+    assert abs(located.pulloff.a / ref.alpha - 1.0) <= located.pulloff.error_estimate["a"] + 1e-10
+    # the two loads: each within its estimate (<= tol of q's scale, |q_dry| + |p0 q_p|, a few |q| here)
+    assert located.pulloff.q == pytest.approx(loaded.pulloff.q, rel=10 * prob.numerics.tol)
+
+
 @pytest.mark.parametrize("n", [1, 2])
 def test_both_roots_in_the_non_unique_range(n):
     ref_pull = analytic.pulloff(n, K, V)

@@ -161,7 +161,7 @@ def _shared_curve(scene, x, y, outer_deformation):
     if near_pulloff(curve, _point(scene, x, y)[0].value):
         # the point needs the pull-off refined (equilibria_at_load would refine it alone): once per curve
         if shared[1] is None:
-            shared[1] = refine_pulloff(problem, curve)
+            shared[1] = refine_pulloff(problem, curve, locate=False)  # its load decides; a map records no radius
         curve = shared[1]
     return curve
 

@@ -43,6 +43,8 @@ class Trace:
     pulloff_at_vanishing_contact: bool = False
     error: object = None
     pulloff_refined: bool = True
+    # whether a refined pull-off's radius is located (located_extremum) or only its load is refined
+    pulloff_located: bool = True
 
 
 def solve_at_radius(problem, a, start=None, stability=False, jacobian=None, mesh=None, polish=True,
@@ -160,8 +162,14 @@ def _broken(problem, sols, a, exc):
     return Trace(tuple(sols), pull, False, message, error=exc)
 
 
-def _pulloff_from(problem, sols, refine=True):
-    """Refine the minimum of q over the traced points; (Solution, at_vanishing_contact)."""
+def _pulloff_from(problem, sols, refine=True, locate=True):
+    """Refine the minimum of q over the traced points; (Solution, at_vanishing_contact).
+
+    ``locate=False`` refines the load alone, for a search that needs only the pull-off force (the roots
+    at a load): Brent's minimiser, whose radius is ~sqrt(eps) from the minimum, where q is flat to
+    rounding; that radius is not located, and the estimates of a and of what moves with it are
+    infinite.
+    """
     if not sols:
         return None, False
     q = np.array([s.q for s in sols])
@@ -180,6 +188,11 @@ def _pulloff_from(problem, sols, refine=True):
         last[:] = [solve_at_radius(problem, math.exp(log_a), seed, **near)]
         return last[0].q
 
+    if not locate:
+        best, _ = minimise(load, math.log(lo), math.log(hi), xatol=1e-7)
+        sol = solve_at_radius(problem, math.exp(best), seed)
+        unresolved = {k: (v if k == "q" else math.inf) for k, v in sol.error_estimate.items()}
+        return dataclasses.replace(sol, stable=None, error_estimate=unresolved), False
     # the minimiser only brackets the minimum for the fit, whose stencil spans +-4 FIT_STEP
     best, _ = minimise(load, math.log(lo), math.log(hi), xatol=FIT_STEP)
     degree = last[0].degree
@@ -267,21 +280,25 @@ def _bracketing(coarse, Q, points, stride):
     return curve
 
 
-def refine_pulloff(problem, curve):
-    """The curve with its pull-off re-located at the tolerance of ``problem`` (if it was coarser)."""
+def refine_pulloff(problem, curve, locate=True):
+    """The curve with its pull-off re-located at the tolerance of ``problem`` (if it was coarser).
+
+    ``locate=False``: its load refined alone (:func:`_pulloff_from`), for the roots at a load, which
+    need no more; a curve whose pull-off is reported needs it located.
+    """
     pull = curve.pulloff
     # refined at this tolerance already: its location's floor (located_extremum) may keep the estimate of
     # a above a tight tol, which another refinement would not change
     refined_here = (pull is not None and pull.problem is not None
                     and pull.problem.numerics.tol <= problem.numerics.tol)
     if pull is None or curve.pulloff_at_vanishing_contact or (
-            curve.pulloff_refined and (refined_here or not pull.error_estimate
-                                       or max(pull.error_estimate.values()) <= problem.numerics.tol)):
+            curve.pulloff_refined and (curve.pulloff_located or not locate)
+            and (refined_here or max(pull.error_estimate.values(), default=0.0) <= problem.numerics.tol)):
         return curve
     sols = list(curve.solutions)
     i = min(range(len(sols)), key=lambda k: abs(sols[k].a - pull.a))
-    return dataclasses.replace(curve, pulloff=_pulloff_from(problem, sols[max(i - 1, 0):i + 2])[0],
-                               pulloff_refined=True)
+    return dataclasses.replace(curve, pulloff=_pulloff_from(problem, sols[max(i - 1, 0):i + 2], locate=locate)[0],
+                               pulloff_refined=True, pulloff_located=locate)
 
 
 def equilibria_at_load(problem, curve=None, points=24):
@@ -295,8 +312,9 @@ def equilibria_at_load(problem, curve=None, points=24):
     if curve is None:
         curve = bracketing_curve(problem, points)
     if near_pulloff(curve, Q):
-        # near the pull-off its coarse value decides: refine it at the full tolerance
-        curve = refine_pulloff(problem, curve)
+        # near the pull-off its coarse value decides: refine it at the full tolerance (its load: the roots
+        # need no more, and the curve is not returned)
+        curve = refine_pulloff(problem, curve, locate=False)
     sols = list(curve.solutions)
     if not sols:
         if curve.error is not None:
