@@ -172,13 +172,9 @@ class Evaluator:
         prob = self.problem
         return int(prob.effects.meniscus) * (1 + int(prob.V is not None))
 
-    def residuals(self, a, delta, p0, aff=None):
-        """Relative residuals of the equations the control uses (an array), and the affine data."""
-        res, aff = self.residual_list(a, delta, p0, aff)
-        return np.array(res), aff
-
     def residual_list(self, a, delta, p0, aff=None):
-        """As :meth:`residuals`, the residuals as a list of floats (Newton's loop works on plain floats)."""
+        """Relative residuals of the equations the control uses, as a list of floats (Newton's loop and the
+        stability slopes work on plain floats), and the affine data."""
         prob = self.problem
         aff = aff or self.affine(a, delta)
         res = []

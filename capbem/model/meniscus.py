@@ -190,8 +190,9 @@ def simplified_contact_radius(problem, g):
 
     lo, hi = math.log(1e-12), math.log(min(1e6, prof.r_max * g * 0.999))
     with np.errstate(all="ignore"):
-        if resid(lo) * resid(hi) > 0:
+        r_lo, r_hi = resid(lo), resid(hi)
+        if r_lo * r_hi > 0:
             raise NoEquilibrium(f"no contact radius fits gamma = {g} with the rigid gap")
-        a = math.exp(_root(resid, lo, hi, 1e-14, f"the rigid-gap contact radius at gamma = {g}"))
+        a = math.exp(_root(resid, lo, hi, 1e-14, f"the rigid-gap contact radius at gamma = {g}", r_lo, r_hi))
     p0 = problem.P0 if problem.P0 is not None else rigid_laplace_pressure(problem, a, a / g)
     return a, p0
