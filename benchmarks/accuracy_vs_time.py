@@ -110,7 +110,7 @@ def _evaluation():
 
 
 def _load_control():
-    from capbem.equilibrium.continuation import equilibria_at_load
+    from capbem.equilibrium.loadroots import equilibria_at_load
 
     _fresh_operators()
     prob = Problem(PowerProfile(2), "Q", 0.0, K=K, V=V, numerics=Numerics(tol=1e-6))

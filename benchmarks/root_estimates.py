@@ -28,7 +28,7 @@ import argparse
 import numpy as np
 
 from capbem.equilibrium.approach import equilibria_at_approach
-from capbem.equilibrium.continuation import equilibria_at_load
+from capbem.equilibrium.loadroots import equilibria_at_load
 from capbem.equilibrium.ladder import QUANTITIES
 from capbem.errors import CapbemError
 from capbem.model.problem import Numerics, Problem

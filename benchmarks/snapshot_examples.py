@@ -49,7 +49,8 @@ LOADS = {"Q", "q", "Fa", "fa", "force", "pulloff", "pulloff_force", "dissipated_
 PULLOFF_XATOL = 1e-7
 DIAGNOSTICS = {"error_estimate", "residuals", "iterations", "degree", "rings", "history", "evaluations",
                "seconds", "table_seconds", "elapsed_s", "table_error", "quadrature_error", "table_nodes",
-               "table_midpoints", "table_kind", "family_nodes", "family_m_range", "family_seconds", "family_error"}
+               "table_midpoints", "table_kind", "family_nodes", "family_m_range", "family_seconds", "family_error",
+               "c_error", "q_error"}
 #: A rough surface's numbers come from asperity tables whose measured error is at most 1e-6 (docs/rough.md).
 ROUGH_TABLE_TOL = 1e-6
 

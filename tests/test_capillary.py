@@ -16,7 +16,8 @@ import numpy as np
 import pytest
 
 from capbem.series import equilibria as analytic
-from capbem.equilibrium.continuation import equilibria_at_load, trace
+from capbem.equilibrium.continuation import trace
+from capbem.equilibrium.loadroots import equilibria_at_load
 from capbem.errors import NoEquilibrium
 from capbem.model.problem import Effects, Numerics, Problem
 from capbem.model.profiles import PolynomialProfile, PowerProfile, SphereProfile

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from capbem.series import equilibria as analytic
-from capbem.equilibrium.continuation import equilibria_at_load
+from capbem.equilibrium.loadroots import equilibria_at_load
 from capbem.model.problem import Numerics, Problem
 from capbem.model.profiles import PowerProfile
 from capbem.equilibrium.ladder import QUANTITIES, initial_state, solve_at

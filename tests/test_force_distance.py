@@ -16,7 +16,8 @@ from capbem.apps.cli import main
 from capbem.equilibrium import approach as ap
 from capbem.equilibrium import bridge as br
 from capbem.equilibrium import path as pa
-from capbem.equilibrium.continuation import equilibria_at_load, solve_at_radius
+from capbem.equilibrium.continuation import solve_at_radius
+from capbem.equilibrium.loadroots import equilibria_at_load
 from capbem.errors import NoEquilibrium
 from capbem.model.problem import Effects, Numerics, Problem
 from capbem.model.profiles import PowerProfile
@@ -79,6 +80,51 @@ def test_bridge_at_radius_is_the_reference_elastic_bridge(n, liq, frac):
     assert rel(math.pi * (b ** (2 * n + 2) / (n + 1) + D * b * b - 16 * p0 * b**3 / 3), st.volume) < 1e-12
     b, p0, q = ref.elastic_bridge(D, K=K0, n=n, **liquid)
     assert rel(st.b, b) < 1e-12 and rel(st.p0, p0) < 1e-12 and rel(st.q, q) < 1e-12
+
+
+def _decimal_bridge(b, K, n, V=None, P0=None):
+    """The elastic bridge of radius b on f = r**(2n) from the closed model equations in 50-digit decimals.
+
+    Laplace p0 (b**(2n) - c - 4 p0 b) = 2 K and volume pi (b**(2n+2)/(n+1) - c b**2 - 16 p0 b**3/3) = V
+    (reference/bridge.py docstring; U(b) = 4 b, L_V = 16 pi/3), the fixed-V quadratic beta p0**2 + G p0 - 2K = 0
+    solved in closed form: the exact model at the float inputs b, K, V, P0, to 1e-48.
+    """
+    from decimal import Decimal, localcontext
+
+    with localcontext() as ctx:
+        ctx.prec = 50
+        pi = Decimal("3.14159265358979323846264338327950288419716939937510")
+        b, w = Decimal(b), 2 * Decimal(K)
+        f_b, f_vol = b ** (2 * n), b ** (2 * n + 2) / (n + 1)  # f(b) and int_0^b 2 r f dr
+        if P0 is not None:
+            p0 = Decimal(P0)
+            c = f_b - 4 * b * p0 - w / p0
+            out = dict(p0=p0, c=c, volume=pi * (f_vol - c * b * b - 16 * p0 * b ** 3 / 3))
+        else:
+            V = Decimal(V)
+            G, beta = f_b - f_vol / (b * b) + V / (pi * b * b), 16 * b / 3 - 4 * b
+            p0 = 2 * w / (G + (G * G + 4 * beta * w).sqrt())
+            out = dict(p0=p0, c=f_vol / (b * b) - 16 * p0 * b / 3 - V / (pi * b * b), volume=V)
+        out["q"] = -p0 * pi * b * b
+        return out
+
+
+@pytest.mark.parametrize("n, liq", [(1, "V"), (1, "P0"), (2, "V"), (2, "P0")])
+def test_bridge_errors_bound_the_rounding(n, liq):
+    # reference: the closed model in 50-digit decimals (_decimal_bridge). A bridge state is explicit in b,
+    # so its error is rounding alone; bridge_errors must bound it (measured: by 2.7x to 500x, median 15x)
+    # and stay near rounding (below 1e-12 of each quantity's magnitude here; c, a difference of volumes
+    # that nearly cancel at the touch-down, reaches 2.7e-14)
+    liquid = {"V": V0} if liq == "V" else {"P0": P00}
+    p = prob(n=n, K=K0, **liquid)
+    td = br.touchdown(p)
+    for frac in (1 - 1e-7, 1 - 1e-3, 0.9, 0.5, 0.2, 0.05):
+        st = br.bridge_at_radius(p, frac * td.b)
+        est = br.bridge_errors(p, st)
+        for name, exact in _decimal_bridge(st.b, K0, n, **liquid).items():
+            true = abs(float(type(exact)(getattr(st, name)) - exact))
+            assert true <= est[name], (frac, name, true, est[name])
+            assert est[name] <= 1e-12 * abs(getattr(st, name))
 
 
 # ------------------------------------------------------------------ 3. the rigid limit
@@ -197,7 +243,7 @@ def test_stiff_spring_is_approach_control(Z):
 
 @pytest.mark.parametrize("Q", [-5.99e-6, 1e-5])
 def test_soft_spring_is_load_control(Q):
-    # reference: load control, continuation.equilibria_at_load (contact roots; load control has no bridge)
+    # reference: load control, loadroots.equilibria_at_load (contact roots; load control has no bridge)
     k = 1e-9
     load = equilibria_at_load(prob(control="Q", value=Q, K=K0, P0=P00))
     p = prob(K=K0, P0=P00, value=load[0].c + Q / k, stiffness=k)
@@ -519,3 +565,44 @@ def test_a_fold_lies_within_its_estimate(tol):
         assert true <= est[name] + 1e-12
         assert est[name] <= 10.0 * true + 1e-12
     assert est["a"] <= tol
+
+
+def test_the_contact_rows_lie_within_their_estimates():
+    # reference: a degree-20 solve at each contact row's radius on the row's own mesh (a convergence study:
+    # the levels converge geometrically in the degree, tests/test_convergence.py). A row reports absolute
+    # errors of c and q (CurvePoint.errors); each must bound the row's true error, and not by more than 10x
+    # (measured on examples/afm_force_distance.toml at tol 1e-6: 1.1x to 2.6x). The fold is excluded: its
+    # state is located, and its estimate is of the fold, not of the state at its radius (the test above)
+    import dataclasses
+
+    from capbem.api.run import sweep
+    from capbem.scene.scene import load_scene
+
+    scene = load_scene("examples/afm_force_distance.toml")
+    scene = dataclasses.replace(scene, numerics=dataclasses.replace(scene.numerics, tol=1e-6))
+    result = sweep(scene)
+    fd = result.curve
+    fine = fd.curve.problem.replace(numerics=Numerics(degree=20))
+    folds = {id(f) for f in fd.curve.folds}
+    points = list({id(r.point): r.point for r in fd.rows if r.point is not None and r.point.branch == "contact"
+                   and id(r.point) not in folds}.values())
+    assert len(points) > 40
+    for pt in points[::6]:
+        sol = pt.solution
+        ref_state = solve_at_radius(fine, pt.a, sol.start(), mesh=sol.mesh)
+        scales = dict(zip(("a", "b", "p0", "c", "q", "fa"), ref_state.error_scales()))
+        for name in ("c", "q"):
+            true = abs(getattr(pt, name) - getattr(ref_state, name))
+            floor = 1e-12 * scales[name]  # the reference's own rounding
+            assert true <= pt.errors[name] + floor
+            assert pt.errors[name] <= 10.0 * true + floor
+            assert pt.errors[name] <= 1e-6 * scales[name]
+    # the written rows carry them, in the scene's units; a free punch's are 0
+    rows = result.rows()
+    assert all(r["c_error"] == 0.0 and r["q_error"] == 0.0 for r in rows if r["branch"] == "none")
+    unit = {k: scene.scaling.from_paper(kind, 1.0) for k, kind in (("c", "length"), ("q", "force"))}
+    for row, r in zip(fd.rows, rows):
+        if row.point is not None:
+            for name in ("c", "q"):
+                assert r[f"{name}_error"] == pytest.approx(row.point.errors[name] * unit[name], rel=1e-14)
+                assert r[f"{name}_error"] > 0.0

@@ -10,7 +10,9 @@ import math
 
 from hypothesis import given, settings, strategies as st
 
-from capbem.equilibrium.continuation import default_range, equilibria_at_load
+from capbem.equilibrium.continuation import default_range
+
+from capbem.equilibrium.loadroots import equilibria_at_load
 from capbem.model.problem import Effects, Problem
 from capbem.model.profiles import PowerProfile
 from capbem.equilibrium.ladder import gamma_start, initial_state, solve_at
@@ -87,18 +89,20 @@ entries = st.floats(min_value=-1e3, max_value=1e3, allow_nan=False)
 @settings(max_examples=200, deadline=None, derandomize=True)
 @given(st.sampled_from([2, 3]), st.lists(entries, min_size=12, max_size=12))
 def test_newtons_step_solve_agrees_with_lapack(n, values):
-    # newton._gauss_solve (partial pivoting; the 2 x 2 system written out) against numpy's LAPACK gesv, to
-    # the rounding that the conditioning allows; None exactly where the matrix is singular in floating point
+    # steps.gauss_solve (partial pivoting; the 2 x 2 system written out) against numpy's LAPACK gesv, to
+    # the rounding that the conditioning allows; None where the matrix is singular in floating point, or a
+    # non-finite y where a subnormal pivot overflows it (hypothesis found [[2, 1.1e-308, 0], [0, 0, 1],
+    # [1, 0, 0]] -> [inf, -inf, 0]): steps.newton_step rejects both alike, and both only for cond >= 1e12
     import numpy as np
 
-    from capbem.equilibrium.newton import _gauss_solve
+    from capbem.equilibrium.steps import all_finite, gauss_solve
 
     J = [values[i * n:(i + 1) * n] for i in range(n)]
     b = values[9:9 + n]
-    y = _gauss_solve(J, b)
+    y = gauss_solve(J, b)
     A = np.array(J)
     cond = np.linalg.cond(A)
-    if y is None:
+    if y is None or not all_finite(y):
         assert not cond < 1e12
         return
     if cond < 1e8:

@@ -19,7 +19,8 @@ import math
 
 from capbem.api.result import THIN_GAP_LIMIT, QuantitySweep
 from capbem.calculus.roots import find_root
-from capbem.equilibrium.continuation import equilibria_at_load, find_pulloff
+from capbem.equilibrium.continuation import find_pulloff
+from capbem.equilibrium.loadroots import equilibria_at_load
 from capbem.errors import CapbemError
 from capbem.scene.quantities import rigid_sphere_radius
 

@@ -146,10 +146,17 @@ class ForceCurve:
             vals = {name: self._convert(kind, v) for (name, kind), v in
                     zip(FORCE_COLUMNS, _row_values(row).values())}
             ratio = row.point.thin_gap_ratio if row.point is not None else 0.0
+            vals.update(self._errors(row.point))
             vals.update(branch=row.branch, stable=row.stable, direction=row.direction,
                         thin_gap_ratio=float(ratio), thin_gap_ok=bool(ratio <= THIN_GAP_LIMIT))
             out.append(vals)
         return out
+
+    def _errors(self, pt):
+        """The row's absolute error estimates of c and q (``CurvePoint.errors``): a free punch's are 0."""
+        if pt is None:
+            return {"c_error": 0.0, "q_error": 0.0}
+        return {f"{k}_error": self._convert(kind, pt.errors[k]) for k, kind in (("c", "length"), ("q", "force"))}
 
     def _state(self, pt, position):
         if pt is None:

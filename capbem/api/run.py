@@ -11,7 +11,9 @@ import time
 
 import numpy as np
 
-from capbem.equilibrium.continuation import bracketing_curve, equilibria_at_load, refine_pulloff, trace
+from capbem.equilibrium.continuation import bracketing_curve, refine_pulloff, trace
+
+from capbem.equilibrium.loadroots import equilibria_at_load
 from capbem.errors import NoEquilibrium, SceneError
 from capbem.model.profiles import PowerProfile
 from capbem.api.result import Curve, ForceCurve, Result

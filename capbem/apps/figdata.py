@@ -13,7 +13,9 @@ import math
 
 import numpy as np
 
-from capbem.equilibrium.continuation import default_range, equilibria_at_load, trace as bem_trace
+from capbem.equilibrium.continuation import default_range, trace as bem_trace
+
+from capbem.equilibrium.loadroots import equilibria_at_load
 from capbem.errors import ConvergenceError
 from capbem.model.problem import Effects, Numerics, Problem
 from capbem.model.profiles import PowerProfile

@@ -110,7 +110,7 @@ def stable_solution(problem, curve=None):
     ``curve``: a bracketing curve of the same problem traced to this load or a larger one (:func:`_shared_curve`).
     """
     from capbem.api.run import bem_solutions
-    from capbem.equilibrium.continuation import equilibria_at_load
+    from capbem.equilibrium.loadroots import equilibria_at_load
 
     sols = bem_solutions(problem) if curve is None else equilibria_at_load(problem, curve)
     if problem.control != "Q":
@@ -138,7 +138,8 @@ def _shared_curve(scene, x, y, outer_deformation):
     off is not shared, since a point's own curve is then traced again on the full grid. A point whose load
     comes near the curve's pull-off gets the curve with its pull-off refined, refined once for them all.
     """
-    from capbem.equilibrium.continuation import bracketing_curve, near_pulloff, refine_pulloff
+    from capbem.equilibrium.continuation import bracketing_curve, refine_pulloff
+    from capbem.equilibrium.loadroots import near_pulloff
 
     axis = next((name for name, ax in (("x", scene.map.x), ("y", scene.map.y))
                  if ax.quantity == scene_key(scene.units, "Q")), None)

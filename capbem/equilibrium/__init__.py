@@ -1,10 +1,10 @@
 """Nonlinear equilibria: Newton on (a, b, p0), the degree ladder, stability, continuation, force-distance.
 
 Owns the residuals of (1.2), (1.6), (1.7) on one discretisation and their
-damped Newton loop (``newton``), the ladder of rising degree with its error
+damped Newton loop (``newton``, with its step on plain floats in ``steps``), the ladder of rising degree with its error
 estimate and the ``Solution`` it returns (``ladder``), the independent residual
-re-check (``residuals``), dq/da and its sign (``stability``), load curves, all
-roots at a load and the pull-off (``continuation``), the final solve at a root
+re-check (``residuals``), dq/da and its sign (``stability``), load curves and the
+pull-off (``continuation``), all roots at a load (``loadroots``), the final solve at a root
 of a control with its error carried into the radius (``rootsolve``), the
 separated liquid bridge (``bridge``), the bridge and contact branches as one
 force-approach curve with approach and spring controls (``approach``) and the

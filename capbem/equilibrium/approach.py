@@ -26,7 +26,7 @@ import numpy as np
 from capbem.calculus.extremum import FIT_STEP, fitted_extremum
 from capbem.calculus.roots import find_root, minimise
 from capbem.errors import NoEquilibrium
-from capbem.equilibrium.bridge import bridge_at_radius, touchdown
+from capbem.equilibrium.bridge import bridge_at_radius, bridge_errors, touchdown
 from capbem.equilibrium.continuation import located_extremum, solve_at_radius
 from capbem.equilibrium.rootsolve import root_solution
 from capbem.equilibrium.ladder import QUANTITIES, Solution
@@ -50,6 +50,9 @@ class CurvePoint:
     h_b: float
     error_estimate: dict = field(default_factory=dict, compare=False)
     solution: object = field(default=None, repr=False, compare=False)
+    # absolute error estimates (a, b, p0, c, q, ...): a contact point's at its contact radius (its relative
+    # error_estimate times the scales it is relative to), a bridge point's the rounding of its closed forms
+    errors: dict = field(default_factory=dict, compare=False)
 
     @property
     def thin_gap_ratio(self):
@@ -76,7 +79,7 @@ def rupture_distance(problem):
 def _bridge_point(problem, b, b_touch):
     st = bridge_at_radius(problem, b)
     return CurvePoint(s=b - b_touch, branch="bridge", a=0.0, b=st.b, p0=st.p0, c=st.c, q=st.q,
-                      volume=st.volume, h_b=st.h_b, error_estimate={}, solution=st)
+                      volume=st.volume, h_b=st.h_b, error_estimate={}, solution=st, errors=bridge_errors(problem, st))
 
 
 def _contact_point(problem, a, seed=None):
@@ -85,8 +88,10 @@ def _contact_point(problem, a, seed=None):
 
 def _point_of(sol):
     """The contact CurvePoint of a Solution."""
+    errors = {k: sol.error_estimate[k] * float(s) for k, s in zip(QUANTITIES, sol.error_scales())}
     return CurvePoint(s=sol.a, branch="contact", a=sol.a, b=sol.b, p0=sol.p0, c=sol.c, q=sol.q,
-                      volume=sol.volume, h_b=sol.state.h_b, error_estimate=sol.error_estimate, solution=sol)
+                      volume=sol.volume, h_b=sol.state.h_b, error_estimate=sol.error_estimate, solution=sol,
+                      errors=errors)
 
 
 @dataclass(frozen=True)

@@ -31,7 +31,9 @@ from capbem.calculus.roots import find_root
 from capbem.errors import NoEquilibrium
 from capbem.model.meniscus import laplace_gap, rigid_volume
 
-__all__ = ["BridgeState", "bridge_at_radius", "touchdown", "lift_coefficients"]
+__all__ = ["BridgeState", "bridge_at_radius", "bridge_errors", "touchdown", "lift_coefficients"]
+
+_ROUNDING = 2.0 * np.finfo(float).eps  # per unit magnitude of a term of the closed forms (bridge_errors)
 
 
 @dataclass(frozen=True)
@@ -45,6 +47,7 @@ class BridgeState:
     volume: float
     h_b: float
     h_axis: float
+    rigid_volume: float = 0.0  # 2 pi int_0^b r f dr, kept for bridge_errors
 
     a = 0.0
 
@@ -91,7 +94,41 @@ def bridge_at_radius(problem, b):
     if not (h_b > 0 and math.isfinite(c)):
         raise NoEquilibrium(f"no liquid bridge of radius b = {b:.6g}: the gap at b would close")
     return BridgeState(b=b, p0=p0, c=c, q=-p0 * math.pi * b * b, volume=volume, h_b=h_b,
-                       h_axis=-c - u_axis * b * p0)
+                       h_axis=-c - u_axis * b * p0, rigid_volume=v_rigid)
+
+
+def bridge_errors(problem, st):
+    """Absolute error estimates of the bridge state ``st``: the rounding of its closed forms.
+
+    The state is explicit in b (no discretisation: b and a = 0 are exact), so its error is the
+    rounding of each sum, _ROUNDING times the sum of the magnitudes of its terms, carried on to
+    what is computed from it. Against the closed model in 50-digit arithmetic (tests/test_force_distance.py)
+    these bound the true rounding, by a factor of 3 to 50. Under a fixed volume p0 solves (p0 + az)(G + beta p0) = 2 K cos(theta)
+    with G = f(b) - (V_rigid - V) / (pi b**2): its error is |dp0/dG| times G's; c = (V_rigid - L_V p0
+    b**3 - V) / (pi b**2) adds its own rounding. Under a fixed Laplace pressure c = f(b) - U(b) b p0 -
+    h(b) and the volume V_rigid - pi c b**2 - L_V p0 b**3. The quadrature of V_rigid (tanh-sinh, or
+    Gauss-Legendre exact on the pieces of a spline) is taken to be at rounding too.
+    Keys as a solve's estimate: a, b, p0, c, q, fa (F_a = -q) and volume.
+    """
+    _, u_edge, l_vol = _lifts(problem)
+    b, p0, area = st.b, st.p0, math.pi * st.b * st.b
+    f_b = float(problem.profile(b))
+    lift_v = l_vol * p0 * b ** 3
+    if problem.P0 is not None:
+        dp0 = 0.0
+        dc = _ROUNDING * (abs(f_b) + abs(u_edge * b * p0) + abs(f_b - u_edge * b * p0 - st.c))
+        dv = _ROUNDING * (abs(st.rigid_volume) + abs(area * st.c) + abs(lift_v)) + area * dc
+    else:
+        az = problem.K / b if problem.effects.azimuthal_curvature else 0.0
+        beta = b * (l_vol / math.pi - u_edge)
+        G = f_b - (st.rigid_volume - problem.V) / area
+        dG = _ROUNDING * (abs(f_b) + (abs(st.rigid_volume) + problem.V) / area)
+        # d/dG of (p0 + az)(G + beta p0) = k2: dp0/dG = -(p0 + az) / (G + beta p0 + beta (p0 + az))
+        dp0 = (p0 + az) * dG / abs(G + beta * (2.0 * p0 + az)) + _ROUNDING * p0
+        dc = (_ROUNDING * (abs(st.rigid_volume) + abs(lift_v) + problem.V) + l_vol * b ** 3 * dp0) / area
+        dv = 0.0
+    dq = area * dp0 + _ROUNDING * abs(st.q)
+    return {"a": 0.0, "b": 0.0, "p0": dp0, "c": dc, "q": dq, "fa": dq, "volume": dv}
 
 
 def _volume_pressure(problem, b, f_b, v_rigid, u_edge, l_vol):

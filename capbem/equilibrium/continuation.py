@@ -1,13 +1,10 @@
-"""The load curve q(a) at fixed liquid: tracing, pull-off and every equilibrium at a load.
+"""The load curve q(a) at fixed liquid: tracing, its pull-off, and the bracketing curve of a load control.
 
 The curve is parametrised by the contact radius a, which increases
 monotonically along it, so the turning point of q (the pull-off force, where
 dq/da = 0) is passed without any special treatment. Each point is a
-tolerance-driven solve warm-started from its neighbour. A load control is
-answered from a traced curve: the curve is cut at its extrema into monotone
-pieces, and in each piece that straddles the load one root is found by Newton
-at the load (Brent's method on a where Newton leaves the piece); the piece's
-slope gives the stability flag.
+tolerance-driven solve warm-started from its neighbour. The roots at a load
+on such a curve are :mod:`capbem.equilibrium.loadroots`'.
 """
 
 import dataclasses
@@ -17,13 +14,13 @@ import math
 import numpy as np
 
 from capbem.calculus.extremum import FIT_STEP, fitted_extremum
-from capbem.calculus.roots import find_root, minimise
-from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium
+from capbem.calculus.roots import minimise
+from capbem.errors import CapbemError, ConvergenceError
 from capbem.equilibrium.ladder import QUANTITIES, initial_state, level_estimates, solve_at
-from capbem.equilibrium.rootsolve import located_estimates, root_solution
+from capbem.equilibrium.rootsolve import located_estimates
 
 __all__ = ["Trace", "trace", "solve_at_radius", "find_pulloff", "bracketing_curve", "refine_pulloff",
-           "equilibria_at_load", "default_range", "located_extremum", "near_pulloff"]
+           "default_range", "located_extremum"]
 
 _STRIDE = 2  # a load control's bracketing curve traces every other point of its grid first
 
@@ -299,164 +296,3 @@ def refine_pulloff(problem, curve, locate=True):
     i = min(range(len(sols)), key=lambda k: abs(sols[k].a - pull.a))
     return dataclasses.replace(curve, pulloff=_pulloff_from(problem, sols[max(i - 1, 0):i + 2], locate=locate)[0],
                                pulloff_refined=True, pulloff_located=locate)
-
-
-def equilibria_at_load(problem, curve=None, points=24):
-    """Every equilibrium at the load ``problem.value``, ascending in a.
-
-    ``curve`` (from :func:`bracketing_curve`) can be shared by several loads.
-    Raises NoEquilibrium with the pull-off force when the load is more
-    tensile than pull-off.
-    """
-    Q = problem.value
-    if curve is None:
-        curve = bracketing_curve(problem, points)
-    if near_pulloff(curve, Q):
-        # near the pull-off its coarse value decides: refine it at the full tolerance (its load: the roots
-        # need no more, and the curve is not returned)
-        curve = refine_pulloff(problem, curve, locate=False)
-    sols = list(curve.solutions)
-    if not sols:
-        if curve.error is not None:
-            raise curve.error
-        raise ConvergenceError(curve.message or "the load curve could not be traced")
-    if not curve.complete and sols[-1].q < Q and not isinstance(curve.error, NoEquilibrium):
-        raise ConvergenceError(f"the load curve broke off before it reached Q = {Q:.6g}, so equilibria "
-                               f"may be missing: {curve.message}")
-    pull = curve.pulloff
-    if pull is not None and Q < pull.q:
-        raise NoEquilibrium(
-            f"the load Q = {Q:.6g} is beyond pull-off: no equilibrium below Q = {pull.q:.6g}",
-            pulloff=pull.q,
-        )
-    # monotone pieces: split the grid at the refined pull-off point
-    nodes = sols
-    if pull is not None and not curve.pulloff_at_vanishing_contact and sols[0].a < pull.a < sols[-1].a \
-            and not any(sol is pull for sol in sols):
-        nodes = sorted(sols + [pull], key=lambda s: s.a)
-    found = []
-    for k, (s0, s1) in enumerate(zip(nodes[:-1], nodes[1:])):
-        f0, f1 = s0.q - Q, s1.q - Q
-        if f0 == 0.0:
-            found.append((s0, s1.q > s0.q))
-            continue
-        if f0 * f1 > 0:
-            continue
-        # the third point of the start's parabola lies beyond the lower end, toward a fold
-        j = k + 2 if s1.q < s0.q else k - 1
-        s2 = nodes[j] if 0 <= j < len(nodes) else None
-        found.append((_root_between(problem, s0, s1, Q, s2), s1.q > s0.q))
-    if nodes[-1].q == Q:
-        found.append((nodes[-1], True))
-    if not found:
-        if not curve.complete and isinstance(curve.error, NoEquilibrium):
-            raise NoEquilibrium(f"no equilibrium at Q = {Q:.6g}: the load curve ends early ({curve.message})")
-        if not curve.complete:
-            raise ConvergenceError(f"no equilibrium found at Q = {Q:.6g} on the traced part: {curve.message}")
-        raise NoEquilibrium(f"no equilibrium at Q = {Q:.6g} within a in [{sols[0].a:.3g}, {sols[-1].a:.3g}]")
-    out = [root_solution(problem, sol, stable) for sol, stable in found]
-    return sorted(out, key=lambda s: s.a)
-
-
-def near_pulloff(curve, Q):
-    """Whether the load Q comes near the lowest load of the curve, where only the refined pull-off decides.
-
-    An unrefined pull-off is the lowest traced point i; the true minimum lies
-    between its neighbours and below it. A load above q_i crosses each of
-    the pieces [i - 1, i] and [i, i + 1] at most once, with a sign change at
-    its ends, wherever the minimum is; below q_i both roots can lie in one
-    piece, or none exist. The margin, 1e-3 of the scale of q, is far above the
-    error of the traced loads.
-    """
-    pull = curve.pulloff
-    if pull is None:
-        return False
-    return Q < pull.q + 1e-3 * max(abs(pull.q), pull.error_scales()[QUANTITIES.index("q")])
-
-
-def _root_between(problem, s0, s1, Q, s2=None):
-    """The solve at load Q between two points of the curve whose loads straddle it.
-
-    Newton at the load itself, on the mesh of s0: one solve where a root
-    search takes many. It starts where the parabola of q through s0, s1 (and
-    s2, when given) meets Q, and again, if that lands on another root, at the
-    end with the higher load: past a fold the root lies on that end's branch.
-    A root that Newton misses both times is searched for by Brent's method on
-    log a instead.
-    """
-    near = dict(check=False, stability=False, mesh=s0.mesh)  # the search shares one discretisation
-    lo, hi = s0.a - _load_margin(s0, s0, s1), s1.a + _load_margin(s1, s0, s1)
-    for start in (_interpolated_start(s0, s1, Q, s2), max(s0, s1, key=lambda s: s.q).start()):
-        try:
-            sol = solve_at(problem, start, **near)
-        except CapbemError:
-            continue
-        if lo <= sol.a <= hi:
-            return sol
-    return _brent_between(problem, s0, s1, Q)
-
-
-def _load_margin(end, s0, s1):
-    """How far beyond ``end`` of the piece [s0, s1] its root may lie: the end's load error over the piece's slope.
-
-    The curve is traced coarser than the roots are solved; a load within an end's error of the end's load
-    has a sign there that the coarse value may get wrong, and the root then lies just beyond that end, on
-    this piece's branch (the piece beyond shows no sign change, so nothing is counted twice). At most a
-    tenth of the piece.
-    """
-    slope = abs(s1.q - s0.q) / (s1.a - s0.a)
-    err = 2.0 * end.error_estimate["q"] * end.error_scales()[QUANTITIES.index("q")]
-    return min(err / slope, 0.1 * (s1.a - s0.a)) if slope > 0 else 0.0
-
-
-def _interpolated_start(s0, s1, Q, s2=None):
-    """The start (a, delta, p0) where q meets Q between s0 and s1, interpolated in log a.
-
-    With a third point s2 of the curve, q is the parabola through the three,
-    which follows the curve into a fold that a secant would cut across;
-    delta and p0 are linear between s0 and s1.
-    """
-    x0, x1 = s0.start(), s1.start()
-    if not min(x0 + x1) > 0:
-        return x0
-    l0, l1 = math.log(s0.a), math.log(s1.a)
-    t = (Q - s0.q) / (s1.q - s0.q)
-    if s2 is not None and s2.a > 0:
-        t = _parabola_root((0.0, 1.0, (math.log(s2.a) - l0) / (l1 - l0)), (s0.q, s1.q, s2.q), Q, t)
-    return tuple(math.exp((1 - t) * math.log(v0) + t * math.log(v1)) for v0, v1 in zip(x0, x1))
-
-
-def _parabola_root(t, q, Q, fallback):
-    """The root in [0, 1] of the parabola through the points (t_k, q_k) minus Q; ``fallback`` if none."""
-    t0, t1, t2 = t
-    c0, c1, c2 = q
-    d01, d12 = (c1 - c0) / (t1 - t0), (c2 - c1) / (t2 - t1)
-    A = (d12 - d01) / (t2 - t0)
-    B = d01 - A * (t0 + t1)
-    C = c0 - Q - t0 * (d01 - A * t1)
-    if A == 0.0:
-        return fallback
-    disc = B * B - 4 * A * C
-    if not disc >= 0:
-        return fallback
-    roots = [(-B + sgn * math.sqrt(disc)) / (2 * A) for sgn in (1.0, -1.0)]
-    inside = [r for r in roots if 0.0 <= r <= 1.0]
-    return inside[0] if len(inside) == 1 else fallback
-
-
-def _brent_between(problem, s0, s1, Q):
-    """The root of q(a) = Q between s0 and s1 by Brent's method on log a."""
-    seed = s0.start()
-    near = dict(jacobian=s0.state.jacobian, mesh=s0.mesh)  # the search shares one discretisation
-
-    def g(log_a):
-        return solve_at_radius(problem, math.exp(log_a), seed, **near).q - Q
-
-    try:
-        la = find_root(g, math.log(s0.a), math.log(s1.a), xtol=1e-14)
-    except CapbemError:
-        raise
-    except (RuntimeError, ValueError) as exc:  # the solves lost the sign change of the curve, or Brent stalled
-        raise ConvergenceError(f"the equilibrium at Q = {Q:.6g} between a = {s0.a:.6g} and {s1.a:.6g}: "
-                               f"{exc}") from None
-    return solve_at_radius(problem, math.exp(la), seed, **near)

@@ -16,9 +16,7 @@ are forward differences. The step is damped by backtracking on the residual.
 """
 
 from dataclasses import dataclass, field
-from itertools import chain
 import math
-import operator
 from typing import NamedTuple
 
 import numpy as np
@@ -27,6 +25,7 @@ from capbem.bem.operator import contact_operator
 from capbem.calculus.quadrature import tanh_sinh
 from capbem.errors import ConvergenceError, NoEquilibrium
 from capbem.model.meniscus import gap, laplace_ratio, rigid_volume
+from capbem.equilibrium.steps import all_finite, broyden, finite, jacobian_by_differences, line_search, newton_step, norm
 
 __all__ = ["Affine", "State", "Evaluator", "solve_state"]
 
@@ -250,121 +249,6 @@ def _evaluate(evaluator, unknowns, tol, aff=None):
     return r, aff, floor
 
 
-def _norm(r):
-    """The Euclidean norm (math.hypot scales, so finite residuals never overflow)."""
-    return math.hypot(*r)
-
-
-def _finite(r, floor):
-    return _all_finite(r) and math.isfinite(floor)
-
-
-def _all_finite(values):
-    """Whether every float of ``values`` is finite (map runs the test in C: the Newton loop asks often)."""
-    return all(map(math.isfinite, values))
-
-
-def _jacobian(evaluate, x, r, aff, names):
-    """Forward differences; the p0 column reuses the solve (everything is affine in p0). Rows of J."""
-    n = len(names)
-    J = [[0.0] * n for _ in r]
-    for j, name in enumerate(names):
-        h = 1e-7
-        xp = list(x)
-        xp[j] += h
-        rp = evaluate(xp, aff if name == "p0" else None)[0]
-        for i in range(len(r)):
-            J[i][j] = (rp[i] - r[i]) / h
-    return J
-
-
-def _broyden(J, dx, dr):
-    """Broyden's rank-one update of J to the secant of the step taken: superlinear
-    convergence from a stale or nearby Jacobian without new finite differences."""
-    denom = math.fsum([v * v for v in dx])
-    if not denom > 0.0:
-        return J
-    miss = [dri - sum(map(operator.mul, row, dx)) for dri, row in zip(dr, J)]
-    J = [[Jij + m * v / denom for Jij, v in zip(row, dx)] for m, row in zip(miss, J)]
-    return J if _all_finite(chain.from_iterable(J)) else None
-
-
-def _gauss_solve(J, b):
-    """J y = b by Gaussian elimination with partial pivoting (the few unknowns of a Newton step); None if singular."""
-    n = len(b)
-    if n == 2:
-        return _gauss_solve_2(J, b)
-    A = [list(row) + [v] for row, v in zip(J, b)]
-    for k in range(n):
-        p = k  # the first row of the largest pivot
-        for i in range(k + 1, n):
-            if abs(A[i][k]) > abs(A[p][k]):
-                p = i
-        if A[p][k] == 0.0:
-            return None
-        A[k], A[p] = A[p], A[k]
-        pivot_row = A[k]
-        for i in range(k + 1, n):
-            row = A[i]
-            f = row[k] / pivot_row[k]
-            for j in range(k, n + 1):
-                row[j] -= f * pivot_row[j]
-    y = [0.0] * n
-    for k in range(n - 1, -1, -1):
-        row = A[k]
-        y[k] = (row[n] - sum([row[j] * y[j] for j in range(k + 1, n)])) / row[k]
-    return y
-
-
-def _gauss_solve_2(J, b):
-    """:func:`_gauss_solve` of a 2 x 2 system written out: the same operations in the same order (the
-    same bits), without the loops, which cost more than the arithmetic (the usual Newton step)."""
-    (p00, p01), (q00, q01) = J
-    p2, q2 = b
-    if abs(q00) > abs(p00):
-        p00, p01, p2, q00, q01, q2 = q00, q01, q2, p00, p01, p2
-    if p00 == 0.0:
-        return None
-    f = q00 / p00
-    q01 -= f * p01
-    q2 -= f * p2
-    if q01 == 0.0:
-        return None
-    y1 = q2 / q01
-    return [(p2 - y1 * p01) / p00, y1]
-
-
-def _step(J, r):
-    """The Newton step, each log-component at most 1; None when J is singular."""
-    if not _all_finite(chain.from_iterable(J)):
-        return None
-    minus_r = [-v for v in r]
-    step = _gauss_solve(J, minus_r) if len(J) == len(J[0]) else None
-    if step is None:  # singular or not square: the least-squares step
-        step = np.linalg.lstsq(np.array(J), np.array(minus_r), rcond=None)[0].tolist()
-    if not _all_finite(step):
-        return None
-    big = max(map(abs, step))
-    return [v / big for v in step] if big > 1.0 else step
-
-
-def _line_search(evaluate, x, step, norm0):
-    """Backtrack on the residual norm: (accepted, x, residuals, affine data, floor)."""
-    lam = 1.0
-    while True:
-        xn = [xi + lam * si for xi, si in zip(x, step)]
-        try:
-            rn, affn, floor = evaluate(xn)
-            ok = _finite(rn, floor) and _norm(rn) < (1 - 1e-4 * lam) * norm0
-        except NoEquilibrium:
-            ok = False
-        if ok:
-            return True, xn, rn, affn, floor
-        if lam < 1e-4:
-            return False, None, None, None, None
-        lam *= 0.5
-
-
 def solve_state(problem, evaluator, a0, delta0, p00, tol=1e-13, max_iter=60, jacobian=None, xtol=0.0):
     """Damped Newton from (a0, delta0, p00) on the free unknowns of ``problem``.
 
@@ -401,7 +285,7 @@ def _newton(problem, evaluator, a0, delta0, p00, tol, max_iter, jacobian, xtol):
     # the first evaluation at the start itself, which exp(log(.)) can miss in the last bit: a solve continued
     # from a state on the same evaluator then finds the state's evaluation kept
     r, aff, floor = evaluate(x, unknowns=tuple(fixed))
-    if not _finite(r, floor):
+    if not finite(r, floor):
         raise failure("the residuals at the start are not finite: the liquid or the load is beyond what "
                       "double precision resolves")
     history.append(tuple(map(float, r)))
@@ -417,8 +301,8 @@ def _newton(problem, evaluator, a0, delta0, p00, tol, max_iter, jacobian, xtol):
         it += 1
         fresh = J is None
         if fresh:
-            J = _jacobian(evaluate, x, r, aff, names)
-        step = _step(J, r)
+            J = jacobian_by_differences(evaluate, x, r, aff, names)
+        step = newton_step(J, r)
         if step is None:
             raise failure("singular Newton Jacobian")
         size = max(map(abs, step))
@@ -427,8 +311,8 @@ def _newton(problem, evaluator, a0, delta0, p00, tol, max_iter, jacobian, xtol):
             last_J = J
             step_left = size
             break
-        norm0 = _norm(r)
-        ok, xn, rn, affn, floor_n = _line_search(evaluate, x, step, norm0)
+        norm0 = norm(r)
+        ok, xn, rn, affn, floor_n = line_search(evaluate, x, step, norm0)
         if not ok and not fresh:
             J = None  # a stale Jacobian misled the step: retry with a fresh one
             continue
@@ -438,10 +322,10 @@ def _newton(problem, evaluator, a0, delta0, p00, tol, max_iter, jacobian, xtol):
             raise failure("Newton line search failed; the state may be beyond a turning point: "
                           "trace the curve with sweep or solve at a given contact radius")
         last_J = J
-        if _norm(rn) > 0.1 * norm0:
+        if norm(rn) > 0.1 * norm0:
             J = None  # slow contraction: refresh the Jacobian
         else:
-            J = _broyden(J, [u - v for u, v in zip(xn, x)], [u - v for u, v in zip(rn, r)])
+            J = broyden(J, [u - v for u, v in zip(xn, x)], [u - v for u, v in zip(rn, r)])
         x, r, aff, floor = xn, rn, affn, floor_n
         history.append(tuple(map(float, r)))
     state = _state(problem, evaluator, unpack(x), aff, it, history,
@@ -458,7 +342,7 @@ def _state(problem, evaluator, unknowns, aff, iterations, history, jacobian, ste
     a, d, p0 = unknowns
     resp = aff.response
     c, q, volume, h_b = resp.c(p0), resp.q(p0), aff.v0 + p0 * aff.v1, aff.h0 + p0 * aff.h1
-    if not _all_finite((c, q, resp.q_dry, volume, h_b)):
+    if not all_finite((c, q, resp.q_dry, volume, h_b)):
         return None
     return State(
         a=a,

@@ -1,6 +1,6 @@
 """The final solve at a root of a control, with the control's error carried into the radius.
 
-A load root (``continuation.equilibria_at_load``) or an approach root
+A load root (``loadroots.equilibria_at_load``) or an approach root
 (``approach``) is located on one discretisation; :func:`root_solution` solves
 it again on its own mesh, moves it onto the control's value there, and turns
 the control's error estimate into the estimate of a, and the errors at fixed a

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from capbem.equilibrium.newton import _all_finite, _gauss_solve
+from capbem.equilibrium.steps import all_finite, gauss_solve
 
 __all__ = ["is_stable", "curve_derivatives"]
 
@@ -68,8 +68,8 @@ def _derivatives(problem, evaluator, state):
         xx.append([r.c_p * p0, r.q_p * p0, 0.0])  # exact: every load is affine in p0
     Fx = [list(row) for row in zip(*cols)]
     rhs = [-v for v in quotient(fa, f0)]
-    dx = _gauss_solve(Fx, rhs) if _all_finite(chain(rhs, *Fx)) else None
-    if dx is None or not _all_finite(dx):
+    dx = gauss_solve(Fx, rhs) if all_finite(chain(rhs, *Fx)) else None
+    if dx is None or not all_finite(dx):
         return dict.fromkeys(_MOVING, math.nan)
     dc, dq, dq_dry = (v + sum(col[i] * x for col, x in zip(xx, dx)) for i, v in enumerate(quotient(loads(affa), x0)))
     dlog_p0 = dx[1] if problem.P0 is None else 0.0
