@@ -7,6 +7,14 @@ capbem/bem/__pycache__/*.nbi and *.nbc, or the old callee stays compiled in.
 nogil: kernels may run on threads. error_model numpy: a division by zero gives
 inf/nan as in numpy instead of raising, so that the Python wrappers, which
 validate input, decide what an invalid value means.
+
+JIT_INNER is JIT for the kernels that only other kernels call (the underscore
+helpers and the Green function): no CPython or C-callable wrapper is generated
+for them, which numba would otherwise build, optimise and cache for each. An
+empty cache compiles in about 15 % less time (docs/performance.md); a call
+from one kernel to another never goes through a wrapper, so warm timings are
+the same. Such a kernel cannot be called from Python.
 """
 
 JIT = dict(cache=True, nogil=True, error_model="numpy")
+JIT_INNER = dict(JIT, no_cpython_wrapper=True, no_cfunc_wrapper=True)

@@ -12,7 +12,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ._jit import JIT as _JIT
+from ._jit import JIT as _JIT, JIT_INNER as _JIT_INNER
 
 _PI = math.pi
 _TINY_M1 = 1e-300
@@ -57,7 +57,7 @@ _K_LOG, _K_ONE, _E_LOG, _E_ONE = _log_series_coefficients(_SERIES_TERMS)
 _E_LANDEN = _landen_coefficients(_K_LOG)
 
 
-@njit(**_JIT)
+@njit(**_JIT_INNER)
 def _horner(coef, x):
     s = 0.0
     for i in range(coef.size - 1, -1, -1):
@@ -65,13 +65,13 @@ def _horner(coef, x):
     return s
 
 
-@njit(**_JIT)
+@njit(**_JIT_INNER)
 def _k_sums(m1):
     """The two Horner sums of K's log series (DLMF 19.12.1): K = ln(1/sqrt(m1)) first + second."""
     return _horner(_K_LOG, m1), _horner(_K_ONE, m1)
 
 
-@njit(**_JIT)
+@njit(**_JIT_INNER)
 def _k_series(m1):
     L = -0.5 * math.log(m1)
     A, B = _k_sums(m1)
@@ -95,20 +95,20 @@ def ellipk_parts(m1):
     return A, ellipk_m1(m1) + 0.5 * math.log(m1) * A
 
 
-@njit(**_JIT)
+@njit(**_JIT_INNER)
 def _e_series(m1):
     L = -0.5 * math.log(m1)
     return 1.0 + m1 * (L * _horner(_E_LOG, m1) + _horner(_E_ONE, m1))
 
 
-@njit(**_JIT)
+@njit(**_JIT_INNER)
 def _ellipk_any(m1):
     """K for any m1 > 0: a negative parameter (m1 > 1) by the arithmetic-geometric mean,
     K = pi / (2 AGM(1, sqrt(m1))), which the kernels do not compile in."""
     return _k_agm(m1) if m1 > 1.0 else ellipk_m1(m1)
 
 
-@njit(**_JIT)
+@njit(**_JIT_INNER)
 def _k_agm(m1):
     a = 1.0
     g = math.sqrt(m1)
@@ -192,7 +192,7 @@ def _e_minus_m1k(m, m1):
     return _e_minus_m1k_landen(m1)
 
 
-@njit(**_JIT)
+@njit(**_JIT_INNER)
 def _e_minus_m1k_landen(m1):
     """E - m1 K for 0 < m <= 1 - _SERIES_M1, after the Landen step of :func:`ellipk_m1`.
 
@@ -240,7 +240,7 @@ def disk_integral(r, b):
     return r * _e_minus_m1k(m, m1)
 
 
-@njit(**_JIT)
+@njit(**_JIT_INNER)
 def green(r, rp, diff):
     """G(r, r') = K(m) r' / (r + r'); ``diff`` = r - r' passed exactly by the caller."""
     s = r + rp

@@ -23,7 +23,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ._jit import JIT as _JIT
+from ._jit import JIT as _JIT, JIT_INNER as _JIT_INNER
 from .elliptic import disk_integral, ellipk_parts, green
 from .linalg import lu_solve
 
@@ -46,7 +46,7 @@ def ring_matrix_constant(x, edges):
 # --- Legendre basis ------------------------------------------------------------
 
 
-@njit(**_JIT)
+@njit(**_JIT_INNER)
 def _legendre(xi, deg, out):
     out[0] = 1.0
     if deg >= 1:
@@ -87,12 +87,12 @@ def pressure_values(coeffs, edges, deg, mode, rho):
 # --- element integrals ---------------------------------------------------------
 
 
-@njit(**_JIT)
+@njit(**_JIT_INNER)
 def _map_r(mode, t):
     return t if mode == 0 else 1.0 - t * t
 
 
-@njit(**_JIT)
+@njit(**_JIT_INNER)
 def _jac_weight(mode, t):
     """weight(r(t)) |dr/dt| for the element modes."""
     if mode == 0:
@@ -100,7 +100,7 @@ def _jac_weight(mode, t):
     return 2.0 * t * t * math.sqrt(2.0 - t * t)
 
 
-@njit(**_JIT)
+@njit(**_JIT_INNER)
 def _add(rp, val, x0, x1, deg, pk, out):
     """out[k] += val P_k(xi(rp)) on the element [x0, x1]."""
     # xi may leave [-1, 1] slightly in the extension pieces; the basis is polynomial there
@@ -110,25 +110,25 @@ def _add(rp, val, x0, x1, deg, pk, out):
         out[k] += val * pk[k]
 
 
-@njit(**_JIT)
+@njit(**_JIT_INNER)
 def _accumulate(r, rp, diff, jw, x0, x1, deg, pk, out):
     _add(rp, jw * green(r, rp, diff), x0, x1, deg, pk, out)
 
 
-@njit(**_JIT)
+@njit(**_JIT_INNER)
 def _offset_node(r, mode, ts, sgn, off, w, x0, x1, deg, pk, out):
     """One node at t = ts + sgn*off, with r - r'(t) formed from the offset."""
     t = ts + sgn * off
     _accumulate(r, _map_r(mode, t), _offset_diff(mode, ts, sgn, off), w * _jac_weight(mode, t), x0, x1, deg, pk, out)
 
 
-@njit(**_JIT)
+@njit(**_JIT_INNER)
 def _offset_diff(mode, ts, sgn, off):
     """r - r'(t) at t = ts + sgn*off, formed from the offset (no cancellation near ts)."""
     return -sgn * off if mode == 0 else (sgn * off) * (2.0 * ts + sgn * off)
 
 
-@njit(**_JIT)
+@njit(**_JIT_INNER)
 def _log_stretch(r, mode, ts, sgn, lam, sign, x0, x1, deg, lg_x, lg_w, pk, out):
     """sign * the integral over the offsets s in (0, lam) of t = ts + sgn s, by product integration.
 
@@ -156,7 +156,7 @@ def _log_stretch(r, mode, ts, sgn, lam, sign, x0, x1, deg, lg_x, lg_w, pk, out):
             _add(rp, sign * lam * lg_w[row, q] * _jac_weight(mode, t) * part * rp / S, x0, x1, deg, pk, out)
 
 
-@njit(**_JIT)
+@njit(**_JIT_INNER)
 def _piece_singular(r, mode, ts, tend, sign, scale, x0, x1, deg, gl_x, gl_w, lg_x, lg_w, pk, out):
     """sign * integral over t from ts (log singularity of G) to tend.
 
@@ -179,7 +179,7 @@ def _piece_singular(r, mode, ts, tend, sign, scale, x0, x1, deg, gl_x, gl_w, lg_
         u = v
 
 
-@njit(**_JIT)
+@njit(**_JIT_INNER)
 def _gauss_piece(r, mode, ta, tb, x0, x1, deg, gl_x, gl_w, pk, out):
     h = tb - ta
     for q in range(gl_x.size):
@@ -188,7 +188,7 @@ def _gauss_piece(r, mode, ta, tb, x0, x1, deg, gl_x, gl_w, pk, out):
         _accumulate(r, rp, r - rp, gl_w[q] * h * _jac_weight(mode, t), x0, x1, deg, pk, out)
 
 
-@njit(**_JIT)
+@njit(**_JIT_INNER)
 def _graded_gauss(r, mode, start, stop, first, x0, x1, deg, gl_x, gl_w, pk, out):
     """Gauss-Legendre on pieces growing by 3 from ``start`` (nearest the singularity)."""
     L = abs(stop - start)
@@ -270,7 +270,7 @@ def element_integrals(r, mode, x0, x1, deg, gl_x, gl_w, lg_x, lg_w, eta, out):
         _graded_gauss(r, mode, t1, t0, dist, x0, x1, deg, gl_x, gl_w, pk, out)
 
 
-@njit(**_JIT)
+@njit(**_JIT_INNER)
 def _influence_row(r, mode, edges, deg, gl_x, gl_w, lg_x, lg_w, eta, row):
     nb = deg + 1
     buf = np.empty(nb)
@@ -298,9 +298,13 @@ def influence_matrix_parallel(pts, mode, edges, deg, gl_x, gl_w, lg_x, lg_w, eta
     return out
 
 
-@njit(**_JIT)
-def _moment_panel(mode, x0, x1, deg, beta, nodes, weights, col, out, pk):
-    """Add int w P_k r g(r) dr over one element to out[:, col]; g = 1 (col 0) or D(r, beta)."""
+@njit(**_JIT_INNER)
+def _moment_panel(mode, x0, x1, deg, beta, nodes, weights, out, pk):
+    """Add int w P_k r g(r) dr over one element to out[k]; g = D(r, beta), or 1 for beta = 0.
+
+    ``out`` is a column of the caller's block: every call has the same argument types, so that numba
+    compiles the panel once (a literal column index compiled it once per column).
+    """
     if mode == 0:
         t0, t1 = x0, x1
     else:
@@ -313,10 +317,10 @@ def _moment_panel(mode, x0, x1, deg, beta, nodes, weights, col, out, pk):
         xi = min(1.0, max(-1.0, (2.0 * rp - x0 - x1) / (x1 - x0)))
         _legendre(xi, deg, pk)
         c = weights[q] * L * _jac_weight(mode, t) * rp
-        if col > 0:
+        if beta > 0.0:
             c *= disk_integral(rp, beta)
         for k in range(nb):
-            out[k, col] += c * pk[k]
+            out[k] += c * pk[k]
 
 
 @njit(**_JIT)
@@ -336,11 +340,11 @@ def weighted_moments(mode, edges, deg, beta, gl_x, gl_w, de_x, de_w):
     for e in range(n_el):
         block = out[e * nb:(e + 1) * nb]
         last = e == n_el - 1
-        _moment_panel(mode, edges[e], edges[e + 1], deg, beta, gl_x, gl_w, 0, block, pk)
+        _moment_panel(mode, edges[e], edges[e + 1], deg, 0.0, gl_x, gl_w, block[:, 0], pk)
         if last:
-            _moment_panel(mode, edges[e], edges[e + 1], deg, beta, de_x, de_w, 1, block, pk)
+            _moment_panel(mode, edges[e], edges[e + 1], deg, beta, de_x, de_w, block[:, 1], pk)
         else:
-            _moment_panel(mode, edges[e], edges[e + 1], deg, beta, gl_x, gl_w, 1, block, pk)
+            _moment_panel(mode, edges[e], edges[e + 1], deg, beta, gl_x, gl_w, block[:, 1], pk)
     return out
 
 
@@ -373,7 +377,7 @@ def annulus_terms(mode, edges, deg, beta, gl_x, gl_w, de_x, de_w, lg_x, lg_w, et
     pk = np.empty(nb)
     for e in range(n_el):
         nodes, weights = (de_x, de_w) if e == n_el - 1 else (gl_x, gl_w)
-        _moment_panel(mode, edges[e], edges[e + 1], deg, beta, nodes, weights, 1, recip[e * nb:(e + 1) * nb], pk)
+        _moment_panel(mode, edges[e], edges[e + 1], deg, beta, nodes, weights, recip[e * nb:(e + 1) * nb, 1], pk)
     return row, recip[:, 1].copy(), annulus_self_integral(beta, de_x, de_w)
 
 
