@@ -49,8 +49,7 @@ LOADS = {"Q", "q", "Fa", "fa", "force", "pulloff", "pulloff_force", "dissipated_
 PULLOFF_XATOL = 1e-7
 DIAGNOSTICS = {"error_estimate", "residuals", "iterations", "degree", "rings", "history", "evaluations",
                "seconds", "table_seconds", "elapsed_s", "table_error", "quadrature_error", "table_nodes",
-               "table_midpoints", "table_kind", "family_nodes", "family_m_range", "family_seconds", "family_error",
-               "c_error", "q_error"}
+               "table_midpoints", "table_kind", "family_nodes", "family_m_range", "family_seconds", "family_error"}
 #: A rough surface's numbers come from asperity tables whose measured error is at most 1e-6 (docs/rough.md).
 ROUGH_TABLE_TOL = 1e-6
 
@@ -112,11 +111,11 @@ def csv_rows(text):
 def within_tol(old, new, tol, scale, path="", key="", pulloff=False, folds=frozenset()):
     """Differences beyond the allowance of the module docstring; ``folds``: the positions of the curve's folds."""
     if isinstance(old, dict) and isinstance(new, dict):
-        if old.keys() - DIAGNOSTICS != new.keys() - DIAGNOSTICS:
+        if _measured(old) != _measured(new):
             yield f"{path}: keys {sorted(old)} != {sorted(new)}"
         pulloff = pulloff or old.get("position") in folds
         for k in old.keys() & new.keys():
-            if k not in DIAGNOSTICS:
+            if not _diagnostic(k):
                 yield from within_tol(old[k], new[k], tol, scale, f"{path}.{k}", k,
                                       pulloff or k in ("pulloff", "jumps"), folds)
     elif isinstance(old, list) and isinstance(new, list):
@@ -134,6 +133,17 @@ def within_tol(old, new, tol, scale, path="", key="", pulloff=False, folds=froze
             yield f"{path}: {old!r} != {new!r} (|diff| / scale = {abs(old - new) / ref:.1e} > {allowed / ref:.0e})"
     elif old != new:
         yield f"{path}: {old!r} != {new!r}"
+
+
+def _diagnostic(key):
+    """Whether ``key`` is a diagnostic, free to move or appear: one of DIAGNOSTICS, or an error estimate's
+    column (``q_error``: the rows of a force curve and the columns of a load curve carry them since session 9)."""
+    return key in DIAGNOSTICS or key.endswith("_error")
+
+
+def _measured(record):
+    """The keys of a record that are results, not diagnostics."""
+    return {k for k in record if not _diagnostic(k)}
 
 
 def _distinct_rows(rows, tol):

@@ -217,7 +217,8 @@ def test_sweep_csv_pulloff_and_plot(capsys, tmp_path):
     code, out, _ = run(capsys, "sweep", scene, "-o", csv, "--plot", png)
     assert code == 0
     data = np.genfromtxt(csv, delimiter=",", names=True)
-    assert data.dtype.names == ("alpha", "beta", "gamma", "P0", "Q", "C", "Fa", "V", "stable")
+    assert data.dtype.names == ("alpha", "beta", "gamma", "P0", "Q", "C", "Fa", "V", "stable",
+                                "alpha_error", "beta_error", "P0_error", "Q_error", "C_error", "Fa_error")
     assert len(data) == 8
     np.testing.assert_allclose(data["alpha"], np.linspace(0.01, 0.15, 8), rtol=1e-15)
     # the volume constraint (1.6) holds where Newton stops: a curve's points stop 1e-4 tol = 1e-12 from
@@ -233,6 +234,50 @@ def test_sweep_csv_pulloff_and_plot(capsys, tmp_path):
     assert list(data["stable"]) == [float(a > alpha_pull) for a in data["alpha"]]
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 1000
     assert leftovers(tmp_path) == []
+
+
+def test_sweep_csv_error_columns_bound_the_error_against_the_series(capsys, tmp_path):
+    # reference: the exact series at each row's alpha (capbem.series solve_alpha, audited in
+    # tests/test_analytic.py). The *_error columns are absolute (each row's relative estimate times the
+    # magnitude it is relative to): each must bound the row's true error, and not by more than 10x where
+    # the error is above the series' own accuracy; alpha is fixed (its error 0)
+    code, _, _ = run(capsys, "sweep", write(tmp_path, SWEEP.replace("[sweep]", "[numerics]\ntol = 1e-6\n[sweep]")),
+                     "-o", tmp_path / "c.csv")
+    assert code == 0
+    data = np.genfromtxt(tmp_path / "c.csv", delimiter=",", names=True)
+    for row in data:
+        ref = analytic.solve_alpha(float(row["alpha"]), 1, 1e-4, 1e-4)
+        assert row["alpha_error"] == 0.0
+        for name, true in (("beta", ref.beta), ("P0", ref.P0), ("C", ref.C), ("Q", ref.Q)):
+            err, est = abs(row[name] - true), row[f"{name}_error"]
+            floor = 1e-12 * abs(true)  # the series' own accuracy (tests/test_analytic.py)
+            # measured: est / err from 1.9 to 5.0 over the 8 rows and 4 quantities
+            assert err <= est + floor, (name, row["alpha"], err, est)
+            assert est <= 10.0 * err + floor, (name, row["alpha"], err, est)
+
+
+@pytest.mark.parametrize("control", ["alpha", "Q"])
+def test_sweep_by_the_series_is_the_series(capsys, tmp_path, control):
+    # reference: capbem.series itself (solve_alpha at each alpha, solve_load at each load, pulloff).
+    # Until session 9 `capbem sweep` ran the BEM under method = "analytic" and labelled it "analytic"
+    grid = "alpha = [0.01, 0.15]" if control == "alpha" else "Q = [-5e-4, 1e-3]"
+    text = PAPER_N1 + f'[numerics]\nmethod = "analytic"\n[sweep]\n{grid}\npoints = 5\n'
+    code, out, _ = run(capsys, "sweep", write(tmp_path, text), "-o", tmp_path / "c.csv", "--json")
+    assert code == 0
+    d = json.loads(out)
+    assert d["method"] == "analytic" and all(s["rings"] == 0 and s["error_estimate"] == {} for s in d["curve"])
+    if control == "alpha":
+        refs = [analytic.solve_alpha(a, 1, 1e-4, 1e-4) for a in np.linspace(0.01, 0.15, 5)]
+    else:
+        refs = sorted((s for Q in np.linspace(-5e-4, 1e-3, 5) for s in analytic.solve_load(Q, 1, 1e-4, 1e-4)),
+                      key=lambda s: s.alpha)
+    assert len(d["curve"]) == len(refs) > 4
+    for s, ref in zip(d["curve"], refs):
+        assert s["paper"]["alpha"] == ref.alpha and s["paper"]["Q"] == ref.Q and s["paper"]["C"] == ref.C
+    assert d["pulloff"]["paper"]["Q"] == analytic.pulloff(1, 1e-4, 1e-4).Q
+    # its CSV has no error columns: the series carries no estimate
+    header = (tmp_path / "c.csv").read_text().splitlines()[0]
+    assert header == "alpha,beta,gamma,P0,Q,C,Fa,V,stable"
 
 
 def test_sweep_json(capsys, tmp_path):

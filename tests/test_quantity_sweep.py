@@ -57,6 +57,22 @@ def test_fig6_volume_sweep_at_fixed_load():
     assert all(r["q"] == pytest.approx(0.0, abs=1e-12) for r in stable)
 
 
+def test_a_pulloff_sweep_by_the_series_is_the_series():
+    # reference: capbem.series pulloff at each V, and its simplified approach for the "simplified" column.
+    # Until session 9 the pull-off rows ran the BEM's find_pulloff under method = "analytic"
+    from capbem.series import equilibria as analytic
+
+    d = copy.deepcopy(FIG6)
+    del d["load"]
+    d["numerics"] = {"method": "analytic"}
+    out = rows(sweep(scene(d, references=["simplified"])))
+    assert [r["V"] for r in out] == pytest.approx([1e-4, 2e-4])
+    for r in out:
+        assert r["pulloff"] == analytic.pulloff(1, 1e-4, r["V"]).Q
+        assert r["simplified"] == analytic.pulloff(1, 1e-4, r["V"], "simplified").Q
+        assert r["a"] == analytic.pulloff(1, 1e-4, r["V"]).alpha
+
+
 def test_stiff_pulloff_meets_the_rigid_sphere_and_flags_are_kept():
     d = copy.deepcopy(KELVIN)
     d["solid"] = {"E": 3e13, "nu": 0.35}  # 10**4 times stiffer: the rigid limit

@@ -178,6 +178,14 @@ def test_numerics():
                                                  numerics={"method": "analytic"}), "numerics.method")
     scene_error(si_scene(punch={"profile": "sphere", "radius": 1e-5}, numerics={"method": "analytic"}),
                 "numerics.method")
+    # what the series does not cover runs the BEM alone; asking for the series there is an error, not a BEM
+    # run labelled "analytic" (until session 9 an approach [load] under the series was solved as a load)
+    series = {"method": "analytic"}
+    assert "approach [load]" in scene_error(paper_scene(numerics=series, load={"C": 0.0}), "numerics.method")
+    assert "approach sweep" in scene_error(paper_scene(numerics=series, load=None,
+                                                       sweep={"C": [-0.02, 0.001], "points": 20}), "numerics.method")
+    Scene.from_dict(paper_scene(numerics=series, load=None, sweep={"alpha": [0.01, 0.15], "points": 4}))
+    Scene.from_dict(paper_scene(numerics=series, load=None, sweep={"Q": [-1e-4, 1e-4], "points": 4}))
     scene_error(paper_scene(numerics={"degree": 41}), "numerics.degree")
     scene_error(paper_scene(numerics={"tol": 1.0}), "numerics.tol")
 
@@ -416,7 +424,8 @@ def test_map_errors(x, y, record, key, words):
 
 def test_map_cross_checks():
     nax = {"quantity": "n", "range": [1, 2], "count": 3}
-    scene_error(map_scene(nax, KAX, numerics={"method": "analytic"}), "map.x.quantity")
+    # a map is the BEM's alone (its records are BEM solves): under the series it is an error, not a silent BEM run
+    assert "[map]" in scene_error(map_scene(nax, KAX, numerics={"method": "analytic"}), "numerics.method")
     scene_error(map_scene(KAX, {**QAX, "quantity": "alpha", "range": [0.1, 0.2]}, liquid=None,
                           effects={"meniscus": False}), "map.x.quantity")
     scene_error(map_scene(KAX, {"quantity": "V", "range": [1e-5, 1e-3], "count": 2}, load=None), "load")

@@ -117,20 +117,32 @@ def _pulloff_row(scene, point, value):
     problem = point.problem("alpha", 1.0)
     row = {scene.sweep.key: value}
     try:
-        curve = find_pulloff(problem)
-        sol = curve.pulloff
+        sol, note = _pulloff(point, problem)
         row.update(pulloff=point.scaling.from_paper("force", sol.q), **_state(point, sol))
         row.update(_flags(point, problem, sol))
-        if curve.pulloff_at_vanishing_contact:
-            row["status"] = "flag: pull-off at vanishing contact (the smallest traced a; the a -> 0 limit)"
-        elif sol.a >= curve.solutions[-1].a:
-            row["status"] = "failed: the load still falls at the end of the traced range"
+        if note:
+            row["status"] = note
     except CapbemError as exc:
         row["status"] = f"failed: {type(exc).__name__}: {exc}"
         row["theta"] = point.liquid.contact_angle
-    row.update(_references(scene, point, problem, -1.0, lambda p: find_pulloff(p).pulloff.q))
+    row.update(_references(scene, point, problem, -1.0, lambda p: _pulloff(point, p)[0].q))
     row["status"] = _status(row)
     return [row]
+
+
+def _pulloff(point, problem):
+    """(the pull-off Solution, a status note or ""): the series' under ``method = "analytic"``, else the BEM's."""
+    from capbem.api.run import analytic_pulloff
+
+    if point.method == "analytic":
+        return analytic_pulloff(problem), ""
+    curve = find_pulloff(problem)
+    sol = curve.pulloff
+    if curve.pulloff_at_vanishing_contact:
+        return sol, "flag: pull-off at vanishing contact (the smallest traced a; the a -> 0 limit)"
+    if sol.a >= curve.solutions[-1].a:
+        return sol, "failed: the load still falls at the end of the traced range"
+    return sol, ""
 
 
 def _solutions(point, problem):

@@ -14,7 +14,7 @@ import numpy as np
 from capbem._version import __version__
 from capbem.errors import ConvergenceError
 from capbem.model.profiles import PowerProfile
-from capbem.model.units import SOLUTION_QUANTITIES
+from capbem.model.units import SOLUTION_QUANTITIES, quantity
 from capbem.scene.sections import effects_dict
 
 __all__ = ["Result", "Curve", "ForceCurve", "QuantitySweep", "solution_dict"]
@@ -99,13 +99,36 @@ class Curve:
     def table(self):
         """Columns for CSV output: the SI block if present, else the paper block."""
         rows = [solution_dict(s, self.scene) for s in self.solutions]
-        block = "si" if self.scene.units == "si" else "paper"
-        if rows and block not in rows[0]:
-            block = "paper" if "paper" in rows[0] else None
+        block = _block(rows, self.scene)
         names = list(rows[0][block].keys()) if rows and block else []
         data = np.array([[r[block][k] for k in names] for r in rows]) if names else np.empty((0, 0))
         stable = [r["stable"] for r in rows]
         return names, data, stable
+
+    def error_table(self):
+        """The absolute error estimates of the table's columns that have one, in the same units.
+
+        Returns (names, data), the names ``<column>_error``: each solution's relative estimate
+        times the magnitude it is relative to (``Solution.absolute_errors``). None for a curve
+        of the series, whose solutions carry no estimate: ([], an empty array).
+        """
+        names, _, _ = self.table()
+        if not self.solutions or not all(s.error_estimate for s in self.solutions):
+            return [], np.empty((len(self.solutions), 0))
+        errors = [s.absolute_errors() for s in self.solutions]
+        si = _block([solution_dict(self.solutions[0], self.scene)], self.scene) == "si"
+        cols = [(n, quantity(n)) for n in names if quantity(n).attr in errors[0]]
+        convert = (lambda kind, x: self.scene.scaling.from_paper(kind, x)) if si else (lambda kind, x: x)
+        data = np.array([[_finite(convert(q.kind, e[q.attr])) for _, q in cols] for e in errors])
+        return [f"{n}_error" for n, _ in cols], data
+
+
+def _block(rows, scene):
+    """The block of the solution dicts ``rows`` that a table shows: SI when there is one, else paper."""
+    block = "si" if scene.units == "si" else "paper"
+    if rows and block not in rows[0]:
+        block = "paper" if "paper" in rows[0] else None
+    return block
 
 
 #: Columns of a force-distance CSV, with the kind of quantity that sets their unit.

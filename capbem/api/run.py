@@ -21,7 +21,7 @@ from capbem.equilibrium.approach import equilibria_at_approach
 from capbem.equilibrium.path import approach_retract
 from capbem.equilibrium.ladder import QUANTITIES, Solution, gamma_start, initial_state, solve_at
 
-__all__ = ["solve", "sweep", "compare", "analytic_solutions", "bem_solutions", "as_scene"]
+__all__ = ["solve", "sweep", "compare", "analytic_solutions", "analytic_pulloff", "bem_solutions", "as_scene"]
 
 
 def as_scene(scene):
@@ -74,6 +74,27 @@ def analytic_solutions(problem, approach="exact"):
     SceneError says why.
     """
     from capbem.series import equilibria as analytic
+
+    n, K, V, approach = _series_case(problem, approach)
+    if problem.control == "alpha":
+        states = [analytic.solve_alpha(problem.value, n, K, V, approach)]
+    elif problem.control == "gamma":
+        states = [analytic.solve_gamma(problem.value, n, K, V, approach)]
+    else:
+        states = list(analytic.solve_load(problem.value, n, K, V, approach))
+    return [_series_solution(s, V) for s in states]
+
+
+def analytic_pulloff(problem, approach="exact"):
+    """The series' pull-off (the minimum load along the curve of ``problem``'s liquid), as a Solution."""
+    from capbem.series import equilibria as analytic
+
+    n, K, V, approach = _series_case(problem, approach)
+    return _series_solution(analytic.pulloff(n, K, V, approach), V)
+
+
+def _series_case(problem, approach):
+    """(n, K, V, approach) of a problem the series covers; a SceneError says why another is not."""
     prof = problem.profile
     if not isinstance(prof, PowerProfile) or not float(prof.n).is_integer() or abs(prof.A - 1.0) > 1e-12:
         raise SceneError("method = 'analytic' needs a power-law punch with integer n", key="numerics.method")
@@ -82,20 +103,14 @@ def analytic_solutions(problem, approach="exact"):
         raise SceneError(
             "method = 'analytic' covers the paper's case only: a meniscus of given volume, "
             "zero contact angle, no azimuthal curvature", key="numerics.method")
-    n, K, V = int(prof.n), problem.K, problem.V
     approach = "simplified" if not problem.effects.outer_deformation else approach
-    if problem.control == "alpha":
-        states = [analytic.solve_alpha(problem.value, n, K, V, approach)]
-    elif problem.control == "gamma":
-        states = [analytic.solve_gamma(problem.value, n, K, V, approach)]
-    else:
-        states = list(analytic.solve_load(problem.value, n, K, V, approach))
-    out = []
-    for s in states:
-        out.append(Solution(a=s.alpha, b=s.beta, p0=s.P0, c=s.C, q=s.Q, fa=s.Fa, volume=V,
-                            stable=bool(s.stable), error_estimate={}, residuals={}, rings=0, degree=0,
-                            iterations=0, history=(), state=s))
-    return out
+    return int(prof.n), problem.K, problem.V, approach
+
+
+def _series_solution(s, V):
+    return Solution(a=s.alpha, b=s.beta, p0=s.P0, c=s.C, q=s.Q, fa=s.Fa, volume=V,
+                    stable=bool(s.stable), error_estimate={}, residuals={}, rings=0, degree=0,
+                    iterations=0, history=(), state=s)
 
 
 def _in_scene_units(exc, scene):
@@ -185,6 +200,8 @@ def sweep(scene, map_tasks=None, store=None):
         fd = approach_retract(base, sw.lo, sw.hi, base.stiffness, sw.formation, samples=sw.points)
         return ForceCurve(scene, fd, time.perf_counter() - t0)
     base = scene.problem(control="alpha", value=max(sw.lo, 1e-300) if sw.control == "alpha" else 1.0)
+    if scene.method == "analytic":
+        return _series_curve(scene, base, t0)
     if sw.control == "alpha":
         if not (sw.lo > 0):
             raise SceneError("a contact-radius sweep needs lo > 0", key=f"sweep.{sw.key}")
@@ -209,6 +226,24 @@ def sweep(scene, map_tasks=None, store=None):
                 sols.extend(bem_solutions(base.replace(control="Q", value=float(Q))))
     sols.sort(key=lambda s: s.a)
     return Curve(scene, tuple(sols), pull, scene.method, time.perf_counter() - t0)
+
+
+def _series_curve(scene, base, t0):
+    """A contact-radius or load sweep by the series: the solutions at each grid value, and the pull-off."""
+    sw = scene.sweep
+    if sw.control == "alpha":
+        if not (sw.lo > 0):
+            raise SceneError("a contact-radius sweep needs lo > 0", key=f"sweep.{sw.key}")
+        sols = [s for a in sw.values() for s in analytic_solutions(base.replace(value=float(a)))]
+    else:
+        sols = []
+        for Q in np.linspace(sw.lo, sw.hi, sw.points):
+            try:
+                sols.extend(analytic_solutions(base.replace(control="Q", value=float(Q))))
+            except NoEquilibrium:
+                continue  # a load beyond pull-off: the sweep reports the pull-off instead
+        sols.sort(key=lambda s: s.a)
+    return Curve(scene, tuple(sols), analytic_pulloff(base), "analytic", time.perf_counter() - t0)
 
 
 def compare(scene):

@@ -59,9 +59,11 @@ def _cmd_solve(args):
 
 def _curve_csv(result):
     names, data, stable = result.table()
-    rows = [",".join(names + ["stable"])]
-    for row, st in zip(data, stable):
-        rows.append(",".join(f"{v:.17g}" for v in row) + f",{int(bool(st))}")
+    err_names, errors = result.error_table()
+    rows = [",".join(names + ["stable"] + err_names)]
+    for row, st, err in zip(data, stable, errors):
+        rows.append(",".join(f"{v:.17g}" for v in row) + f",{int(bool(st))}"
+                    + "".join(f",{v:.17g}" for v in err))
     return "\n".join(rows) + "\n"
 
 

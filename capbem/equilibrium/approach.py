@@ -88,10 +88,9 @@ def _contact_point(problem, a, seed=None):
 
 def _point_of(sol):
     """The contact CurvePoint of a Solution."""
-    errors = {k: sol.error_estimate[k] * float(s) for k, s in zip(QUANTITIES, sol.error_scales())}
     return CurvePoint(s=sol.a, branch="contact", a=sol.a, b=sol.b, p0=sol.p0, c=sol.c, q=sol.q,
                       volume=sol.volume, h_b=sol.state.h_b, error_estimate=sol.error_estimate, solution=sol,
-                      errors=errors)
+                      errors=sol.absolute_errors())
 
 
 @dataclass(frozen=True)

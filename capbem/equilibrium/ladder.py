@@ -126,6 +126,11 @@ class Solution:
         """Magnitudes of a, b, p0, c, q, F_a against which their errors are relative."""
         return _error_scales(self.state)
 
+    def absolute_errors(self):
+        """The error estimates of a, b, p0, c, q, F_a as absolute errors (dimensionless, as the values):
+        each relative estimate times the magnitude it is relative to (:meth:`error_scales`)."""
+        return {k: float(self.error_estimate[k] * s) for k, s in zip(QUANTITIES, self.error_scales())}
+
 
 def mesh_delta(problem, a, b):
     """Relative distance from the contact edge to the nearest singularity of the effective punch."""

@@ -107,7 +107,7 @@ def _derivatives(sol, known):
 def _control(sol, weights):
     """The control's value at a solution, and its absolute error from the solution's estimates."""
     values = np.array([getattr(sol, n) for n in QUANTITIES])
-    errors = np.array([sol.error_estimate[n] for n in QUANTITIES]) * sol.error_scales()
+    errors = np.array(list(sol.absolute_errors().values()))
     return float(weights @ values), float(np.abs(weights) @ errors)
 
 

@@ -295,6 +295,8 @@ def _check(scene):
     if scene.method == "analytic" and not (power and float(scene.input_profile.n).is_integer()):
         raise _error(scene, 'numerics.method = "analytic" needs a power-law punch with integer n; '
                             f'this punch is {scene.input_profile!r}; use method = "bem"', "numerics.method")
+    if scene.method == "analytic":
+        _check_series_scope(scene)
     if scene.map is not None:
         _check_map(scene, power)
     elif scene.load is None and scene.sweep is None and scene.surface is None:
@@ -310,14 +312,26 @@ def _check(scene):
             scene.problem(scene.sweep.control, value)
 
 
+def _check_series_scope(scene):
+    """The series answers a [load] at a contact radius, a ratio gamma or a load, and a sweep of those or of
+    a scene quantity. A map, a rough surface and an approach (the force-distance curve) are the BEM's
+    alone: under method = "analytic" they would run the BEM unasked, so they are errors."""
+    sweep, load = scene.sweep, scene.load
+    where = ("a [map] (its records are BEM solves)" if scene.map is not None
+             else "a rough [surface] (its asperity laws are BEM tables)" if scene.surface is not None
+             else "an approach sweep (the force-distance curve)" if sweep is not None and sweep.control == "C"
+             else "an approach [load]" if load is not None and load.control == "C" else None)
+    if where is not None:
+        raise _error(scene, f'numerics.method = "analytic" (the paper\'s series) does not cover {where}; '
+                            'use method = "bem"', "numerics.method")
+
+
 def _check_axis(scene, name, axis):
     """The axis's quantity is one the scene uses (:func:`capbem.scene.quantities.check_quantity`)."""
     from capbem.scene.quantities import check_quantity
 
     key = f"map.{name}.quantity"
     check_quantity(scene, axis.quantity, key)
-    if axis.quantity == "n" and scene.method == "analytic" and not all(float(v).is_integer() for v in axis.values()):
-        raise _error(scene, 'numerics.method = "analytic" needs integer n at every point of the n axis', key)
 
 
 def _check_map(scene, power):
