@@ -280,6 +280,34 @@ def test_sweep_by_the_series_is_the_series(capsys, tmp_path, control):
     assert header == "alpha,beta,gamma,P0,Q,C,Fa,V,stable"
 
 
+def test_a_load_sweep_that_misses_loads_says_so_and_exits_4(capsys, tmp_path):
+    # a 1 mm sphere on PDMS with 1 nL of water: the load curve is traced up to a = 0.25 L = R/2 (half
+    # the profile's r_max, continuation.default_range), whose load lies between 0.2 N and 0.4 N; the loads above it have
+    # no equilibrium on the traced curve. Until session 9 the
+    # sweep dropped them without a word and exited 0. Reference: the exit codes of docs/scene.md (4: a sweep
+    # whose trace stops early, the traced part still written)
+    text = """units = "si"
+[punch]
+profile = "sphere"
+radius = 1e-3
+[solid]
+E = 1.5e6
+nu = 0.49
+[liquid]
+surface_tension = 0.072
+volume = 1e-12
+[sweep]
+force = [-1e-4, 1.0]
+points = 6
+"""
+    csv = tmp_path / "c.csv"
+    code, out, _ = run(capsys, "sweep", write(tmp_path, text), "-o", csv)
+    assert code == 4
+    assert "incomplete: no equilibrium found at the loads 0.39994, 0.59996, 0.79998, 1 N" in out
+    data = np.genfromtxt(csv, delimiter=",", names=True)
+    assert list(data["q"]) == pytest.approx([-1e-4, 0.19992], rel=1e-12)
+
+
 def test_sweep_json(capsys, tmp_path):
     code, out, _ = run(capsys, "sweep", write(tmp_path, SWEEP), "-o", tmp_path / "c.csv", "--json")
     assert code == 0

@@ -210,22 +210,47 @@ def sweep(scene, map_tasks=None, store=None):
         return Curve(scene, curve.solutions, pull, scene.method, time.perf_counter() - t0,
                            curve.complete, curve.message)
     loads = np.linspace(sw.lo, sw.hi, sw.points)
-    sols, pull = [], None
+    sols, pull, missed, why = [], None, [], ""
     if base.effects.meniscus:
         # one bracketing curve serves every load of the sweep
         curve = refine_pulloff(base, bracketing_curve(base.replace(control="Q", value=float(np.max(loads)))))
         pull = curve.pulloff
-        for Q in loads:
-            try:
-                sols.extend(equilibria_at_load(base.replace(control="Q", value=float(Q)), curve=curve))
-            except NoEquilibrium:
-                continue  # a load beyond pull-off: the sweep reports the pull-off instead
+        sols, missed, why = _at_loads(loads, lambda Q: equilibria_at_load(base.replace(control="Q", value=Q),
+                                                                          curve=curve))
+        why = curve.message or why
     else:
         for Q in loads:
             if Q > 0:
                 sols.extend(bem_solutions(base.replace(control="Q", value=float(Q))))
-    sols.sort(key=lambda s: s.a)
-    return Curve(scene, tuple(sols), pull, scene.method, time.perf_counter() - t0)
+        sols.sort(key=lambda s: s.a)
+    return Curve(scene, tuple(sols), pull, scene.method, time.perf_counter() - t0, not missed,
+                 _missed_loads(scene, missed, why))
+
+
+def _at_loads(loads, solve):
+    """(every equilibrium at the loads, ascending in a; the loads at which none was found; why).
+
+    A load beyond pull-off is skipped: the sweep reports the pull-off instead. Any other load without an
+    equilibrium (the traced curve ends before it) is missed, and the sweep is then incomplete.
+    """
+    sols, missed, why = [], [], ""
+    for Q in loads:
+        try:
+            sols.extend(solve(float(Q)))
+        except NoEquilibrium as exc:
+            if exc.pulloff is None:
+                missed.append(float(Q))
+                why = why or str(exc)
+    return sorted(sols, key=lambda s: s.a), missed, why
+
+
+def _missed_loads(scene, missed, why):
+    """The message of a load sweep that missed the loads ``missed`` (dimensionless), in the scene's units."""
+    if not missed:
+        return ""
+    shown = ", ".join(f"{scene.scaling.from_paper('force', Q):.6g}" for Q in missed)
+    unit = " N (the solver, dimensionless: " if scene.units == "si" else " ("
+    return f"no equilibrium found at the loads {shown}{unit}{why})"
 
 
 def _series_curve(scene, base, t0):
@@ -235,15 +260,12 @@ def _series_curve(scene, base, t0):
         if not (sw.lo > 0):
             raise SceneError("a contact-radius sweep needs lo > 0", key=f"sweep.{sw.key}")
         sols = [s for a in sw.values() for s in analytic_solutions(base.replace(value=float(a)))]
+        missed, why = [], ""
     else:
-        sols = []
-        for Q in np.linspace(sw.lo, sw.hi, sw.points):
-            try:
-                sols.extend(analytic_solutions(base.replace(control="Q", value=float(Q))))
-            except NoEquilibrium:
-                continue  # a load beyond pull-off: the sweep reports the pull-off instead
-        sols.sort(key=lambda s: s.a)
-    return Curve(scene, tuple(sols), analytic_pulloff(base), "analytic", time.perf_counter() - t0)
+        sols, missed, why = _at_loads(np.linspace(sw.lo, sw.hi, sw.points),
+                                      lambda Q: analytic_solutions(base.replace(control="Q", value=Q)))
+    return Curve(scene, tuple(sols), analytic_pulloff(base), "analytic", time.perf_counter() - t0, not missed,
+                 _missed_loads(scene, missed, why))
 
 
 def compare(scene):
