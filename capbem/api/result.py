@@ -109,8 +109,8 @@ class Curve:
         """The absolute error estimates of the table's columns that have one, in the same units.
 
         Returns (names, data), the names ``<column>_error``: each solution's relative estimate
-        times the magnitude it is relative to (``Solution.absolute_errors``). None for a curve
-        of the series, whose solutions carry no estimate: ([], an empty array).
+        times the magnitude it is relative to (``Solution.absolute_errors``). A curve of the
+        series, whose solutions carry no estimate, has no such columns: ([], an empty array).
         """
         names, _, _ = self.table()
         if not self.solutions or not all(s.error_estimate for s in self.solutions):
