@@ -308,6 +308,29 @@ points = 6
     assert list(data["q"]) == pytest.approx([-1e-4, 0.19992], rel=1e-12)
 
 
+def test_a_dry_load_sweep_names_the_loads_beyond_pulloff(capsys, tmp_path):
+    # a dry smooth punch carries no tensile load (pull-off 0, ladder.solve_at): the loads <= 0 have no
+    # equilibrium. Until session 9 the sweep dropped them without a word; now they are named, and kept
+    # in the JSON's beyond_pulloff
+    text = 'units = "paper"\n[punch]\nprofile = "power"\nn = 1\n[sweep]\nQ = [-1e-3, 1e-3]\npoints = 5\n' \
+           "[effects]\nmeniscus = false\n"
+    scene = write(tmp_path, text)
+    code, out, _ = run(capsys, "sweep", scene, "-o", tmp_path / "c.csv")
+    assert code == 0
+    assert "note: 3 loads beyond pull-off have no equilibrium and are not in the CSV: -0.001, -0.0005, 0" in out
+    data = np.genfromtxt(tmp_path / "c.csv", delimiter=",", names=True)
+    assert list(data["Q"]) == pytest.approx([5e-4, 1e-3], rel=1e-12)
+    code, out, _ = run(capsys, "sweep", scene, "-o", tmp_path / "d.csv", "--json")
+    assert json.loads(out)["beyond_pulloff"] == [-1e-3, -5e-4, 0.0]
+
+
+def test_a_series_pulloff_outside_the_radii_says_so(capsys, tmp_path):
+    # the series' pull-off is that of the whole curve (series.equilibria.pulloff: alpha = 0.056 here)
+    text = PAPER_N1 + '[numerics]\nmethod = "analytic"\n[sweep]\nalpha = [0.08, 0.2]\npoints = 4\n'
+    code, out, _ = run(capsys, "sweep", write(tmp_path, text), "-o", tmp_path / "c.csv")
+    assert code == 0 and "note: the pull-off lies outside the swept range of contact radii" in out
+
+
 def test_sweep_json(capsys, tmp_path):
     code, out, _ = run(capsys, "sweep", write(tmp_path, SWEEP), "-o", tmp_path / "c.csv", "--json")
     assert code == 0
@@ -368,6 +391,13 @@ def test_compare_outside_the_series_is_a_scene_error(capsys):
     """The series covers the volume control only; a Laplace-pressure scene names numerics.method."""
     code, _, err = run(capsys, "compare", EXAMPLES / "power_n2_A.toml")
     assert code == 2 and "numerics.method" in err
+
+
+def test_compare_at_an_approach_is_a_scene_error(capsys, tmp_path):
+    # the series has no approach control; until session 9 compare set the BEM at C = 0 beside the series at
+    # Q = 0 (analytic_solutions took any other control for a load) and flagged every row
+    code, _, err = run(capsys, "compare", write(tmp_path, PAPER_N1 + "[load]\nC = 0.0\n"))
+    assert code == 2 and "[load]" in err and "approach" in err
 
 
 def test_demo_writes_its_plot(capsys, tmp_path):

@@ -185,6 +185,12 @@ def test_numerics():
     assert "approach sweep" in scene_error(paper_scene(numerics=series, load=None,
                                                        sweep={"C": [-0.02, 0.001], "points": 20}), "numerics.method")
     Scene.from_dict(paper_scene(numerics=series, load=None, sweep={"alpha": [0.01, 0.15], "points": 4}))
+    # a quantity sweep under the series is checked where it leaves the paper's case: a contact angle, an n
+    # that steps through 1.5 (until session 9 these failed row by row, after the solves)
+    for quantity, values in (("contact_angle", [0, 30]), ("n", [1, 2])):
+        sweep = {"quantity": quantity, "range": values, "points": 3}
+        scene_error(paper_scene(numerics=series, load=None, sweep=sweep), "numerics.method")
+    Scene.from_dict(paper_scene(numerics=series, load=None, sweep={"quantity": "n", "range": [1, 3], "points": 3}))
     Scene.from_dict(paper_scene(numerics=series, load=None, sweep={"Q": [-1e-4, 1e-4], "points": 4}))
     scene_error(paper_scene(numerics={"degree": 41}), "numerics.degree")
     scene_error(paper_scene(numerics={"tol": 1.0}), "numerics.tol")

@@ -82,8 +82,10 @@ class Curve:
     elapsed_s: float
     complete: bool = True
     message: str = ""
+    beyond_pulloff: tuple = ()  # the loads of a load sweep beyond pull-off (dimensionless): no equilibrium
 
     def to_dict(self):
+        force = lambda Q: _finite(self.scene.scaling.from_paper("force", Q))
         return {
             "capbem_version": __version__,
             "method": self.method,
@@ -91,6 +93,7 @@ class Curve:
             "elapsed_s": float(self.elapsed_s),
             "complete": self.complete,
             "message": self.message,
+            "beyond_pulloff": [force(Q) for Q in self.beyond_pulloff],
             "pulloff": None if self.pulloff is None else solution_dict(self.pulloff, self.scene),
             "curve": [solution_dict(s, self.scene) for s in self.solutions],
             "scene": self.scene.to_dict(),

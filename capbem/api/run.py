@@ -15,7 +15,7 @@ from capbem.equilibrium.continuation import bracketing_curve, refine_pulloff, tr
 
 from capbem.equilibrium.loadroots import equilibria_at_load
 from capbem.errors import NoEquilibrium, SceneError
-from capbem.model.profiles import PowerProfile
+from capbem.model.problem import series_gap
 from capbem.api.result import Curve, ForceCurve, Result
 from capbem.equilibrium.approach import equilibria_at_approach
 from capbem.equilibrium.path import approach_retract
@@ -95,16 +95,11 @@ def analytic_pulloff(problem, approach="exact"):
 
 def _series_case(problem, approach):
     """(n, K, V, approach) of a problem the series covers; a SceneError says why another is not."""
-    prof = problem.profile
-    if not isinstance(prof, PowerProfile) or not float(prof.n).is_integer() or abs(prof.A - 1.0) > 1e-12:
-        raise SceneError("method = 'analytic' needs a power-law punch with integer n", key="numerics.method")
-    if problem.V is None or not problem.effects.meniscus or problem.effects.azimuthal_curvature \
-            or problem.cos_theta != 1.0:
-        raise SceneError(
-            "method = 'analytic' covers the paper's case only: a meniscus of given volume, "
-            "zero contact angle, no azimuthal curvature", key="numerics.method")
+    reason = series_gap(problem)
+    if reason:
+        raise SceneError(f"method = 'analytic' {reason}", key="numerics.method")
     approach = "simplified" if not problem.effects.outer_deformation else approach
-    return int(prof.n), problem.K, problem.V, approach
+    return int(problem.profile.n), problem.K, problem.V, approach
 
 
 def _series_solution(s, V):
@@ -210,38 +205,38 @@ def sweep(scene, map_tasks=None, store=None):
         return Curve(scene, curve.solutions, pull, scene.method, time.perf_counter() - t0,
                            curve.complete, curve.message)
     loads = np.linspace(sw.lo, sw.hi, sw.points)
-    sols, pull, missed, why = [], None, [], ""
+    pull = None
     if base.effects.meniscus:
         # one bracketing curve serves every load of the sweep
         curve = refine_pulloff(base, bracketing_curve(base.replace(control="Q", value=float(np.max(loads)))))
         pull = curve.pulloff
-        sols, missed, why = _at_loads(loads, lambda Q: equilibria_at_load(base.replace(control="Q", value=Q),
-                                                                          curve=curve))
+        sols, beyond, missed, why = _at_loads(loads, lambda Q: equilibria_at_load(
+            base.replace(control="Q", value=Q), curve=curve))
         why = curve.message or why
-    else:
-        for Q in loads:
-            if Q > 0:
-                sols.extend(bem_solutions(base.replace(control="Q", value=float(Q))))
-        sols.sort(key=lambda s: s.a)
+    else:  # a dry punch carries no tensile load: its pull-off is 0 (ladder.solve_at)
+        sols, beyond, missed, why = _at_loads(loads, lambda Q: bem_solutions(base.replace(control="Q", value=Q)))
     return Curve(scene, tuple(sols), pull, scene.method, time.perf_counter() - t0, not missed,
-                 _missed_loads(scene, missed, why))
+                 _missed_loads(scene, missed, why), beyond)
 
 
 def _at_loads(loads, solve):
-    """(every equilibrium at the loads, ascending in a; the loads at which none was found; why).
+    """(every equilibrium at the loads, ascending in a; the loads beyond pull-off; the loads missed; why).
 
-    A load beyond pull-off is skipped: the sweep reports the pull-off instead. Any other load without an
-    equilibrium (the traced curve ends before it) is missed, and the sweep is then incomplete.
+    A load beyond pull-off has no equilibrium: the sweep reports the pull-off, and the load in
+    ``Curve.beyond_pulloff``. Any other load without an equilibrium (the traced curve ends before it) is
+    missed, and the sweep is then incomplete.
     """
-    sols, missed, why = [], [], ""
+    sols, beyond, missed, why = [], [], [], ""
     for Q in loads:
         try:
             sols.extend(solve(float(Q)))
         except NoEquilibrium as exc:
-            if exc.pulloff is None:
+            if exc.pulloff is not None:
+                beyond.append(float(Q))
+            else:
                 missed.append(float(Q))
                 why = why or str(exc)
-    return sorted(sols, key=lambda s: s.a), missed, why
+    return sorted(sols, key=lambda s: s.a), tuple(beyond), missed, why
 
 
 def _missed_loads(scene, missed, why):
@@ -260,12 +255,12 @@ def _series_curve(scene, base, t0):
         if not (sw.lo > 0):
             raise SceneError("a contact-radius sweep needs lo > 0", key=f"sweep.{sw.key}")
         sols = [s for a in sw.values() for s in analytic_solutions(base.replace(value=float(a)))]
-        missed, why = [], ""
+        beyond, missed, why = (), [], ""
     else:
-        sols, missed, why = _at_loads(np.linspace(sw.lo, sw.hi, sw.points),
-                                      lambda Q: analytic_solutions(base.replace(control="Q", value=Q)))
+        sols, beyond, missed, why = _at_loads(np.linspace(sw.lo, sw.hi, sw.points),
+                                              lambda Q: analytic_solutions(base.replace(control="Q", value=Q)))
     return Curve(scene, tuple(sols), analytic_pulloff(base), "analytic", time.perf_counter() - t0, not missed,
-                 _missed_loads(scene, missed, why))
+                 _missed_loads(scene, missed, why), beyond)
 
 
 def compare(scene):
@@ -278,6 +273,11 @@ def compare(scene):
     """
     scene = as_scene(scene)
     problem = scene.problem()
+    reason = series_gap(problem)
+    if reason:  # before any solve: the comparison needs both sides
+        key = "load" if problem.control not in ("alpha", "gamma", "Q") else "numerics.method"
+        raise SceneError(f"capbem compare sets the BEM beside the paper's series, which {reason}", key=key,
+                         source=scene.source)
     bem = bem_solutions(problem)
     exact = analytic_solutions(problem, "exact")
     simple = analytic_solutions(problem.replace(effects=dataclasses.replace(problem.effects, outer_deformation=False)),

@@ -190,10 +190,18 @@ def _cmd_sweep(args):
     else:
         if pulloff is not None:
             print("pull-off: " + ", ".join(f"{k} = {_fmt(v)}" for k, v in pulloff.items()))
-            if result.solutions and result.pulloff.a in (result.solutions[0].a, result.solutions[-1].a):
+            radii = result.scene.sweep.control == "alpha" and result.solutions  # a contact-radius sweep
+            first, last = (result.solutions[0].a, result.solutions[-1].a) if radii else (0.0, 0.0)
+            if radii and result.pulloff.a in (first, last):
                 # the minimum over a grid that is still falling at its end is not the turning point
                 print("note: the minimum load is at an end of the swept range; the true pull-off "
                       "may lie outside it, so widen [sweep]")
+            elif radii and not first <= result.pulloff.a <= last:
+                # the series' pull-off is that of the whole curve, wherever the range lies
+                print("note: the pull-off lies outside the swept range of contact radii")
+        if d["beyond_pulloff"]:
+            print(f"note: {len(d['beyond_pulloff'])} loads beyond pull-off have no equilibrium and are not in "
+                  f"the CSV: {', '.join(_fmt(Q) for Q in d['beyond_pulloff'])}")
         print(f"{len(result.solutions)} points written to {args.output}"
               + ("" if result.complete else f" (incomplete: {result.message})"))
     return 0 if result.complete else 4

@@ -10,7 +10,7 @@ variables are exactly the paper's (rho, P, Q, K, U, V, C, alpha, beta, gamma).
 from dataclasses import dataclass, field
 import math
 
-__all__ = ["Effects", "Numerics", "Problem", "CONTROLS"]
+__all__ = ["Effects", "Numerics", "Problem", "CONTROLS", "series_gap"]
 
 #: Load-type controls: the contact radius, the ratio a/b, or the load.
 CONTROLS = ("alpha", "gamma", "Q", "C")
@@ -126,3 +126,23 @@ class Problem:
         import dataclasses
 
         return dataclasses.replace(self, **changes)
+
+
+def series_gap(problem):
+    """Why the paper's series (capbem.series, method = "analytic") cannot answer ``problem``; "" if it can.
+
+    The series is the paper's case: the punch f = r**(2n) with integer n (A = 1, the paper's units), a
+    meniscus of given volume, zero contact angle, no azimuthal curvature, and the contact radius, the
+    ratio gamma or the load as the control (an approach is the BEM's alone).
+    """
+    from capbem.model.profiles import PowerProfile
+
+    prof = problem.profile
+    if not isinstance(prof, PowerProfile) or not float(prof.n).is_integer() or abs(prof.A - 1.0) > 1e-12:
+        return "needs a power-law punch with integer n"
+    if problem.V is None or not problem.effects.meniscus or problem.effects.azimuthal_curvature \
+            or problem.cos_theta != 1.0:
+        return "covers the paper's case only: a meniscus of given volume, zero contact angle, no azimuthal curvature"
+    if problem.control not in ("alpha", "gamma", "Q"):
+        return "answers a contact radius, a ratio gamma or a load; an approach is the BEM's alone"
+    return ""

@@ -61,7 +61,7 @@ from capbem.scene.sections import (
 from capbem.scene.validate import Section, type_name
 from capbem.scene.surface import Surface, read_surface
 from capbem.errors import SceneError
-from capbem.model.problem import CONTROLS, Effects, Numerics, Problem
+from capbem.model.problem import CONTROLS, Effects, Numerics, Problem, series_gap
 from capbem.model.profiles import PowerProfile
 from capbem.model.units import Scaling, paper_name, scene_key
 
@@ -295,8 +295,6 @@ def _check(scene):
     if scene.method == "analytic" and not (power and float(scene.input_profile.n).is_integer()):
         raise _error(scene, 'numerics.method = "analytic" needs a power-law punch with integer n; '
                             f'this punch is {scene.input_profile!r}; use method = "bem"', "numerics.method")
-    if scene.method == "analytic":
-        _check_series_scope(scene)
     if scene.map is not None:
         _check_map(scene, power)
     elif scene.load is None and scene.sweep is None and scene.surface is None:
@@ -310,12 +308,15 @@ def _check(scene):
     elif scene.sweep is not None:
         for value in (scene.sweep.lo, scene.sweep.hi):
             scene.problem(scene.sweep.control, value)
+    if scene.method == "analytic":
+        _check_series_scope(scene)
 
 
 def _check_series_scope(scene):
     """The series answers a [load] at a contact radius, a ratio gamma or a load, and a sweep of those or of
-    a scene quantity. A map, a rough surface and an approach (the force-distance curve) are the BEM's
-    alone: under method = "analytic" they would run the BEM unasked, so they are errors."""
+    a scene quantity, in the paper's case (``model.problem.series_gap``). A map, a rough surface and an
+    approach (the force-distance curve) are the BEM's alone: under method = "analytic" they would run the
+    BEM unasked, so they are errors, as is any point of the scene outside the paper's case."""
     sweep, load = scene.sweep, scene.load
     where = ("a [map] (its records are BEM solves)" if scene.map is not None
              else "a rough [surface] (its asperity laws are BEM tables)" if scene.surface is not None
@@ -324,6 +325,23 @@ def _check_series_scope(scene):
     if where is not None:
         raise _error(scene, f'numerics.method = "analytic" (the paper\'s series) does not cover {where}; '
                             'use method = "bem"', "numerics.method")
+    for problem in _series_problems(scene):
+        reason = series_gap(problem)
+        if reason:
+            raise _error(scene, f'numerics.method = "analytic" {reason}; use method = "bem"', "numerics.method")
+
+
+def _series_problems(scene):
+    """The problems whose case decides whether the series covers the scene: its [load], a sweep's first
+    point, a quantity sweep's ends and every n it steps through."""
+    sw = scene.sweep
+    if sw is None:
+        return [scene.problem()]
+    if sw.control != "quantity":
+        return [scene.problem(sw.control, sw.hi)]
+    values = sw.values() if sw.key == "n" else (sw.lo, sw.hi)
+    points = [scene.with_values({sw.key: v}, "sweep.range") for v in values]
+    return [p.problem() if p.load is not None else p.problem("alpha", 1.0) for p in points]
 
 
 def _check_axis(scene, name, axis):
