@@ -135,10 +135,15 @@ def within_tol(old, new, tol, scale, path="", key="", pulloff=False, folds=froze
         yield f"{path}: {old!r} != {new!r}"
 
 
+#: Outputs added in session 9, absent from copies stored before: a load sweep's loads beyond pull-off.
+ADDED = {"beyond_pulloff"}
+
+
 def _diagnostic(key):
-    """Whether ``key`` is a diagnostic, free to move or appear: one of DIAGNOSTICS, or an error estimate's
-    column (``q_error``: the rows of a force curve and the columns of a load curve carry them since session 9)."""
-    return key in DIAGNOSTICS or key.endswith("_error")
+    """Whether ``key`` is a diagnostic, free to move or appear: one of DIAGNOSTICS, an error estimate's
+    column (``q_error``: the rows of a force curve and the columns of a load curve carry them since session 9),
+    or an output of ADDED."""
+    return key in DIAGNOSTICS or key in ADDED or key.endswith("_error")
 
 
 def _measured(record):

@@ -185,6 +185,28 @@ def test_simplified_approach_reproduces_2_21_and_2_22(n, alpha):
     assert sol.q == pytest.approx(ref.Q, abs=est * scales(sol)["q"])
 
 
+@pytest.mark.parametrize("liquid", [{"V": 1e-4}, {"P0": 1e-2}])
+def test_a_table_punch_under_load_starts_where_its_spline_rounds_the_gap_away(liquid):
+    # a sphere R = 1.5 sampled at 21 rows: within 1e-14 of a = 1e-9 the spline rounds f(b) - f(a) below 0.
+    # Session 8's start in log delta began its bracket there and stopped with a ConvergenceError (found by an
+    # audit in session 9; 1b03490 solved it). References: the start's own equation (the rigid volume, or
+    # Laplace's law, at the start's b) and the SphereProfile's root, 4.4e-7 away (measured: the spline's
+    # interpolation error), so within 1e-5
+    from capbem.api.run import bem_solutions
+    from capbem.model.meniscus import rigid_laplace_pressure, rigid_volume, simplified_geometry
+    from capbem.model.profiles import TableProfile
+
+    r = np.linspace(0.0, 1.0, 21)
+    table = TableProfile(tuple(r), tuple(1.5 - np.sqrt(1.5 ** 2 - r * r)))
+    problem = Problem(table, "Q", 0.0, K=1e-4, **liquid)
+    b, _ = simplified_geometry(problem, 1e-9)
+    met = rigid_volume(problem, 1e-9, b) / 1e-4 if "V" in liquid else rigid_laplace_pressure(problem, 1e-9, b) / 1e-2
+    assert abs(met - 1.0) < 1e-10
+    (sol,) = bem_solutions(problem)
+    (ref,) = bem_solutions(Problem(SphereProfile(1.5), "Q", 0.0, K=1e-4, **liquid))
+    assert abs(sol.a / ref.a - 1.0) < 1e-5
+
+
 @pytest.mark.parametrize("n", [1, 2, 3])
 @pytest.mark.parametrize("alpha,volume", [(1e-4, 1e-6), (1e-3, 1e-4), (0.03, 1e-4), (0.3, 1e-2), (0.3, 1e-7)])
 def test_the_simplified_start_meets_2_22_and_2_21(n, alpha, volume):

@@ -144,6 +144,51 @@ def test_load_map_records_the_stable_root_and_failures(tmp_path):
     assert float(rows[1]["alpha"]) == both[1].a
 
 
+def test_an_approach_map_records_the_stable_equilibrium(tmp_path):
+    # examples/afm_force_distance.toml's tip at a spring base of -100 nm: a separated bridge (unstable under
+    # the spring) and a contact (stable). Until session 9 the map recorded the first, the bridge, as "ok".
+    # Reference: the equilibria of the same problem (bem_solutions) and their stability flags
+    text = """units = "si"
+[punch]
+profile = "power"
+n = 1
+radius = 20e-9
+[solid]
+E = 3e9
+nu = 0.35
+[liquid]
+surface_tension = 0.072
+relative_humidity = 0.4
+temperature = 298.15
+molar_volume = 1.807e-5
+[load]
+approach = -100e-9
+spring_stiffness = 0.1
+[numerics]
+tol = 1e-6
+[map]
+record = ["alpha", "q"]
+[map.x]
+quantity = "surface_tension"
+range = [0.072, 0.072]
+count = 1
+[map.y]
+quantity = "temperature"
+range = [298.15, 298.15]
+count = 1
+"""
+    path = tmp_path / "approach.toml"
+    path.write_text(text)
+    from capbem.scene.scene import load_scene
+
+    scene = load_scene(path)
+    run_map(scene, tmp_path / "approach.csv", workers=1)
+    (row,) = read_map(tmp_path / "approach.csv")[1]
+    sols = bem_solutions(scene.map_problem(0.072, 298.15))
+    assert [s.stable for s in sols] == [False, True] and sols[0].a == 0.0
+    assert row["status"] == "ok" and float(row["alpha"]) == pytest.approx(sols[1].a * scene.scaling.length, rel=1e-12)
+
+
 def _cli(tmp_path, text, *extra):
     path = tmp_path / "scene.toml"
     path.write_text(text)

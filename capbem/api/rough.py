@@ -181,8 +181,9 @@ def _summit(scene, radius):
 def _law_names(scene):
     names = scene.surface.laws
     if not scene.effects.meniscus:
-        if names != ("dry",) and "dry" not in names:
-            raise SceneError("with effects.meniscus = false only the dry law applies", key="surface.laws",
+        if names != ("dry",):  # the other laws are of the meniscus: dropping them unasked would hide them
+            raise SceneError(f"with effects.meniscus = false only the dry law applies: surface.laws = "
+                             f"{list(names)} asks for more; give laws = [\"dry\"]", key="surface.laws",
                              source=scene.source)
         return ("dry",)
     return names

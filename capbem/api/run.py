@@ -12,12 +12,12 @@ import time
 import numpy as np
 
 from capbem.equilibrium.continuation import bracketing_curve, refine_pulloff, trace
-
 from capbem.equilibrium.loadroots import equilibria_at_load
 from capbem.errors import NoEquilibrium, SceneError
 from capbem.model.problem import series_gap
 from capbem.api.result import Curve, ForceCurve, Result
 from capbem.equilibrium.approach import equilibria_at_approach
+from capbem.equilibrium.bridge import BridgeState, bridge_displacement
 from capbem.equilibrium.path import approach_retract
 from capbem.equilibrium.ladder import QUANTITIES, Solution, gamma_start, initial_state, solve_at
 
@@ -54,6 +54,8 @@ def bem_solutions(problem):
 
 def _fields(problem, sol, points=101):
     """p(r) on [0, a], u(r) on [0, 2b] and h(r) on [a, b], dimensionless."""
+    if isinstance(sol.state, BridgeState):
+        return _bridge_fields(problem, sol.state, points)
     a, b = sol.a, max(sol.b, sol.a)
     r_in = np.linspace(0.0, a, points)
     out = {"r_contact": r_in.tolist(), "p_contact": sol.pressure(r_in).tolist()}
@@ -65,6 +67,15 @@ def _fields(problem, sol, points=101):
         out["r_meniscus"] = r_m.tolist()
         out["h"] = np.asarray(sol.gap(r_m)).tolist()
     return out
+
+
+def _bridge_fields(problem, st, points):
+    """The fields of a separated bridge (a = 0): no contact pressure, the lift u(r) on [0, 2b], h(r) on [0, b]."""
+    r_all = np.linspace(0.0, 2.0 * st.b, 2 * points)
+    r_m = np.linspace(0.0, st.b, points)
+    h = problem.profile(r_m) + bridge_displacement(problem, st, r_m) - st.c
+    return {"r_contact": [], "p_contact": [], "r": r_all.tolist(),
+            "u": bridge_displacement(problem, st, r_all).tolist(), "r_meniscus": r_m.tolist(), "h": h.tolist()}
 
 
 def analytic_solutions(problem, approach="exact"):
@@ -134,7 +145,7 @@ def solve(scene, fields=False, map_tasks=None, store=None):
     scene : Scene or path
         A validated scene (or a TOML path).
     fields : bool
-        Also compute p(r), u(r) and h(r) (BEM only).
+        Also compute p(r), u(r) and h(r): BEM solves only (a SceneError for the series or a surface).
     map_tasks : callable, optional
         Where a [surface] scene's asperity tables are built (:mod:`capbem.api.rough`).
     store : optional
@@ -145,6 +156,11 @@ def solve(scene, fields=False, map_tasks=None, store=None):
     Result
     """
     scene = as_scene(scene)
+    if fields and (scene.surface is not None or scene.method == "analytic"):
+        what = "a rough surface (its force is a sum over summits)" if scene.surface is not None else \
+            "the series (method = \"analytic\")"
+        raise SceneError(f"the fields p(r), u(r), h(r) come from one BEM solve; {what} has none: drop --fields",
+                         key="surface" if scene.surface is not None else "numerics.method", source=scene.source)
     if scene.surface is not None:  # a rough surface: capbem.api.rough
         from capbem.api.rough import rough_force
         return rough_force(scene, map_tasks, store)
@@ -158,7 +174,7 @@ def solve(scene, fields=False, map_tasks=None, store=None):
         sols = analytic_solutions(problem) if scene.method == "analytic" else bem_solutions(problem)
     except NoEquilibrium as exc:
         raise _in_scene_units(exc, scene) from None
-    flds = tuple(_fields(problem, s) for s in sols) if fields and scene.method != "analytic" else None
+    flds = tuple(_fields(problem, s) for s in sols) if fields else None
     return Result(scene, tuple(sols), scene.method, time.perf_counter() - t0, flds)
 
 

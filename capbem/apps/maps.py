@@ -13,9 +13,10 @@ process pool, Dask) and the worker count.
 
 Conventions
 -----------
-* Under a load control (Q) with several equilibria the row holds the stable
-  one (dq/da > 0; with two stable roots, the larger contact radius); a load
-  with only unstable equilibria is a NoEquilibrium failure. The exact and
+* Under a load control (Q) or an approach (C, with or without a spring) with
+  several equilibria the row holds the stable one under that control (dq/da > 0
+  for a load; with two stable roots, the larger contact radius); a load or an
+  approach with only unstable equilibria is a NoEquilibrium failure. The exact and
   simplified solutions are each the stable root of their own problem. A
   contact-radius or gamma control has one equilibrium, recorded whatever its
   stability under load control.
@@ -105,7 +106,7 @@ def _point(scene, x, y):
 
 
 def stable_solution(problem, curve=None):
-    """The BEM equilibrium of a problem; under a load control the stable one (the larger radius of several).
+    """The BEM equilibrium of a problem; under a load or an approach the stable one (the larger radius of several).
 
     ``curve``: a bracketing curve of the same problem traced to this load or a larger one (:func:`_shared_curve`).
     """
@@ -113,7 +114,7 @@ def stable_solution(problem, curve=None):
     from capbem.equilibrium.loadroots import equilibria_at_load
 
     sols = bem_solutions(problem) if curve is None else equilibria_at_load(problem, curve)
-    if problem.control != "Q":
+    if problem.control not in ("Q", "C"):  # a contact radius or a ratio gamma has one equilibrium
         return sols[0]
     stable = [s for s in sols if s.stable is not False]
     if not stable:

@@ -31,7 +31,7 @@ from capbem.calculus.roots import find_root
 from capbem.errors import NoEquilibrium
 from capbem.model.meniscus import laplace_gap, rigid_volume
 
-__all__ = ["BridgeState", "bridge_at_radius", "bridge_errors", "touchdown", "lift_coefficients"]
+__all__ = ["BridgeState", "bridge_at_radius", "bridge_errors", "bridge_displacement", "touchdown", "lift_coefficients"]
 
 _ROUNDING = 2.0 * np.finfo(float).eps  # per unit magnitude of a term of the closed forms (bridge_errors)
 
@@ -129,6 +129,15 @@ def bridge_errors(problem, st):
         dv = 0.0
     dq = area * dp0 + _ROUNDING * abs(st.q)
     return {"a": 0.0, "b": 0.0, "p0": dp0, "c": dc, "q": dq, "fa": dq, "volume": dv}
+
+
+def bridge_displacement(problem, st, r):
+    """The surface displacement u(r) under the bridge ``st``: the lift -p0 U(r) of the uniform suction p0 on
+    the disk of radius b (U the disk displacement, (2.3)), 0 on a rigid surface. The gap is f(r) + u(r) - c."""
+    r = np.asarray(r, dtype=float)
+    if not problem.effects.outer_deformation:
+        return np.zeros_like(r)
+    return -st.p0 * disk_displacement(r, st.b)
 
 
 def _volume_pressure(problem, b, f_b, v_rigid, u_edge, l_vol):

@@ -130,15 +130,19 @@ def simplified_geometry(problem, a):
     rule = tanh_sinh()
     rmax = problem.profile.r_max
 
+    # the narrowest menisci of the bracket (b within 1e-14 of a) can round the rigid gap f(b) - f(a) to 0 or
+    # below (a table's spline): their gap has not opened, so no liquid fits (the volume's log is -inf) and
+    # the pressure is unbounded (+inf), the sides of the root they lie on, not a NaN (a regression of
+    # session 8's search in log delta, whose bracket starts there: 1b03490 searched in b)
     if problem.P0 is not None:
-        def ratio(b):
-            return rigid_laplace_pressure(problem, a, b) / problem.P0
+        def g(log_delta):
+            b = a * (1.0 + math.exp(log_delta))
+            h = float(gap(problem.profile, a, b))
+            # a wide gap under the azimuthal term can take the pressure below 0: far below P0, as -inf
+            return _log(max(laplace_pressure(problem, b, h) / problem.P0, 0.0)) if h > 0 else math.inf
     else:
-        def ratio(b):
-            return rigid_volume(problem, a, b, rule) / problem.V
-
-    def g(log_delta):
-        return _log(ratio(a * (1.0 + math.exp(log_delta))))
+        def g(log_delta):
+            return _log(max(rigid_volume(problem, a, a * (1.0 + math.exp(log_delta)), rule), 0.0) / problem.V)
 
     g = _checked(g, f"the rigid-gap meniscus at a = {a:.6g}")
     with np.errstate(all="ignore"):

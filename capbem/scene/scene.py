@@ -308,8 +308,27 @@ def _check(scene):
     elif scene.sweep is not None:
         for value in (scene.sweep.lo, scene.sweep.hi):
             scene.problem(scene.sweep.control, value)
+    if scene.surface is not None:
+        _check_surface_scope(scene)
     if scene.method == "analytic":
         _check_series_scope(scene)
+
+
+def _check_surface_scope(scene):
+    """A rough surface's asperity laws fix what [effects] and [numerics] would set elsewhere: the laws
+    choose the outer deformation (exact or simplified), leave the azimuthal curvature out, and are tabulated
+    to their own tolerance (docs/rough.md). Asking for anything else would be ignored, so it is an error."""
+    eff, default = scene.effects, Effects()
+    if eff.azimuthal_curvature:
+        raise _error(scene, "a rough surface's asperity laws leave the azimuthal curvature out (docs/rough.md); "
+                            "drop effects.azimuthal_curvature", "effects.azimuthal_curvature")
+    if eff.outer_deformation != default.outer_deformation:
+        raise _error(scene, "a rough surface chooses the outer deformation by its laws: surface.laws = "
+                            '["simplified"] is the rigid outer surface; drop effects.outer_deformation',
+                     "effects.outer_deformation")
+    if scene.numerics != Numerics():
+        raise _error(scene, "a rough surface's asperity tables are built to their own tolerance, 1e-6 "
+                            "(docs/rough.md): [numerics] does not apply; drop it", "numerics")
 
 
 def _check_series_scope(scene):
