@@ -531,6 +531,31 @@ def test_cli_solve_at_an_approach_prints_json_with_residuals(tmp_path, capsys):
                 assert s["paper"]["alpha"] == 0.0
 
 
+def test_cli_fields_of_a_separated_bridge(tmp_path, capsys):
+    # a bridge at a separation: no contact pressure, the lift u = -p0 U(r) of the suction on the disk of
+    # radius b (bridge.py docstring), the gap f + u - c with h(0) and h(b) the state's own (bridge_at_radius).
+    # Until session 9 --fields on a bridge crashed (AttributeError)
+    scene = tmp_path / "s.toml"
+    scene.write_text('units = "paper"\n[punch]\nprofile = "power"\nn = 1\n[liquid]\nK = 1e-6\nV = 1e-4\n'
+                     '[load]\nC = -0.001\n')
+    assert main(["solve", str(scene), "--json", "--fields"]) == 0
+    (s,) = json.loads(capsys.readouterr().out)["solutions"]
+    f = s["fields"]
+    st = bridge_at_separation(prob(K=K0, V=V0), 0.001)
+    assert f["p_contact"] == [] and f["r_meniscus"][-1] == pytest.approx(st.b, rel=1e-12)
+    assert f["h"][0] == pytest.approx(st.h_axis, rel=1e-9) and f["h"][-1] == pytest.approx(st.h_b, rel=1e-9)
+    assert f["u"][0] == pytest.approx(-st.p0 * 2 * math.pi * st.b, rel=1e-12)  # U(0) = 2 pi b, a closed form
+
+
+def test_cli_fields_under_the_series_is_a_scene_error(tmp_path, capsys):
+    # the series has no fields: until session 9 --fields was dropped without a word
+    scene = tmp_path / "s.toml"
+    scene.write_text('units = "paper"\n[punch]\nprofile = "power"\nn = 1\n[liquid]\nK = 1e-4\nV = 1e-4\n'
+                     '[load]\nQ = 0.0\n[numerics]\nmethod = "analytic"\n')
+    assert main(["solve", str(scene), "--fields"]) == 2
+    assert "numerics.method" in capsys.readouterr().err
+
+
 @pytest.mark.parametrize("tol", [1e-6, 1e-8])
 def test_a_fold_lies_within_its_estimate(tol):
     # examples/afm_force_distance.toml snaps off at a fold of Z = c + q/k on the contact branch. Reference:

@@ -192,3 +192,29 @@ def test_the_law_obeys_the_hertz_similarity():
     # within twice the tables' own measured error (each is <= 1e-6 of max(|q|, |q_touch|))
     assert np.max(np.abs(q2 / lam ** 3 - q1)) <= 2e-6 * t1.q_scale
     assert np.max(np.abs(a2 / lam - a1)) <= 2e-6 * np.max(a1) and np.max(np.abs(b2 / lam - b1)) <= 2e-6 * np.max(b1)
+
+
+@pytest.mark.parametrize("extra, key", [
+    ({"effects": {"azimuthal_curvature": True}}, "effects.azimuthal_curvature"),
+    ({"effects": {"outer_deformation": False}}, "effects.outer_deformation"),
+    ({"numerics": {"tol": 1e-3}}, "numerics"),
+    ({"numerics": {"rings": 2}}, "numerics"),
+])
+def test_what_the_laws_fix_is_not_taken_from_effects_or_numerics(extra, key):
+    # the asperity laws choose the outer deformation (exact or simplified), leave the azimuthal term out and
+    # are tabulated to 1e-6 (docs/rough.md): until session 9 these sections were accepted and ignored
+    with pytest.raises(SceneError) as info:
+        Scene.from_dict({**scene_dict(GAUSS, load={"separation": 1e-9}), **extra})
+    assert info.value.key == key
+
+
+def test_a_dry_surface_with_wet_laws_is_an_error():
+    # with the meniscus off only the dry law applies; until session 9 laws = ["exact", "dry"] dropped "exact"
+    from capbem.api.run import solve
+
+    d = scene_dict({**GAUSS, "laws": ["exact", "dry"]}, load={"separation": 1e-9})
+    d["effects"] = {"meniscus": False}
+    del d["liquid"]
+    with pytest.raises(SceneError) as info:
+        solve(Scene.from_dict(d))
+    assert info.value.key == "surface.laws" and "exact" in str(info.value)
