@@ -331,6 +331,15 @@ def test_a_series_pulloff_outside_the_radii_says_so(capsys, tmp_path):
     assert code == 0 and "note: the pull-off lies outside the swept range of contact radii" in out
 
 
+def test_an_si_no_equilibrium_gives_the_scales_of_its_numbers(capsys, tmp_path):
+    # the solvers speak in units of L and p*; an SI scene's message must say so (until session 9 it gave
+    # "-0.25" for an approach of -5 um with no unit). Reference: L = 2R for the paraboloid of radius R
+    text = ('units = "si"\n[punch]\nprofile = "power"\nn = 1\nradius = 10e-6\n[solid]\nE = 70e9\nnu = 0.17\n'
+            '[liquid]\nsurface_tension = 0.072\nvolume = 6e-22\n[load]\napproach = -5e-6\n')
+    code, _, err = run(capsys, "solve", write(tmp_path, text))
+    assert code == 3 and "lengths in units of L = 2e-05 m" in err
+
+
 def test_sweep_json(capsys, tmp_path):
     code, out, _ = run(capsys, "sweep", write(tmp_path, SWEEP), "-o", tmp_path / "c.csv", "--json")
     assert code == 0

@@ -218,3 +218,21 @@ def test_a_dry_surface_with_wet_laws_is_an_error():
     with pytest.raises(SceneError) as info:
         solve(Scene.from_dict(d))
     assert info.value.key == "surface.laws" and "exact" in str(info.value)
+
+
+def test_cli_json_of_a_rough_sweep_goes_to_stdout_and_the_csv_to_the_file(tmp_path, capsys):
+    # as every other command: -o gets the CSV, --json prints the JSON (until session 9 the JSON went into -o)
+    import json
+
+    from capbem.apps.cli import main
+
+    scene = tmp_path / "s.toml"
+    scene.write_text('units = "si"\n[solid]\nE = 70e9\nnu = 0.17\n[liquid]\nsurface_tension = 0.072\n'
+                     'relative_humidity = 0.5\ntemperature = 298.15\nmolar_volume = 1.807e-5\n[surface]\n'
+                     'nominal_area = 1e-8\nasperity_radius = 1e-6\nasperity_density = 1e12\nheights = "gaussian"\n'
+                     'height_std = 1e-9\nlaws = ["dry"]\n[sweep]\nseparation = [0.0, 5e-9]\npoints = 5\n')
+    out = tmp_path / "c.csv"
+    assert main(["sweep", str(scene), "-o", str(out), "--json"]) == 0
+    assert "law,separation,force" in out.read_text().splitlines()[0]
+    d = json.loads(capsys.readouterr().out)
+    assert d["kind"] == "rough" and len(d["rows"]) == 5 and d["columns"][:3] == ["law", "separation", "force"]

@@ -21,7 +21,7 @@ from capbem.api.result import THIN_GAP_LIMIT, QuantitySweep
 from capbem.calculus.roots import find_root
 from capbem.equilibrium.continuation import find_pulloff
 from capbem.equilibrium.loadroots import equilibria_at_load
-from capbem.errors import CapbemError
+from capbem.errors import CapbemError, NoEquilibrium
 from capbem.scene.quantities import rigid_sphere_radius
 
 __all__ = ["MOLECULAR_SIZE", "quantity_sweep", "columns"]
@@ -107,6 +107,15 @@ def _state(point, sol):
     return {name: point.scaling.from_paper(kind, getattr(sol, name)) for name, kind in _STATE}
 
 
+def _failure(point, exc):
+    """A row's note of a failed solve, a NoEquilibrium in the point's units (``api.run.in_scene_units``)."""
+    from capbem.api.run import in_scene_units
+
+    if isinstance(exc, NoEquilibrium):
+        exc = in_scene_units(exc, point)
+    return f"failed: {type(exc).__name__}: {exc}"
+
+
 def _status(row):
     """"ok", or "flag: ..." (computed, marked) and "failed: ..." notes joined by "; "."""
     notes = [x for x in (row.get("status"), row.pop("status_simplified", None)) if x]
@@ -123,7 +132,7 @@ def _pulloff_row(scene, point, value):
         if note:
             row["status"] = note
     except CapbemError as exc:
-        row["status"] = f"failed: {type(exc).__name__}: {exc}"
+        row["status"] = _failure(point, exc)
         row["theta"] = point.liquid.contact_angle
     row.update(_references(scene, point, problem, -1.0, lambda p: _pulloff(point, p)[0].q))
     row["status"] = _status(row)
@@ -160,7 +169,7 @@ def _load_rows(scene, point, value):
     try:
         sols = _solutions(point, problem)
     except CapbemError as exc:
-        return [{scene.sweep.key: value, "status": f"failed: {type(exc).__name__}: {exc}",
+        return [{scene.sweep.key: value, "status": _failure(point, exc),
                  "theta": point.liquid.contact_angle if point.liquid else None}]
     rows, simple = [], None
     for sol in sols:

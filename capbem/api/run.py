@@ -21,7 +21,8 @@ from capbem.equilibrium.bridge import BridgeState, bridge_displacement
 from capbem.equilibrium.path import approach_retract
 from capbem.equilibrium.ladder import QUANTITIES, Solution, gamma_start, initial_state, solve_at
 
-__all__ = ["solve", "sweep", "compare", "analytic_solutions", "analytic_pulloff", "bem_solutions", "as_scene"]
+__all__ = ["solve", "sweep", "compare", "analytic_solutions", "analytic_pulloff", "bem_solutions", "as_scene",
+           "in_scene_units"]
 
 
 def as_scene(scene):
@@ -119,13 +120,21 @@ def _series_solution(s, V):
                     iterations=0, history=(), state=s)
 
 
-def _in_scene_units(exc, scene):
-    """A NoEquilibrium re-stated in newtons for an SI scene (the solvers speak in Q)."""
-    if scene.units != "si" or exc.pulloff is None or scene.load.control != "Q":
+def in_scene_units(exc, scene):
+    """A solver's NoEquilibrium in the units of an SI scene (the solvers speak dimensionless).
+
+    A load beyond pull-off is re-stated in newtons; any other gets the scales of its numbers, lengths in
+    units of L and forces in p* L**2. A paper-units scene's is returned as it is.
+    """
+    if scene.units != "si":
         return exc
-    pull = scene.scaling.from_paper("force", exc.pulloff)
-    return NoEquilibrium(f"load.force = {scene.load.given:.6g} N is beyond pull-off: the pull-off force is "
-                         f"{pull:.6g} N (dimensionless: {exc})", pulloff=pull)
+    sc = scene.scaling
+    if exc.pulloff is not None and scene.load is not None and scene.load.control == "Q":
+        pull = sc.from_paper("force", exc.pulloff)
+        return NoEquilibrium(f"load.force = {scene.load.given:.6g} N is beyond pull-off: the pull-off force is "
+                             f"{pull:.6g} N (dimensionless: {exc})", pulloff=pull)
+    return NoEquilibrium(f"{exc} (dimensionless: lengths in units of L = {sc.length:.6g} m, forces in units of "
+                         f"p* L**2 = {sc.unit('force'):.6g} N)", pulloff=exc.pulloff)
 
 
 def _no_tables(scene, map_tasks, store=None):
@@ -173,7 +182,7 @@ def solve(scene, fields=False, map_tasks=None, store=None):
     try:
         sols = analytic_solutions(problem) if scene.method == "analytic" else bem_solutions(problem)
     except NoEquilibrium as exc:
-        raise _in_scene_units(exc, scene) from None
+        raise in_scene_units(exc, scene) from None
     flds = tuple(_fields(problem, s) for s in sols) if fields else None
     return Result(scene, tuple(sols), scene.method, time.perf_counter() - t0, flds)
 
@@ -208,7 +217,10 @@ def sweep(scene, map_tasks=None, store=None):
         return run(scene, t0)
     if sw.control == "C":
         base = scene.problem(control="C", value=sw.lo)
-        fd = approach_retract(base, sw.lo, sw.hi, base.stiffness, sw.formation, samples=sw.points)
+        try:
+            fd = approach_retract(base, sw.lo, sw.hi, base.stiffness, sw.formation, samples=sw.points)
+        except NoEquilibrium as exc:
+            raise in_scene_units(exc, scene) from None
         return ForceCurve(scene, fd, time.perf_counter() - t0)
     base = scene.problem(control="alpha", value=max(sw.lo, 1e-300) if sw.control == "alpha" else 1.0)
     if scene.method == "analytic":

@@ -153,14 +153,18 @@ def _cmd_rough(args, result):
     """A rough surface (a curve or a humidity sweep): the CSV (SI, one block of rows per law), warnings, pull-off."""
     from capbem.apps.roughout import rough_output
 
-    text, summary, plot = rough_output(result, getattr(args, "json", False))
+    text, summary, plot = rough_output(result)
+    as_json = getattr(args, "json", False)
     for w in result.warnings:
         print(f"capbem: warning: {w}", file=sys.stderr)
     if getattr(args, "plot", None):
         _plot_or_say(lambda: plot(result, args.plot, args.force))
     if args.output:
         write_text(args.output, text, args.force)
-    else:
+    if as_json:  # as every other command: the CSV to -o, the JSON on stdout
+        print(json.dumps(result.to_dict(), indent=2))
+        return 0
+    if not args.output:
         print(text, end="")
     for line in summary:
         print(line, file=sys.stdout if args.output else sys.stderr)
@@ -224,6 +228,9 @@ def _cmd_compare(args):
 
     bem, tables = compare(args.scene)
     print(_compare_text(bem, tables))
+    if bem and not bem[0].problem.effects.outer_deformation:
+        print("note: the scene switches the outer deformation off, so its exact series is the simplified "
+              "approach: both series columns are the same")
     return 0
 
 

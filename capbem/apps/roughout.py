@@ -9,7 +9,6 @@ the executors (:mod:`capbem.apps.executors`, the ones ``capbem map`` uses), and
 """
 
 from concurrent.futures.process import BrokenProcessPool
-import json
 import os
 import zipfile
 
@@ -88,11 +87,17 @@ def _cell(v):
 
 
 def _curve_summary(result):
+    """One line per law: its pull-off over a range of separations, or its force at the one separation."""
     out = []
+    single = len(result.table()[1]) == len(result.laws)  # one row per law: a solve at one separation
     for law, (d, f) in result.pulloff().items():
         info = result.laws[law]
-        what = f"most tensile force {f:.6g} N at separation {d:.6g} m" if f < 0 else "no tensile force on the range"
-        out.append(f"pull-off: {law} law, {what} (table error {info['table_error']:.2g}, quadrature "
+        if single:
+            head, what = "force", f"{f:.6g} N at separation {d:.6g} m"
+        else:
+            head = "pull-off"
+            what = f"most tensile force {f:.6g} N at separation {d:.6g} m" if f < 0 else "no tensile force on the range"
+        out.append(f"{head}: {law} law, {what} (table error {info['table_error']:.2g}, quadrature "
                    f"{info['quadrature_error']:.2g})")
     return out
 
@@ -106,16 +111,13 @@ def _humidity_summary(result):
     return out
 
 
-def rough_output(result, as_json=False):
-    """(text, summary lines, plot(result, path, force)) of a RoughCurve or RoughHumidity."""
+def rough_output(result):
+    """(CSV text, summary lines, plot(result, path, force)) of a RoughCurve or RoughHumidity."""
     from capbem.apps.plots import roughplot
 
     humidity = type(result).__name__ == "RoughHumidity"
-    if as_json:
-        text = json.dumps(result.to_dict(), indent=2) + "\n"
-    else:
-        names, rows = result.table()
-        lines = [f"# warning: {w}" for w in result.warnings] + [",".join(names)]
-        text = "\n".join(lines + [",".join(_cell(v) for v in r) for r in rows]) + "\n"
+    names, rows = result.table()
+    lines = [f"# warning: {w}" for w in result.warnings] + [",".join(names)]
+    text = "\n".join(lines + [",".join(_cell(v) for v in r) for r in rows]) + "\n"
     summary = _humidity_summary(result) if humidity else _curve_summary(result)
     return text, summary, roughplot.plot_rough_humidity if humidity else roughplot.plot_rough
