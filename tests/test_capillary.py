@@ -207,6 +207,24 @@ def test_a_table_punch_under_load_starts_where_its_spline_rounds_the_gap_away(li
     assert abs(sol.a / ref.a - 1.0) < 1e-5
 
 
+def test_a_wide_gap_under_the_azimuthal_term_starts_and_solves():
+    # at a fixed Laplace pressure with the azimuthal term K/b, a wide rigid gap takes 2 K cos / h - K/b below 0:
+    # the start's bracket met a NaN there and stopped with a ConvergenceError (an audit of session 9 found 11
+    # such random cases). Reference: a degree-20 solve at the same radius on the answer's mesh (a convergence
+    # study; the audit measured est/true = 1.96 here)
+    from capbem.api.run import bem_solutions
+    from capbem.equilibrium.continuation import solve_at_radius
+
+    problem = Problem(PolynomialProfile(((1.0, 2.0), (2.0, 4.0))), "alpha", 0.7889498814262242, K=4.5578375830971714e-05,
+                      P0=0.050665311233514934, effects=Effects(azimuthal_curvature=True), numerics=Numerics(tol=1e-6))
+    (sol,) = bem_solutions(problem)
+    ref = solve_at_radius(problem.replace(numerics=Numerics(degree=20)), sol.a, sol.start(), mesh=sol.mesh)
+    scales = dict(zip(("a", "b", "p0", "c", "q", "fa"), ref.error_scales()))
+    for name in ("b", "c", "q", "fa"):
+        true = abs(getattr(sol, name) - getattr(ref, name)) / scales[name]
+        assert true <= sol.error_estimate[name] <= 10.0 * true + 1e-13
+
+
 @pytest.mark.parametrize("n", [1, 2, 3])
 @pytest.mark.parametrize("alpha,volume", [(1e-4, 1e-6), (1e-3, 1e-4), (0.03, 1e-4), (0.3, 1e-2), (0.3, 1e-7)])
 def test_the_simplified_start_meets_2_22_and_2_21(n, alpha, volume):
