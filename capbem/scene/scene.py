@@ -59,9 +59,10 @@ from capbem.scene.sections import (
     read_sweep,
 )
 from capbem.scene.validate import Section, type_name
+from capbem.scene.scope import check_series_scope, check_surface_scope
 from capbem.scene.surface import Surface, read_surface
 from capbem.errors import SceneError
-from capbem.model.problem import CONTROLS, Effects, Numerics, Problem, series_gap
+from capbem.model.problem import CONTROLS, Effects, Numerics, Problem
 from capbem.model.profiles import PowerProfile
 from capbem.model.units import Scaling, paper_name, scene_key
 
@@ -309,58 +310,9 @@ def _check(scene):
         for value in (scene.sweep.lo, scene.sweep.hi):
             scene.problem(scene.sweep.control, value)
     if scene.surface is not None:
-        _check_surface_scope(scene)
+        check_surface_scope(scene)
     if scene.method == "analytic":
-        _check_series_scope(scene)
-
-
-def _check_surface_scope(scene):
-    """A rough surface's asperity laws fix what [effects] and [numerics] would set elsewhere: the laws
-    choose the outer deformation (exact or simplified), leave the azimuthal curvature out, and are tabulated
-    to their own tolerance (docs/rough.md). Asking for anything else would be ignored, so it is an error."""
-    eff, default = scene.effects, Effects()
-    if eff.azimuthal_curvature:
-        raise _error(scene, "a rough surface's asperity laws leave the azimuthal curvature out (docs/rough.md); "
-                            "drop effects.azimuthal_curvature", "effects.azimuthal_curvature")
-    if eff.outer_deformation != default.outer_deformation:
-        raise _error(scene, "a rough surface chooses the outer deformation by its laws: surface.laws = "
-                            '["simplified"] is the rigid outer surface; drop effects.outer_deformation',
-                     "effects.outer_deformation")
-    if scene.numerics != Numerics():
-        raise _error(scene, "a rough surface's asperity tables are built to their own tolerance, 1e-6 "
-                            "(docs/rough.md): [numerics] does not apply; drop it", "numerics")
-
-
-def _check_series_scope(scene):
-    """The series answers a [load] at a contact radius, a ratio gamma or a load, and a sweep of those or of
-    a scene quantity, in the paper's case (``model.problem.series_gap``). A map, a rough surface and an
-    approach (the force-distance curve) are the BEM's alone: under method = "analytic" they would run the
-    BEM unasked, so they are errors, as is any point of the scene outside the paper's case."""
-    sweep, load = scene.sweep, scene.load
-    where = ("a [map] (its records are BEM solves)" if scene.map is not None
-             else "a rough [surface] (its asperity laws are BEM tables)" if scene.surface is not None
-             else "an approach sweep (the force-distance curve)" if sweep is not None and sweep.control == "C"
-             else "an approach [load]" if load is not None and load.control == "C" else None)
-    if where is not None:
-        raise _error(scene, f'numerics.method = "analytic" (the paper\'s series) does not cover {where}; '
-                            'use method = "bem"', "numerics.method")
-    for problem in _series_problems(scene):
-        reason = series_gap(problem)
-        if reason:
-            raise _error(scene, f'numerics.method = "analytic" {reason}; use method = "bem"', "numerics.method")
-
-
-def _series_problems(scene):
-    """The problems whose case decides whether the series covers the scene: its [load], a sweep's first
-    point, a quantity sweep's ends and every n it steps through."""
-    sw = scene.sweep
-    if sw is None:
-        return [scene.problem()]
-    if sw.control != "quantity":
-        return [scene.problem(sw.control, sw.hi)]
-    values = sw.values() if sw.key == "n" else (sw.lo, sw.hi)
-    points = [scene.with_values({sw.key: v}, "sweep.range") for v in values]
-    return [p.problem() if p.load is not None else p.problem("alpha", 1.0) for p in points]
+        check_series_scope(scene)
 
 
 def _check_axis(scene, name, axis):
