@@ -66,3 +66,19 @@ def test_plotted_fields_are_the_series(out):
             assert np.max(np.abs(P - P_series)) <= 1e-4 * np.max(np.abs(P_series))
             assert np.max(np.abs(eq.P_dry - eq.P_dry_series)) <= 1e-4 * np.max(np.abs(eq.P_dry_series))
             assert np.max(np.abs(eq.U - eq.U_series)) <= 1e-4 * np.max(np.abs(eq.U_series))
+
+
+@pytest.mark.parametrize("points", ["0", "-5"])
+def test_points_must_be_a_positive_integer(tmp_path, capsys, points):
+    """--points 0 drew the figures with the default 60 and -5 with the floor of 3: both are refused now."""
+    with pytest.raises(SystemExit) as exc:
+        main(["figures", "--out", str(tmp_path / "f"), "--points", points, "--quiet"])
+    assert exc.value.code == 2
+    assert "--points" in capsys.readouterr().err and not (tmp_path / "f").exists()
+
+
+def test_render_refuses_a_non_positive_point_count(tmp_path):
+    from capbem.apps.plots.figures import render
+
+    with pytest.raises(ValueError, match="points = 0"):
+        render(str(tmp_path / "f"), points=0)

@@ -287,6 +287,8 @@ def render(out, points=None, force=False, progress=None):
     """
     from capbem.apps import figdata as fd
 
+    if points is not None and not (isinstance(points, int) and points >= 1):
+        raise ValueError(f"points = {points!r}: the contact radii per traced curve must be a positive integer")
     plt = pyplot()
     paths = [os.path.join(out, f"{name}.png") for name in FIGURES]
     refuse_existing(*paths, force=force)
@@ -294,7 +296,7 @@ def render(out, points=None, force=False, progress=None):
     for name, path in zip(FIGURES, paths):
         if progress:
             progress(f"computing {name}")
-        fig = _DRAW[name](plt, fd.figure_data(name, points or fd.POINTS))
+        fig = _DRAW[name](plt, fd.figure_data(name, fd.POINTS if points is None else points))
         save_figure(fig, path, force=True)
         if progress:
             progress(f"wrote {path}")
