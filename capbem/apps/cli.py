@@ -391,7 +391,7 @@ def _parser():
 
     s = sub.add_parser("figures", help="redraw the paper's Figs 2-6 (BEM, with the series overlaid)")
     s.add_argument("--out", default="capbem-figures", help="folder for fig2.png ... fig6.png (default capbem-figures)")
-    s.add_argument("--points", type=int, default=None, help="contact radii per traced curve (default 60)")
+    s.add_argument("--points", type=_positive_int, default=None, help="contact radii per traced curve (default 60)")
     s.add_argument("--quiet", action="store_true", help="no progress on stderr")
     s.add_argument("--force", action="store_true", help="overwrite existing figures")
     s.set_defaults(func=_cmd_figures)
