@@ -205,3 +205,73 @@ def test_jacobian_step_is_absolute_at_an_optimum_near_zero():
     p = res["parameters"]["baseline"]
     assert p["identifiable"] and abs(p["value"]) < 1e-12
     assert p["stderr"] == pytest.approx(math.sqrt(e @ e / (m - 1)) / math.sqrt(m), rel=1e-6)
+
+
+IN_RANGE = "approach,force\n-3e-7,-1e-6\n-2e-7,-2e-6\n-1e-7,-3e-6\n"  # inside the SCENE's [sweep] approach
+
+
+@pytest.mark.parametrize("args, named", [
+    (["--fit", "reduced_modulus,volume", "--fix", "volume"], "--fix 'volume'"),  # was: volume silently not fitted
+    (["--fit", "offset", "--fix", "offset"], "--fix 'offset' and --fit 'offset'"),  # was: silently fixed
+    (["--fit", "volume,volume"], "volume more than once"),
+    (["--fit", ","], "--fit names no parameter"),  # was: a fit of offset and baseline alone
+])
+def test_contradictory_or_empty_requests_exit_2_naming_the_key(tmp_path, capsys, args, named):
+    d = tmp_path / "d.csv"
+    d.write_text(IN_RANGE)
+    s = tmp_path / "s.toml"
+    s.write_text(SCENE)
+    assert main(["fit", str(s), str(d), "--no-comparisons", *args]) == 2
+    assert named in capsys.readouterr().err
+
+
+def test_a_load_control_is_no_fit_parameter(tmp_path, capsys):
+    """The force model traces the approach: a [load] force changes nothing (it came back 'unidentifiable')."""
+    d = tmp_path / "d.csv"
+    d.write_text(IN_RANGE)
+    s = tmp_path / "s.toml"
+    s.write_text(SCENE.split("[sweep]")[0] + "[load]\nforce = 1e-9\n")
+    assert main(["fit", str(s), str(d), "--fit", "force,volume", "--no-comparisons"]) == 2
+    err = capsys.readouterr().err
+    assert "--fit = 'force'" in err and "[load]" in err
+
+
+def test_rows_beyond_the_traced_range_are_refused(scene):
+    """Rows beyond [sweep] approach = [-0.9 um, 20 nm] were given the path's end force (the same value
+    at 20, 40 and 80 nm, deep in the contact where the force rises): now a SceneError naming the key,
+    at the start and for a fitted offset that moves rows off the path."""
+    from capbem.errors import SceneError
+
+    x = np.array([-100e-9, 0.0, 10e-9, 40e-9, 80e-9])
+    with pytest.raises(SceneError, match=r"2 data rows .* beyond the \[sweep\] approach range") as exc:
+        curve_model(scene, _data(x, np.zeros_like(x)), 1e-7)
+    assert exc.value.key == "sweep.approach"
+    model = curve_model(scene, _data(x[:3], np.zeros(3)), 1e-7)
+    model.check_range({"offset": 5e-9})  # 10 nm - 5 nm: inside
+    with pytest.raises(SceneError, match="shifted by the fitted offset -1.5e-08"):
+        model.check_range({"offset": -15e-9})  # 10 nm + 15 nm = 25 nm > 20 nm
+
+
+def test_fit_without_matplotlib_still_writes_the_json(tmp_path, capsys, monkeypatch):
+    """--plot without matplotlib: the fit's JSON is written and the command succeeds (as capbem sweep does);
+    it used to raise MissingDependency before writing it (exit 1, the fit lost)."""
+    import json
+
+    import capbem.apps.fit
+    import capbem.apps.plots.fitplot
+    from capbem.apps.output import NO_MATPLOTLIB, MissingDependency
+
+    def no_matplotlib():
+        raise MissingDependency(NO_MATPLOTLIB)
+
+    fake = {"parameters": {"volume": {"value": 1e-18, "stderr": 1e-20, "identifiable": True}},
+            "residual_norm": 1.0, "aic": 0.0, "bic": 0.0, "comparisons": {}, "curve": []}
+    monkeypatch.setattr(capbem.apps.fit, "fit_scene", lambda *a, **k: dict(fake))
+    monkeypatch.setattr(capbem.apps.plots.fitplot, "pyplot", no_matplotlib)
+    d, s, out = tmp_path / "d.csv", tmp_path / "s.toml", tmp_path / "fit.json"
+    d.write_text(IN_RANGE)
+    s.write_text(SCENE)
+    assert main(["fit", str(s), str(d), "--fit", "volume", "-o", str(out), "--plot", str(tmp_path / "f.png")]) == 0
+    assert json.loads(out.read_text())["parameters"]["volume"]["value"] == 1e-18
+    assert "matplotlib is not installed" in capsys.readouterr().err
+    assert not (tmp_path / "f.png").exists()

@@ -267,9 +267,12 @@ def _split(names, fix):
 def fit_scene(scene, data, names, fix=(), tol=MODEL_TOL, comparisons=True, max_nfev=60):
     """Fit ``names`` of ``scene`` (plus offset/baseline unless in ``fix``) to ``data`` (FitData); the JSON dict."""
     for n in fix:
-        if n not in NUISANCE and n not in names:
+        if n not in NUISANCE:
             raise SceneError(f"--fix {n!r}: only {', '.join(NUISANCE)} can be fixed (other quantities are "
                              "held at their scene values unless named in --fit)", key="--fix")
+        if n in names:
+            raise SceneError(f"--fix {n!r} and --fit {n!r}: a parameter is either fitted or fixed at 0, "
+                             "name it in one of them", key="--fix")
     check_names(scene, data, names)
     if data.kind == "humidity":
         fix = tuple(fix) + ("offset",)
@@ -280,6 +283,7 @@ def fit_scene(scene, data, names, fix=(), tol=MODEL_TOL, comparisons=True, max_n
     fixed = {n: 0.0 for n in NUISANCE if n in fix}
     model = (humidity_model if data.kind == "humidity" else curve_model)(scene, data, tol)
     result = fit_model(model, data, params, fixed, max_nfev=max_nfev)
+    model.check_range(result["values"])  # an offset that moved rows off the traced path leaves no valid fit
     result["model"] = {"name": "capbem", "describe": model.describe, "tol": tol, "step": STEP}
     fitted_y = model(result["values"], interpolation_check=True)
     result["model"]["interpolation_error"] = model.interpolation_error

@@ -53,7 +53,8 @@ class _Range:
 
     def __init__(self, scene, data):
         sc, sw = scene.scaling, scene.sweep
-        if sw is not None and sw.control == "C":
+        self.given = sw is not None and sw.control == "C"
+        if self.given:
             base = scene.problem("C", sw.lo)
             self.lo, self.hi = sc.from_paper("length", sw.lo), sc.from_paper("length", sw.hi)
             self.samples, self.formation = sw.points, sw.formation
@@ -64,6 +65,21 @@ class _Range:
             liquid = scene.liquid if scene.effects.meniscus else None
             self.formation = "kelvin" if liquid is not None and liquid.control != "volume" else "bridge"
             self.samples, self.k = 60, None
+
+    def check(self, x, offset=0.0, source=None):
+        """SceneError naming ``sweep.approach`` unless every data position ``x - offset`` lies in the traced range.
+
+        Beyond it the path gives no force: a row there would be held at the path's end value.
+        """
+        z = np.asarray(x, float) - offset
+        out = (z < self.lo) | (z > self.hi)
+        if out.any():
+            shift = f" shifted by the fitted offset {offset:.6g}" if offset else ""
+            where, fix = (("the [sweep] approach range", "widen sweep.approach") if self.given else
+                          ("the data's range with its 5 % margin", "give a [sweep] approach range"))
+            raise SceneError(f"{int(out.sum())} data rows (approach{shift} {float(z[out].min()):.6g} to "
+                             f"{float(z[out].max()):.6g}) lie beyond {where} [{self.lo:.6g}, {self.hi:.6g}] that the "
+                             f"model traces: {fix} to cover them", key="sweep.approach", source=source)
 
     def problem(self, point, tol):
         L = point.scaling.unit("length")
@@ -128,6 +144,7 @@ def curve_model(scene, data, tol, interpolate=True):
     ``interpolate=False`` solves every contact row afresh instead (the reference the interpolant is checked on).
     """
     rng = _Range(scene, data)
+    rng.check(data.x, source=scene.source)
     dirs = np.array(data.direction)
     paths, last = {}, {}  # recent paths by scene quantities: a Jacobian's offset and baseline columns reuse them
 
@@ -156,6 +173,7 @@ def curve_model(scene, data, tol, interpolate=True):
         return f + values.get("baseline", 0.0)
 
     predict.rows, predict.interpolation_error, predict.solves, predict.builds = None, 0.0, None, 0
+    predict.check_range = lambda values: rng.check(data.x, values.get("offset", 0.0), scene.source)
     predict.describe = (f"BEM equilibrium at each data position (approach_retract on the Chebyshev-interpolated "
                         f"contact branch), formation "
                         f"{rng.formation!r}, range [{rng.lo:.6g}, {rng.hi:.6g}], spring {rng.k}, tol {tol:g}")
@@ -189,6 +207,7 @@ def humidity_model(scene, data, tol):
         return out + values.get("baseline", 0.0)
 
     predict.interpolation_error, predict.rows = 0.0, None
+    predict.check_range = lambda values: None  # every humidity is its own pull-off: no traced range
     predict.describe = f"pull-off at the Kelvin pressure of each humidity (find_pulloff), tol {tol:g}"
     return predict
 
@@ -197,10 +216,20 @@ def check_names(scene, data, names):
     """SceneError naming ``--fit`` unless every name is a scene quantity this scene uses, or a nuisance."""
     from capbem.scene.quantities import check_quantity
 
+    if not names:
+        raise SceneError(f"--fit names no parameter: give scene quantities (e.g. volume), or {', '.join(NUISANCE)} "
+                         "to fit the nuisance parameters alone", key="--fit", source=scene.source)
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:
+        raise SceneError(f"--fit names {', '.join(twice)} more than once", key="--fit", source=scene.source)
     for name in names:
         if name in NUISANCE:
             continue
         if data.kind == "humidity" and name == "relative_humidity":
             raise SceneError("relative_humidity is the axis of humidity data, not a parameter", key="--fit",
                              source=scene.source)
-        check_quantity(scene, name, blame="--fit")
+        q = check_quantity(scene, name, blame="--fit")
+        if q.control == "load":  # both models set their own control: an approach, or the pull-off
+            raise SceneError(f"--fit = {name!r} is the scene's [load] control, which the fitted model does not use "
+                             f"(it {'traces the approach' if data.kind == 'curve' else 'finds the pull-off'}); "
+                             "fit a quantity of [punch], [solid] or [liquid]", key="--fit", source=scene.source)
