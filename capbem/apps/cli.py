@@ -322,11 +322,7 @@ def _cmd_fit(args):
     fix = [n.strip() for n in (args.fix or "").split(",") if n.strip()]
     res = fit_scene(scene, data, names, fix=fix, comparisons=not args.no_comparisons)
     res["data"] = data.to_dict()
-    if args.plot:
-        from capbem.apps.plots.fitplot import plot_fit
-
-        plot_fit(res, data, args.plot, si=scene.units == "si", force=args.force)
-    res.pop("curve", None)
+    curve = res.pop("curve", None)  # the traced path, for the plot only
     for name, p in res["parameters"].items():
         se = "unidentifiable" if not p["identifiable"] else f"+- {p['stderr']:.4g}"
         print(f"{name:>18} = {p['value']:.6g} {se}")
@@ -336,6 +332,12 @@ def _cmd_fit(args):
             print(f"{name:>18}: residual_norm {c['residual_norm']:.4g}, AIC {c['aic']:.4g}, BIC {c['bic']:.4g}")
     if args.output:
         write_text(args.output, json.dumps(res, indent=1, default=float), force=args.force)
+    if args.plot:  # after the JSON: a missing matplotlib costs the plot, not the fit
+        from capbem.apps.plots.fitplot import plot_fit
+
+        if _plot_or_say(lambda: plot_fit({**res, "curve": curve}, data, args.plot, si=scene.units == "si",
+                                         force=args.force)):
+            print(f"plot written to {args.plot}")
     return 0
 
 
