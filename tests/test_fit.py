@@ -275,3 +275,25 @@ def test_fit_without_matplotlib_still_writes_the_json(tmp_path, capsys, monkeypa
     assert json.loads(out.read_text())["parameters"]["volume"]["value"] == 1e-18
     assert "matplotlib is not installed" in capsys.readouterr().err
     assert not (tmp_path / "f.png").exists()
+
+
+def test_order_error_prints_plain_numbers(tmp_path):
+    """The message quoted numpy's repr, 'np.float64(1.0) after np.float64(2.0)'."""
+    from capbem.errors import SceneError
+
+    d = tmp_path / "d.csv"
+    d.write_text("approach,force\n0,1\n2,1\n1,1\n")
+    with pytest.raises(SceneError) as exc:
+        read_csv(d)
+    assert "approach = 1.0 after 2.0" in str(exc.value) and "np." not in str(exc.value)
+
+
+def test_positive_pulloff_is_refused_naming_the_line(tmp_path):
+    """Pull-offs given as magnitudes (positive) made the fit run E off to a ConvergenceError (exit 4)."""
+    from capbem.errors import SceneError
+
+    d = tmp_path / "h.csv"
+    d.write_text("relative_humidity,pulloff\n0.2,-1.5e-8\n0.4,1.6e-8\n0.6,-1.7e-8\n")
+    with pytest.raises(SceneError, match=r"pulloff = 1.6e-08: the pull-off is the most tensile load, negative") as exc:
+        read_csv(d)
+    assert exc.value.key == "line 3"

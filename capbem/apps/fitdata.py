@@ -127,7 +127,7 @@ def _check_order(data, line_numbers):
         raise _error(data.source, None, f"{data.x.size} data rows: a fit needs at least 3")
     col = "relative_humidity" if data.kind == "humidity" else "approach"
     last = {}
-    for i, (x, d) in enumerate(zip(data.x, data.direction)):
+    for i, (x, d) in enumerate(zip(data.x.tolist(), data.direction)):
         step = (x - last[d]) * (1.0 if d == "approach" else -1.0) if d in last else None
         bad = step is not None and (step <= 0 if data.kind == "humidity" else step < 0)
         if bad:
@@ -136,9 +136,12 @@ def _check_order(data, line_numbers):
             raise _error(data.source, f"line {line_numbers[i]}", f"{col} = {x!r} after {last[d]!r}: it must {what}")
         last[d] = x
     if data.kind == "humidity":
-        for i, x in enumerate(data.x):
+        for i, (x, y) in enumerate(zip(data.x.tolist(), data.y.tolist())):
             if not 0.0 < x < 1.0:
                 raise _error(data.source, f"line {line_numbers[i]}", f"relative_humidity = {x!r} is outside (0, 1)")
+            if not y < 0.0:
+                raise _error(data.source, f"line {line_numbers[i]}", f"pulloff = {y!r}: the pull-off is the most "
+                             "tensile load, negative (compressive positive); give -|F| if these are magnitudes")
 
 
 def _afm_curves(path, source):
