@@ -297,3 +297,25 @@ def test_positive_pulloff_is_refused_naming_the_line(tmp_path):
     with pytest.raises(SceneError, match=r"pulloff = 1.6e-08: the pull-off is the most tensile load, negative") as exc:
         read_csv(d)
     assert exc.value.key == "line 3"
+
+
+def test_printed_summary_has_units_and_every_comparison(tmp_path, capsys, monkeypatch):
+    """The values were printed without their units, and a skipped or failed comparison was left out."""
+    import capbem.apps.fit
+
+    fake = {"parameters": {"volume": {"value": 1e-18, "stderr": 1e-20, "identifiable": True},
+                           "contact_angle": {"value": 1.0, "stderr": None, "identifiable": False},
+                           "offset": {"value": 2e-9, "stderr": 1e-10, "identifiable": True}},
+            "residual_norm": 1e-7, "aic": 0.0, "bic": 0.0, "curve": [],
+            "comparisons": {"rigid": {"skipped": "needs force-distance data"}, "jkr": {"failed": "every start failed"},
+                            "dmt": {"residual_norm": 2e-7, "aic": 1.0, "bic": 2.0}}}
+    monkeypatch.setattr(capbem.apps.fit, "fit_scene", lambda *a, **k: dict(fake))
+    d, s = tmp_path / "d.csv", tmp_path / "s.toml"
+    d.write_text(IN_RANGE)
+    s.write_text(SCENE)
+    assert main(["fit", str(s), str(d), "--fit", "volume,contact_angle"]) == 0
+    out = capsys.readouterr().out
+    for line in ("volume = 1e-18 +- 1e-20 m**3", "contact_angle = 1 degrees, unidentifiable", "offset = 2e-09 +- 1e-10 m",
+                 "residual_norm = 1e-07 N", "rigid: skipped, needs force-distance data", "jkr: every start failed",
+                 "dmt: residual_norm 2e-07 N"):
+        assert line in out, line

@@ -311,7 +311,7 @@ def _cmd_fit(args):
     """capbem fit SCENE DATA --fit NAMES: least-squares scene quantities (issue 17; capbem.apps.fit)."""
     import json
 
-    from capbem.apps.fit import fit_scene
+    from capbem.apps.fit import fit_scene, fit_summary
     from capbem.apps.fitdata import read_data
     from capbem.scene.scene import load_scene
 
@@ -323,13 +323,7 @@ def _cmd_fit(args):
     res = fit_scene(scene, data, names, fix=fix, comparisons=not args.no_comparisons)
     res["data"] = data.to_dict()
     curve = res.pop("curve", None)  # the traced path, for the plot only
-    for name, p in res["parameters"].items():
-        se = "unidentifiable" if not p["identifiable"] else f"+- {p['stderr']:.4g}"
-        print(f"{name:>18} = {p['value']:.6g} {se}")
-    print(f"{'residual_norm':>18} = {res['residual_norm']:.4g}, AIC {res['aic']:.4g}, BIC {res['bic']:.4g}")
-    for name, c in res["comparisons"].items():
-        if "residual_norm" in c:
-            print(f"{name:>18}: residual_norm {c['residual_norm']:.4g}, AIC {c['aic']:.4g}, BIC {c['bic']:.4g}")
+    print("\n".join(fit_summary(res, scene.units == "si")))
     if args.output:
         write_text(args.output, json.dumps(res, indent=1, default=float), force=args.force)
     if args.plot:  # after the JSON: a missing matplotlib costs the plot, not the fit

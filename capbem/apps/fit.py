@@ -42,7 +42,7 @@ from capbem.apps.fitmodels import NUISANCE, check_names, curve_model, humidity_m
 from capbem.errors import CapbemError, SceneError
 
 __all__ = ["STEP", "MODEL_TOL", "SINGULAR", "SPREAD", "Parameter", "fit_model", "fit_scene", "fit_comparison",
-           "parameters_for"]
+           "parameters_for", "fit_summary"]
 
 STEP = 1e-4
 MODEL_TOL = 1e-3 * STEP
@@ -338,3 +338,33 @@ def fit_comparison(scene, data, name, names, fixed=None):
     out.update(fitted=model(best["values"]).tolist(), describe=model.describe, starts=tried, restarts=restarts,
                not_fitted=[n for n in names if n not in own])
     return out
+
+
+def _unit(name, si):
+    """The unit a fitted value is printed in: its SI unit, or "" in paper units (dimensionless)."""
+    from capbem.scene.sections import scene_quantity
+
+    if not si:
+        return ""
+    if name in NUISANCE:
+        return "N" if name == "baseline" else "m"
+    return scene_quantity(name).unit
+
+
+def fit_summary(result, si):
+    """The lines ``capbem fit`` prints: each parameter with its unit, the norms, each comparison or why it is missing."""
+    force = " N" if si else ""
+    lines = []
+    for name, p in result["parameters"].items():
+        unit = (" " + _unit(name, si)).rstrip()
+        se = f"{unit}, unidentifiable" if not p["identifiable"] else f" +- {p['stderr']:.4g}{unit}"
+        lines.append(f"{name:>18} = {p['value']:.6g}{se}")
+    lines.append(f"{'residual_norm':>18} = {result['residual_norm']:.4g}{force}, AIC {result['aic']:.4g}, "
+                 f"BIC {result['bic']:.4g}")
+    for name, c in result["comparisons"].items():
+        if "residual_norm" in c:
+            lines.append(f"{name:>18}: residual_norm {c['residual_norm']:.4g}{force}, AIC {c['aic']:.4g}, "
+                         f"BIC {c['bic']:.4g}")
+        else:  # a skipped or failed comparison is said, not left out
+            lines.append(f"{name:>18}: " + (f"skipped, {c['skipped']}" if "skipped" in c else c.get("failed", "no fit")))
+    return lines
