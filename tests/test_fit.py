@@ -319,3 +319,17 @@ def test_printed_summary_has_units_and_every_comparison(tmp_path, capsys, monkey
                  "residual_norm = 1e-07 N", "rigid: skipped, needs force-distance data", "jkr: every start failed",
                  "dmt: residual_norm 2e-07 N"):
         assert line in out, line
+
+
+def test_one_path_for_the_json_and_the_plot_is_refused(tmp_path, capsys, monkeypatch):
+    """-o f --plot ./f: the plot replaced the JSON with --force (and refused itself without it)."""
+    import capbem.apps.fit
+
+    monkeypatch.setattr(capbem.apps.fit, "fit_scene", lambda *a, **k: pytest.fail("fitted before the refusal"))
+    d, s = tmp_path / "d.csv", tmp_path / "s.toml"
+    d.write_text(IN_RANGE)
+    s.write_text(SCENE)
+    out = tmp_path / "fit.out"
+    monkeypatch.chdir(tmp_path)
+    assert main(["fit", str(s), str(d), "--fit", "volume", "-o", str(out), "--plot", "./fit.out", "--force"]) == 2
+    assert "are the same file" in capsys.readouterr().err and not out.exists()

@@ -10,7 +10,7 @@ guard of :mod:`capbem.apps.plots`, Dask) is a :class:`MissingDependency`
 import os
 import tempfile
 
-from capbem.errors import CapbemError
+from capbem.errors import CapbemError, SceneError
 
 __all__ = ["OutputExists", "MissingDependency", "NO_MATPLOTLIB", "refuse_existing",
            "replace_atomically", "write_text", "save_figure"]
@@ -32,7 +32,16 @@ class MissingDependency(CapbemError, ImportError):
 
 
 def refuse_existing(*paths, force=False, hint="pass --force to overwrite it"):
-    """Raise OutputExists for the first of ``paths`` (None entries skipped) that exists, unless ``force``."""
+    """Raise OutputExists for the first of ``paths`` (None entries skipped) that exists, unless ``force``.
+
+    Two of ``paths`` that name one file are a SceneError (exit 2), ``force`` or not: the second
+    output would replace the first.
+    """
+    given = [p for p in paths if p]
+    real = [os.path.realpath(p) for p in given]
+    for i, r in enumerate(real):
+        if r in real[:i]:
+            raise SceneError(f"{given[real.index(r)]} and {given[i]} are the same file: give each output its own path")
     if force:
         return
     for path in paths:
