@@ -333,3 +333,35 @@ def test_one_path_for_the_json_and_the_plot_is_refused(tmp_path, capsys, monkeyp
     monkeypatch.chdir(tmp_path)
     assert main(["fit", str(s), str(d), "--fit", "volume", "-o", str(out), "--plot", "./fit.out", "--force"]) == 2
     assert "are the same file" in capsys.readouterr().err and not out.exists()
+
+
+@pytest.mark.parametrize("spring, label", [(None, "approach c, nm"), (0.1, "base position Z = c + q/k, nm")])
+def test_fit_plot_names_the_spring_base_position(tmp_path, monkeypatch, spring, label):
+    """On a spring the model reads the data's column as the base position Z (the path's control); the
+    axis said 'approach c' for both."""
+    pytest.importorskip("matplotlib")
+    import capbem.apps.plots.fitplot as fitplot
+
+    seen = {}
+    monkeypatch.setattr(fitplot, "save_figure", lambda fig, path, force: seen.update(x=fig.axes[1].get_xlabel()))
+    x = np.linspace(-50e-9, 10e-9, 5)
+    data = _data(x, -1e-9 * np.ones_like(x))
+    res = {"fitted": list(data.y), "residual_norm": 0.0, "values": {}, "curve": [], "comparisons": {},
+           "model": {"spring": spring}}
+    fitplot.plot_fit(res, data, tmp_path / "f.png")
+    assert seen["x"].startswith(label)
+
+
+def test_spring_model_reads_the_base_position(tmp_path):
+    """examples/afm_force_distance.toml (k = 0.1 N/m): the model at capbem sweep's `position` column gives
+    its `q` (the same trace, independently run by approach_retract), where Z - c reaches tens of nm."""
+    import pathlib
+
+    scene = capbem.load_scene(pathlib.Path(__file__).parent.parent / "examples" / "afm_force_distance.toml")
+    curve = capbem.sweep(scene)
+    rows = [r for r in curve.rows() if r["direction"] == "approach" and r["branch"] == "contact"][::25]
+    Z, q = np.array([r["position"] for r in rows]), np.array([r["q"] for r in rows])
+    assert np.max(Z - np.array([r["c"] for r in rows])) > 10e-9
+    model = curve_model(scene, _data(Z, np.zeros_like(Z)), 1e-7)
+    assert model.spring == pytest.approx(0.1)
+    assert np.max(np.abs(model({}) - q)) <= 1e-6 * np.ptp(q)

@@ -284,7 +284,8 @@ def fit_scene(scene, data, names, fix=(), tol=MODEL_TOL, comparisons=True, max_n
     model = (humidity_model if data.kind == "humidity" else curve_model)(scene, data, tol)
     result = fit_model(model, data, params, fixed, max_nfev=max_nfev)
     model.check_range(result["values"])  # an offset that moved rows off the traced path leaves no valid fit
-    result["model"] = {"name": "capbem", "describe": model.describe, "tol": tol, "step": STEP}
+    result["model"] = {"name": "capbem", "describe": model.describe, "tol": tol, "step": STEP,
+                       "spring": getattr(model, "spring", None)}
     fitted_y = model(result["values"], interpolation_check=True)
     result["model"]["interpolation_error"] = model.interpolation_error
     result["model"]["paths_traced"] = getattr(model, "builds", None)

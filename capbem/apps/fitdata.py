@@ -2,8 +2,10 @@
 
 Two CSV layouts (a header row names the columns; ``#`` lines are comments):
 
-* ``approach, force[, direction]``: the approach c in m (the paper's c as ``capbem sweep``
-  writes it; negative is a separation) and the force in N, compressive positive; ``direction``
+* ``approach, force[, direction]``: the approach c in m (the paper's c, ``capbem sweep``'s
+  column ``c``; negative is a separation), or for a scene on a spring (``[sweep]
+  spring_stiffness``) the spring's base position Z = c + q/k (``capbem sweep``'s column
+  ``position``), and the force in N, compressive positive; ``direction``
   is ``approach`` or ``retract`` (default ``approach``). Within one direction the approach must
   be monotone (rising on approach, falling on retract), as a recorded curve is.
 * ``relative_humidity, pulloff``: the humidity in (0, 1) and the pull-off force in N (the most

@@ -174,6 +174,7 @@ def curve_model(scene, data, tol, interpolate=True):
 
     predict.rows, predict.interpolation_error, predict.solves, predict.builds = None, 0.0, None, 0
     predict.check_range = lambda values: rng.check(data.x, values.get("offset", 0.0), scene.source)
+    predict.spring = rng.k  # on a spring the data's approach column is the base position Z = c + q/k
     predict.describe = (f"BEM equilibrium at each data position (approach_retract on the Chebyshev-interpolated "
                         f"contact branch), formation "
                         f"{rng.formation!r}, range [{rng.lo:.6g}, {rng.hi:.6g}], spring {rng.k}, tol {tol:g}")

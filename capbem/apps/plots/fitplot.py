@@ -77,7 +77,10 @@ def plot_fit(result, data, path, si=True, force=False):
         axr.set_xlabel("relative humidity, %" if si else "relative humidity")
         ax.set_ylabel(f"pull-off force, {unit_y}")
     else:
-        axr.set_xlabel("approach c, nm (negative: separation)" if si else "approach c / L")
+        if (result.get("model") or {}).get("spring") is not None:  # the data's column is the spring's base
+            axr.set_xlabel("base position Z = c + q/k, nm" if si else "base position Z / L")
+        else:
+            axr.set_xlabel("approach c, nm (negative: separation)" if si else "approach c / L")
         ax.set_ylabel(f"force, {unit_y} (compressive positive)")
     axr.set_ylabel(f"residual, {unit_y}")
     ax.set_title(f"capbem fit: residual norm {result['residual_norm'] * sy:.3g} {unit_y}", fontsize=10)
