@@ -365,3 +365,19 @@ def test_spring_model_reads_the_base_position(tmp_path):
     model = curve_model(scene, _data(Z, np.zeros_like(Z)), 1e-7)
     assert model.spring == pytest.approx(0.1)
     assert np.max(np.abs(model({}) - q)) <= 1e-6 * np.ptp(q)
+
+
+def test_closed_forms_are_not_compared_on_a_spring():
+    """The closed forms take the data's column as c; on a spring it is Z = c + q/k (10s of nm apart on
+    examples/afm_force_distance.toml): they were fitted anyway, now they are skipped, saying why."""
+    import pathlib
+
+    from capbem.apps.fit import _comparisons
+    from capbem.apps.fitcompare import COMPARISONS, unsupported
+
+    scene = capbem.load_scene(pathlib.Path(__file__).parent.parent / "examples" / "afm_force_distance.toml")
+    data = _data(X, np.zeros_like(X))
+    assert comparison_model(scene, data, "dmt") is None
+    assert "spring" in unsupported(scene, data)
+    out = _comparisons(scene, data, [], {})
+    assert set(out) == set(COMPARISONS) and all("spring" in c["skipped"] for c in out.values())

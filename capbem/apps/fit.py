@@ -37,7 +37,7 @@ import math
 import numpy as np
 from scipy.optimize import least_squares
 
-from capbem.apps.fitcompare import COMPARISONS, comparison_model, comparison_names, comparison_starts
+from capbem.apps.fitcompare import COMPARISONS, comparison_model, comparison_names, comparison_starts, unsupported
 from capbem.apps.fitmodels import NUISANCE, check_names, curve_model, humidity_model
 from capbem.errors import CapbemError, SceneError
 
@@ -297,9 +297,10 @@ def fit_scene(scene, data, names, fix=(), tol=MODEL_TOL, comparisons=True, max_n
 
 def _comparisons(scene, data, params, fixed):
     out = {}
+    why = unsupported(scene, data)
     for name in COMPARISONS:
-        if comparison_model(scene, data, name) is None:
-            out[name] = {"skipped": "needs force-distance data and an n = 1 paraboloid or sphere with a meniscus"}
+        if why:
+            out[name] = {"skipped": why}
         else:
             out[name] = fit_comparison(scene, data, name, [p.name for p in params], fixed)
     return out

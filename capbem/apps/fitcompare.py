@@ -33,7 +33,7 @@ import math
 
 import numpy as np
 
-from capbem.apps.fitmodels import NUISANCE, quantities_of
+from capbem.apps.fitmodels import NUISANCE, quantities_of, spring_stiffness
 from capbem.calculus.roots import find_root, minimise
 from capbem.errors import CapbemError
 from capbem.model.profiles import PowerProfile, SphereProfile
@@ -41,7 +41,7 @@ from capbem.reference.bridge import rigid_bridge
 from capbem.reference.maugis import jkr_load_approach, maugis_scales, md_state
 from capbem.scene.sections import scene_quantity
 
-__all__ = ["COMPARISONS", "WORK", "comparison_model", "comparison_names", "comparison_starts"]
+__all__ = ["COMPARISONS", "WORK", "comparison_model", "comparison_names", "comparison_starts", "unsupported"]
 
 COMPARISONS = ("rigid", "maugis_dugdale", "jkr", "dmt")
 WORK = "surface_tension"
@@ -131,9 +131,18 @@ def _paper_load(name, p, c):
     return q
 
 
+def unsupported(scene, data):
+    """Why the closed forms cannot be compared with ``data`` on ``scene``, or "" when they can."""
+    if data.kind != "curve" or not _paraboloid_ok(scene) or not scene.effects.meniscus:
+        return "needs force-distance data and an n = 1 paraboloid or sphere with a meniscus"
+    if spring_stiffness(scene) is not None:  # the data's column is then Z = c + q/k, the closed forms take c
+        return "the scene is on a spring ([sweep] spring_stiffness): the closed forms have none"
+    return ""
+
+
 def comparison_model(scene, data, name):
-    """predict(values) of comparison ``name`` (COMPARISONS), or None when the scene is not an n = 1 paraboloid."""
-    if not _paraboloid_ok(scene) or data.kind != "curve" or not scene.effects.meniscus:
+    """predict(values) of comparison ``name`` (COMPARISONS), or None when :func:`unsupported` says why not."""
+    if unsupported(scene, data):
         return None
 
     def predict(values, interpolation_check=False):

@@ -28,7 +28,7 @@ from capbem.equilibrium.continuation import find_pulloff
 from capbem.equilibrium.path import approach_retract
 from capbem.errors import SceneError
 
-__all__ = ["NUISANCE", "curve_model", "state_at_position", "humidity_model", "quantities_of"]
+__all__ = ["NUISANCE", "curve_model", "state_at_position", "humidity_model", "quantities_of", "spring_stiffness"]
 
 NUISANCE = ("offset", "baseline")
 _RECENT = 8  # paths kept: a Jacobian of up to 7 quantities and its base point
@@ -48,6 +48,15 @@ def _stiffness_unit(scene):
     return sc.unit("force") / sc.unit("length")
 
 
+def spring_stiffness(scene):
+    """The spring stiffness (scene units) of a scene whose [sweep] runs over the approach on a spring, else None."""
+    sw = scene.sweep
+    if sw is None or sw.control != "C":
+        return None
+    k = scene.problem("C", sw.lo).stiffness
+    return None if k is None else k * _stiffness_unit(scene)
+
+
 class _Range:
     """The traced range and spring of ``scene`` in scene units, carried to rescaled scenes."""
 
@@ -55,10 +64,9 @@ class _Range:
         sc, sw = scene.scaling, scene.sweep
         self.given = sw is not None and sw.control == "C"
         if self.given:
-            base = scene.problem("C", sw.lo)
             self.lo, self.hi = sc.from_paper("length", sw.lo), sc.from_paper("length", sw.hi)
             self.samples, self.formation = sw.points, sw.formation
-            self.k = None if base.stiffness is None else base.stiffness * _stiffness_unit(scene)
+            self.k = spring_stiffness(scene)
         else:
             span = float(np.ptp(data.x)) or abs(float(data.x[0])) or 1.0
             self.lo, self.hi = float(np.min(data.x)) - 0.05 * span, float(np.max(data.x)) + 0.05 * span
