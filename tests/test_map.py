@@ -1,6 +1,7 @@
 """Regime maps: identical CSVs whatever the executor, resume after an interruption, failures, CLI."""
 
 from collections import Counter
+import contextlib
 import csv
 import os
 import shutil
@@ -13,7 +14,7 @@ from capbem.apps.cli import main
 from capbem.errors import SceneError
 from capbem.apps.maps import columns, read_map, run_map
 from capbem.apps.output import MissingDependency
-from capbem.scene.scene import Scene
+from capbem.scene.scene import Scene, load_scene
 
 
 def toml_text(x, y, record, load=True, tol=1e-6):
@@ -275,6 +276,39 @@ def test_dask_worker_killed_mid_map_loses_no_point(tmp_path, allowed_failures):
     assert (res.total, res.computed) == (12, 12)
     assert out.read_bytes() == ref.read_bytes()
     assert time.monotonic() - t0 < 60
+
+
+
+def test_sigterm_mid_map_ends_the_pool_workers_and_keeps_whole_rows(tmp_path):
+    """`capbem map --workers 2` sent SIGTERM (as by `kill` or a batch system's time limit) while its pool runs.
+
+    Before the fix the main process died alone and its spawned workers waited on their queue forever, holding
+    its stdout: reading it to its end never returned. Now it exits 143 with its workers, and the CSV holds whole
+    rows of the grid (a resume then completes it, as test_interrupted_then_resumed_equals_whole shows).
+    """
+    import signal
+    import subprocess
+    import time
+
+    x, y = {**ALPHA, "count": 20}, {**KAX, "count": 12}
+    path, out = tmp_path / "term.toml", tmp_path / "term.csv"
+    path.write_text(toml_text(x, y, RECORD, load=False, tol=1e-9))
+    cmd = [sys.executable, "-m", "capbem.apps.cli", "map", str(path), "-o", str(out), "--workers", "2"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
+    try:
+        t0 = time.monotonic()
+        while proc.poll() is None and time.monotonic() - t0 < 120 and len(read_map(out)[1] if out.exists() else []) < 1:
+            time.sleep(0.02)  # until the first chunk of points is written
+        assert proc.poll() is None, "the map ended before it could be interrupted"
+        proc.send_signal(signal.SIGTERM)
+        proc.communicate(timeout=60)  # EOF only once every process holding the pipes has ended
+        assert proc.returncode == 128 + signal.SIGTERM
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)  # the orphaned workers, if any
+    header, rows = read_map(out)
+    assert header == columns(load_scene(path))
+    assert 0 < len(rows) < 240 and all(len(r) == len(header) and r["status"] for r in rows)
 
 
 # ------------------------------------------------ axes over any scene quantity, solves per record

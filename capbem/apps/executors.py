@@ -6,10 +6,13 @@ one-line report on a terminal.
 """
 
 import concurrent.futures as cf
+import contextlib
 import math
 import multiprocessing
 import os
+import signal
 import sys
+import threading
 import time
 
 from capbem.apps.output import MissingDependency
@@ -23,9 +26,31 @@ def _serial(task, scene, points):
         yield task(scene, *p)
 
 
+@contextlib.contextmanager
+def _terminate_as_exit():
+    """While a pool runs, SIGTERM raises SystemExit(143) here instead of killing this process alone.
+
+    The default action leaves the pool's workers waiting forever on their queue
+    (they hold both of its ends); raised here, the exit shuts the pool down, so
+    the workers end with this process, and the finished points are written.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def terminated(signum, frame):
+        raise SystemExit(128 + signum)
+
+    previous = signal.signal(signal.SIGTERM, terminated)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def _pool(task, scene, points, workers):
     ctx = multiprocessing.get_context("spawn")
-    with cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as ex:
+    with _terminate_as_exit(), cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as ex:
         futures = [ex.submit(task, scene, *p) for p in points]
         try:
             for f in cf.as_completed(futures):
