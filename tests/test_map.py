@@ -201,6 +201,7 @@ def _cli(tmp_path, text, *extra):
     ({**ALPHA, "count": 0}, "map.x.count"),
     ({**ALPHA, "quantity": "Q", "range": [-1e-4, 1e-4]}, "crosses 0"),
     ({**ALPHA, "range": [0.2, 0.2]}, "single point"),
+    ({**ALPHA, "count": 1}, "map.x.count = 1 takes one value"),  # [0.05, 0.2] ran at 0.05 alone
 ])
 def test_cli_invalid_map_is_a_scene_error(tmp_path, capsys, x, words):
     assert _cli(tmp_path, toml_text(x, KAX, RECORD)) == 2

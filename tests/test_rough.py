@@ -131,7 +131,9 @@ def test_humidity_sweep_equals_the_separation_curve_at_each_humidity():
 @pytest.mark.parametrize("sweep,key", [({"quantity": "temperature", "range": [280, 300], "points": 2,
                                          "separation": [0, 1e-9]}, "sweep.quantity"),
                                        ({"quantity": "relative_humidity", "range": [0.2, 0.8], "points": 2},
-                                        "sweep.separation")])
+                                        "sweep.separation"),
+                                       ({"quantity": "relative_humidity", "range": [0.2, 0.8], "points": 1,
+                                         "separation": [0, 1e-9]}, "sweep.points")])  # ran at 0.2 alone
 def test_humidity_sweep_refuses_other_quantities_and_a_missing_range(sweep, key):
     with pytest.raises(SceneError) as exc:
         Scene.from_dict(scene_dict(GAUSS, sweep=sweep))

@@ -225,6 +225,9 @@ def read_quantity_axis(sec, units, count_key="count", min_count=1):
     rng = f"{sec.key('range')} = [{lo!r}, {hi!r}]"
     if not lo < hi and not (lo == hi and count == 1):
         raise sec.error("range", f"{rng} is invalid: it needs lo < hi" + (", or count = 1" if min_count == 1 else ""))
+    if count == 1 and lo != hi:  # one value: hi would be dropped without a word
+        raise sec.error(count_key, f"{sec.key(count_key)} = 1 takes one value, but {rng} gives two; give "
+                                   f"range = [v, v] for the one value v, or {count_key} >= 2 for the range")
     if not (q.contains(lo) and q.contains(hi)):
         raise sec.error("range", f"{rng} is outside the domain of {quantity}: valid is {q.domain()}"
                                  + (f" {q.unit}" if q.unit else ""))
