@@ -127,6 +127,49 @@ def test_resume_refuses_a_foreign_file(small, tmp_path):
         run_map(scene, out, resume=True)
 
 
+
+def _extra_cell_on_line_2(text):
+    head, first, rest = text.split("\n", 2)
+    return f"{head}\n{first},extra\n{rest}"
+
+
+@pytest.mark.parametrize("damage, words", [
+    (lambda text: text + "\n", "line 32 holds a malformed"),  # a blank line: was KeyError 'ix'
+    (_extra_cell_on_line_2, "line 2 holds a malformed"),  # was dropped, and the row kept
+    (lambda text: "\udcff" + text, "not a map CSV"),  # not UTF-8: was UnicodeDecodeError
+])
+def test_resume_of_a_damaged_file_is_a_scene_error_naming_it(small, tmp_path, damage, words):
+    """Before the fix extra cells on a row were dropped and the row kept; a blank line or a non-UTF-8 file
+    crashed with a traceback; and each refusal said "pass --force" even when --force was passed."""
+    scene, _, ref = small
+    out = tmp_path / "damaged.csv"
+    data = damage(ref.read_text()).encode("utf-8", "surrogateescape")
+    out.write_bytes(data)
+    with pytest.raises(SceneError, match=words) as exc:
+        run_map(scene, out, resume=True, force=True)
+    assert "--force without --resume" in str(exc.value) and str(out) in str(exc.value)
+    assert out.read_bytes() == data  # left as it was
+
+
+def test_resume_refuses_the_rows_of_an_edited_punch_table(tmp_path):
+    """A table punch is named by its file in the scene; rows computed on the old table were resumed as current."""
+    from capbem.scene.scene import load_scene
+
+    table = tmp_path / "punch.csv"
+    r = [i * 1e-7 for i in range(41)]
+    table.write_text("r,f\n" + "".join(f"{x!r},{x * x / 20e-6!r}\n" for x in r))  # a sphere of R = 10 um
+    path = tmp_path / "table.toml"
+    path.write_text('units = "si"\n[punch]\nprofile = "table"\nfile = "punch.csv"\n[solid]\nE = 70e9\nnu = 0.17\n'
+                    '[liquid]\nsurface_tension = 0.072\nvolume = 6e-22\n[load]\nforce = 0.0\n[numerics]\ntol = 1e-6\n'
+                    '[map]\nrecord = ["alpha"]\n[map.x]\nquantity = "force"\nrange = [0.0, 0.0]\ncount = 1\n'
+                    '[map.y]\nquantity = "volume"\nrange = [6e-22, 6e-22]\ncount = 1\n')
+    out = tmp_path / "table.csv"
+    run_map(load_scene(path), out, workers=1)
+    assert run_map(load_scene(path), out, resume=True).computed == 0  # the same table resumes
+    table.write_text("r,f\n" + "".join(f"{x!r},{1.5 * x * x / 20e-6!r}\n" for x in r))
+    with pytest.raises(SceneError, match="another scene"):
+        run_map(load_scene(path), out, resume=True)
+
 def test_load_map_records_the_stable_root_and_failures(tmp_path):
     q = {"quantity": "Q", "range": [-8e-4, -5e-4], "count": 2, "spacing": "linear"}
     k = {"quantity": "K", "range": [1e-4, 1e-4], "count": 1, "spacing": "log"}

@@ -51,6 +51,7 @@ import time
 from capbem.apps.executors import Progress, results
 from capbem.apps.output import refuse_existing, write_text
 from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium, SceneError
+from capbem.model.profiles import TableProfile
 from capbem.model.units import quantity, scene_key
 from capbem.scene.sections import record_solves
 
@@ -74,7 +75,12 @@ class MapResult:
 
 
 def _digest(scene):
-    text = json.dumps(scene.to_dict(), sort_keys=True)
+    """A digest of the normalised scene; a table punch adds its (r, f) rows, which the scene names by file only."""
+    d = scene.to_dict()
+    profile = scene.punch.profile
+    if isinstance(profile, TableProfile):  # an edited table file must not resume the rows of the old one
+        d["punch"]["rows"] = [list(map(float, profile.r)), list(map(float, profile.f))]
+    text = json.dumps(d, sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:12]
 
 
@@ -285,19 +291,31 @@ def read_map(path):
     with open(path, encoding="utf-8", newline="") as fh:
         reader = csv.reader(fh)
         header = next(reader, None)
-        rows = [dict(zip(header, r)) for r in reader] if header else []
+        rows = [_row(header, r) for r in reader] if header else []
     return header, rows
+
+
+def _row(header, cells):
+    """A row as a dict; cells beyond the header under the key None (as csv.DictReader), so its length tells."""
+    row = dict(zip(header, cells))
+    if len(cells) > len(header):
+        row[None] = cells[len(header):]
+    return row
 
 
 def _resumed(scene, path, header):
     """The finished rows of an earlier run of the same map, keyed by (ix, iy)."""
-    old_header, rows = read_map(path)
+    where = f"{path} cannot be resumed"
+    try:
+        old_header, rows = read_map(path)
+    except (UnicodeDecodeError, csv.Error) as exc:
+        raise SceneError(f"{where}: it is not a map CSV ({exc}); pass --force without --resume to overwrite it",
+                         key="map", source=scene.source) from None
     if old_header is None:
         return {}
-    where = f"{path} cannot be resumed"
     if old_header != header:
         raise SceneError(f"{where}: its columns {old_header} differ from this map's {header}; "
-                         "pass --force to start over", key="map", source=scene.source)
+                         "pass --force without --resume to start over", key="map", source=scene.source)
     grid = {(ix, iy): (x, y) for ix, iy, x, y in _points(scene)}
     digest, xq, yq = _digest(scene), header[2], header[3]
     done = {}
@@ -305,11 +323,11 @@ def _resumed(scene, path, header):
         try:
             key = (int(row["ix"]), int(row["iy"]))
             ok = len(row) == len(header) and grid.get(key) == (float(row[xq]), float(row[yq]))
-        except (TypeError, ValueError):
+        except (KeyError, TypeError, ValueError):  # a blank or short line has no ix
             ok = False
         if not ok or row["scene"] != digest or key in done:
             why = "another scene" if ok and row["scene"] != digest else "a malformed, repeated or foreign point"
-            raise SceneError(f"{where}: line {n} holds {why}; pass --force to start over",
+            raise SceneError(f"{where}: line {n} holds {why}; pass --force without --resume to start over",
                              key="map", source=scene.source)
         done[key] = [row[h] for h in header]
     return done
