@@ -89,3 +89,42 @@ def test_a_topography_that_fails_to_read_gives_the_readers_message_exit_2(tmp_pa
         capbem.solve(str(scene))
     assert exc.value.key == "surface.topography"
     assert main(["solve", str(scene)]) == 2
+
+
+def test_undefined_points_of_a_measured_map_are_refused_not_read_as_their_fill_value(tmp_path):
+    """A map with undefined (masked) points, as a measurement with dropouts: np.asarray kept the file's fill value
+    (1e20 m in a NetCDF) as heights, and the run went on with them; now they are NaN and the scene error says so."""
+    st = pytest.importorskip("SurfaceTopography")
+    from capbem.rough.summits import read_topography
+    import capbem
+
+    h = synthetic_topography(example_bumps(), N, SIZE)
+    masked = np.ma.masked_array(h, mask=np.zeros(h.shape, dtype=bool))
+    masked.mask[30, 40] = True  # one dropout away from every cap
+    st.Topography(masked, (SIZE, SIZE), unit="m").to_netcdf(str(tmp_path / "scan.nc"))
+    back = read_topography(tmp_path / "scan.nc")[0]
+    assert np.isnan(back[30, 40]) and np.isnan(back).sum() == 1
+    assert np.array_equal(np.delete(back.ravel(), 30 * N + 40), np.delete(h.ravel(), 30 * N + 40))
+    scene = tmp_path / "s.toml"
+    scene.write_text('units = "si"\n[solid]\nE = 70e9\nnu = 0.17\n[surface]\nnominal_area = 4e-12\n'
+                     'topography = "scan.nc"\nlaws = ["dry"]\n[effects]\nmeniscus = false\n'
+                     '[load]\nseparation = 0.0\n')
+    with pytest.raises(SceneError, match="undefined") as exc:
+        capbem.solve(str(scene))
+    assert exc.value.key == "surface.topography"
+
+
+def test_a_height_matrix_without_size_or_unit_is_refused_with_what_to_do(tmp_path):
+    """A plain matrix (.npy, text) carries no scan size or unit. SurfaceTopography's own message asked to "provide
+    it", which no scene key can; the error now says what the file lacks and how to write one that has it."""
+    pytest.importorskip("SurfaceTopography")
+    import capbem
+
+    np.save(tmp_path / "scan.npy", synthetic_topography(example_bumps(), N, SIZE))
+    scene = tmp_path / "s.toml"
+    scene.write_text('units = "si"\n[solid]\nE = 70e9\nnu = 0.17\n[surface]\nnominal_area = 4e-12\n'
+                     'topography = "scan.npy"\nlaws = ["dry"]\n[effects]\nmeniscus = false\n'
+                     '[load]\nseparation = 0.0\n')
+    with pytest.raises(SceneError, match="gives no physical size and no length unit") as exc:
+        capbem.solve(str(scene))
+    assert exc.value.key == "surface.topography" and "to_netcdf" in str(exc.value)

@@ -83,17 +83,28 @@ def bin_radii(radii, bins):
 def read_topography(path):
     """(heights [m], dx, dy) of a measured topography through SurfaceTopography (``capbem[topography]``).
 
-    Raises ImportError without the extra; the reader's own exception for a file it cannot read.
+    Undefined (masked) points are NaN. Raises ImportError without the extra; the reader's own exception for a
+    file it cannot read.
     """
-    from SurfaceTopography import read_topography as _read
+    from SurfaceTopography import open_topography
 
-    topo = _read(str(path))
+    with open_topography(str(path)) as reader:
+        channel = reader.default_channel
+        missing = [what for what, value in (("physical size", channel.physical_sizes), ("length unit", channel.unit))
+                   if value is None]
+        if missing:  # SurfaceTopography would ask for them, but a scene has no key to give them
+            raise ValueError(f"{path}: the file gives no {' and no '.join(missing)}, and capbem takes both from the "
+                             "file; convert it to one that carries them, e.g. SurfaceTopography.Topography(heights, "
+                             "(sx, sy), unit=\"m\").to_netcdf(\"scan.nc\")")
+        topo = reader.topography()
     if topo.dim != 2:
         raise ValueError(f"{path}: a line scan ({topo.dim}-D); the summit finder needs a 2-D map")
     scale = _to_metres(topo.unit)
     nx, ny = topo.nb_grid_pts
     sx, sy = topo.physical_sizes
-    return np.asarray(topo.heights(), dtype=float) * scale, sx * scale / nx, sy * scale / ny
+    # undefined (masked) points become NaN, which find_summits refuses; np.asarray would keep the fill value
+    heights = np.ma.filled(np.ma.asarray(topo.heights(), dtype=float), np.nan)
+    return heights * scale, sx * scale / nx, sy * scale / ny
 
 
 def _to_metres(unit):
