@@ -487,3 +487,14 @@ def test_points_along_a_load_axis_share_one_curve_and_find_their_own_roots(tmp_p
     run_map(scene, tmp_path / "alone.csv", workers=1)
     shared, alone = (read_map(tmp_path / f)[1] for f in ("shared.csv", "alone.csv"))
     assert shared == alone and sum(r["status"] == "ok" for r in shared) >= 6
+
+
+@pytest.mark.parametrize("x", [{**KAX, "range": [0.0, 1e-4], "spacing": "linear"}, {**KAX, "quantity": "V", "range": [-1e-4, 1e-4],
+                                                                 "spacing": "linear"}])
+def test_a_paper_unit_domain_error_gives_no_si_unit(tmp_path, x):
+    """K and V are dimensionless in paper units (K = sigma/p*, V = A^(3/(2n-1)) v); the message said "> 0 N/m", "> 0 m**3"."""
+    with pytest.raises(SceneError) as info:
+        Scene.from_dict({"units": "paper", "punch": {"profile": "power", "n": 1}, "liquid": {"K": 1e-4, "V": 1e-4},
+                         "load": {"Q": 0.0}, "map": {"x": x, "y": ALPHA, "record": ["alpha"]}})
+    message = str(info.value)
+    assert info.value.key == "map.x.range" and message.endswith("(valid is > 0)"), message

@@ -102,6 +102,10 @@ class SceneQuantity:
         """Its scene key in ``units``, or None when it does not exist there."""
         return self.name if units == "si" else self.paper
 
+    def unit_in(self, units):
+        """Its unit in ``units``: the SI unit, or "" for a quantity that paper units make dimensionless (K, Q, ...)."""
+        return self.unit if units == "si" or self.kind is None else ""
+
     def contains(self, value):
         """Whether ``value`` lies in the domain."""
         if not math.isfinite(value):
@@ -230,7 +234,7 @@ def read_quantity_axis(sec, units, count_key="count", min_count=1):
                                    f"range = [v, v] for the one value v, or {count_key} >= 2 for the range")
     if not (q.contains(lo) and q.contains(hi)):
         raise sec.error("range", f"{rng} is outside the domain of {quantity}: valid is {q.domain()}"
-                                 + (f" {q.unit}" if q.unit else ""))
+                                 + (f" {q.unit_in(units)}" if q.unit_in(units) else ""))
     if spacing == "log" and not lo * hi > 0:
         raise sec.error("range", f"{rng} includes or crosses 0, so spacing = \"log\" is impossible; "
                                  "use spacing = \"linear\" or a range of one sign")
@@ -276,7 +280,7 @@ def _read_axis(sec, units):
                                  "use spacing = \"linear\" or a range of one sign")
     if not (q.contains(lo) and q.contains(hi)):
         raise sec.error("range", f"{rng} is invalid: {name} must stay {_bounds(q)} (valid is {q.domain()}"
-                                 + (f" {q.unit}" if q.unit else "") + ")")
+                                 + (f" {q.unit_in(units)}" if q.unit_in(units) else "") + ")")
     return read_quantity_axis(sec, units)
 
 

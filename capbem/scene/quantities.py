@@ -70,7 +70,7 @@ def check_values(scene, q, values, blame="sweep.range"):
     bad = [v for v in values if not q.contains(float(v))]
     if bad:
         raise SceneError(f"{blame} holds {bad[0]!r}, outside the domain of {q.key(scene.units)}: "
-                         f"valid is {q.domain()}" + (f" {q.unit}" if q.unit else ""), key=blame, source=scene.source)
+                         f"valid is {q.domain()}" + (f" {q.unit_in(scene.units)}" if q.unit_in(scene.units) else ""), key=blame, source=scene.source)
 
 
 def _put(tables, scene, q, value):
