@@ -498,3 +498,13 @@ def test_a_paper_unit_domain_error_gives_no_si_unit(tmp_path, x):
                          "load": {"Q": 0.0}, "map": {"x": x, "y": ALPHA, "record": ["alpha"]}})
     message = str(info.value)
     assert info.value.key == "map.x.range" and message.endswith("(valid is > 0)"), message
+
+
+@pytest.mark.parametrize("address", ["localhost", "http://localhost:8786"])
+def test_a_scheduler_that_is_no_address_is_an_error_naming_it(tmp_path, capsys, address):
+    """Dask's ValueError for a malformed address escaped as a traceback."""
+    pytest.importorskip("distributed")
+    text = toml_text({**ALPHA, "count": 2}, {**KAX, "count": 1, "range": [1e-4, 1e-4]}, ["alpha"], load=False)
+    assert _cli(tmp_path, text, "--scheduler", address) == 1
+    err = capsys.readouterr().err
+    assert f"--scheduler {address!r} is not a Dask scheduler address" in err and "tcp://host:port" in err

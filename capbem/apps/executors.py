@@ -81,6 +81,9 @@ def _dask(task, scene, points, address):
         client = Client(address, timeout="20s")
     except (OSError, TimeoutError) as exc:
         raise CapbemError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
+    except ValueError as exc:  # not an address at all: 'host', 'http://...'
+        raise CapbemError(f"--scheduler {address!r} is not a Dask scheduler address ({exc}); give one as "
+                          "tcp://host:port") from None
 
     def finished():
         # The scene goes with every task (it is small), not scattered once: a scattered copy dies with the
