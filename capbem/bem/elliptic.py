@@ -119,7 +119,7 @@ def _k_agm(m1):
     return _PI / (a + g)
 
 
-@njit(**_JIT)
+@njit(**_JIT_INNER)
 def ellipk_m1(m1):
     """Complete elliptic integral K as a function of m1 = 1 - m (parameter m = k**2).
 

@@ -64,11 +64,12 @@ def pressure_values(coeffs, edges, deg, mode, rho):
     """
     n_el = edges.size - 1
     nb = deg + 1
-    out = np.zeros(rho.size)
+    out = np.empty(rho.size)
     pk = np.empty(nb)
     for i in range(rho.size):
         r = rho[i]
         if not (0.0 <= r <= 1.0):
+            out[i] = 0.0
             continue
         e = 0
         while e < n_el - 1 and edges[e + 1] <= r:
@@ -79,7 +80,8 @@ def pressure_values(coeffs, edges, deg, mode, rho):
         for k in range(nb):
             v += coeffs[e * nb + k] * pk[k]
         if mode == 1:
-            v *= math.sqrt(max((1.0 - r) * (1.0 + r), 0.0))
+            w2 = (1.0 - r) * (1.0 + r)
+            v *= math.sqrt(0.0 if 0.0 > w2 else w2)
         out[i] = v
     return out
 
@@ -169,11 +171,11 @@ def _piece_singular(r, mode, ts, tend, sign, scale, x0, x1, deg, gl_x, gl_w, lg_
     if L == 0.0:
         return
     sgn = 1.0 if tend > ts else -1.0
-    lam = min(L, 0.5 * scale)
+    lam = 0.5 * scale if 0.5 * scale < L else L
     _log_stretch(r, mode, ts, sgn, lam, sign, x0, x1, deg, lg_x, lg_w, pk, out)
     u = lam
     while u < L:
-        v = min(3.0 * u, L)
+        v = L if L < 3.0 * u else 3.0 * u
         for q in range(gl_x.size):
             _offset_node(r, mode, ts, sgn, u + (v - u) * gl_x[q], sign * gl_w[q] * (v - u), x0, x1, deg, pk, out)
         u = v
@@ -194,14 +196,16 @@ def _graded_gauss(r, mode, start, stop, first, x0, x1, deg, gl_x, gl_w, pk, out)
     L = abs(stop - start)
     sgn = 1.0 if stop > start else -1.0
     u = 0.0
-    step = min(first, L)
+    step = L if L < first else first
     while u < L:
-        v = min(u + step, L)
+        v = L if L < u + step else u + step
         if L - v < 0.5 * step:
             v = L
         a = start + sgn * u
         b = start + sgn * v
-        _gauss_piece(r, mode, min(a, b), max(a, b), x0, x1, deg, gl_x, gl_w, pk, out)
+        lo = b if b < a else a
+        hi = b if b > a else a
+        _gauss_piece(r, mode, lo, hi, x0, x1, deg, gl_x, gl_w, pk, out)
         u = v
         step = 2.0 * v + first
 
@@ -251,10 +255,11 @@ def element_integrals(r, mode, x0, x1, deg, gl_x, gl_w, lg_x, lg_w, eta, out):
         ts = r
         scale = r  # r' = 0; the mirror at r' = -r lies twice as far
     else:
-        ts = math.sqrt(max(1.0 - r, 0.0))
+        ts = math.sqrt(0.0 if 0.0 > 1.0 - r else 1.0 - r)
         # r' = 0 at t = 1; the mirrors at t = -ts and t = +-sqrt(1 + r) lie farther
-        scale = min(2.0 * ts, 1.0 - ts) if ts > 0.0 else 1.0
-    dist = max(t0 - ts, ts - t1, 0.0)
+        scale = (1.0 - ts if 1.0 - ts < 2.0 * ts else 2.0 * ts) if ts > 0.0 else 1.0
+    dist = ts - t1 if ts - t1 > t0 - ts else t0 - ts
+    dist = 0.0 if 0.0 > dist else dist
     if dist > eta * h:
         _gauss_piece(r, mode, t0, t1, x0, x1, deg, gl_x, gl_w, pk, out)
         return
@@ -270,31 +275,27 @@ def element_integrals(r, mode, x0, x1, deg, gl_x, gl_w, lg_x, lg_w, eta, out):
         _graded_gauss(r, mode, t1, t0, dist, x0, x1, deg, gl_x, gl_w, pk, out)
 
 
-@njit(**_JIT_INNER)
-def _influence_row(r, mode, edges, deg, gl_x, gl_w, lg_x, lg_w, eta, row):
-    nb = deg + 1
-    buf = np.empty(nb)
-    for e in range(edges.size - 1):
-        element_integrals(r, mode, edges[e], edges[e + 1], deg, gl_x, gl_w, lg_x, lg_w, eta, buf)
-        for k in range(nb):
-            row[e * nb + k] = buf[k]
-
-
 @njit(**_JIT)
 def influence_matrix(pts, mode, edges, deg, gl_x, gl_w, lg_x, lg_w, eta):
     """M[i, e*(deg+1)+k] = element_integrals(pts[i], element e)[k]."""
-    out = np.empty((pts.size, (edges.size - 1) * (deg + 1)))
+    nb = deg + 1
+    out = np.empty((pts.size, (edges.size - 1) * nb))
     for i in range(pts.size):
-        _influence_row(pts[i], mode, edges, deg, gl_x, gl_w, lg_x, lg_w, eta, out[i])
+        for e in range(edges.size - 1):
+            element_integrals(pts[i], mode, edges[e], edges[e + 1], deg, gl_x, gl_w, lg_x, lg_w, eta,
+                              out[i, e * nb:(e + 1) * nb])
     return out
 
 
 @njit(parallel=True, **_JIT)
 def influence_matrix_parallel(pts, mode, edges, deg, gl_x, gl_w, lg_x, lg_w, eta):
     """As :func:`influence_matrix`, rows in parallel (each row is written by one thread)."""
-    out = np.empty((pts.size, (edges.size - 1) * (deg + 1)))
+    nb = deg + 1
+    out = np.empty((pts.size, (edges.size - 1) * nb))
     for i in prange(pts.size):
-        _influence_row(pts[i], mode, edges, deg, gl_x, gl_w, lg_x, lg_w, eta, out[i])
+        for e in range(edges.size - 1):
+            element_integrals(pts[i], mode, edges[e], edges[e + 1], deg, gl_x, gl_w, lg_x, lg_w, eta,
+                              out[i, e * nb:(e + 1) * nb])
     return out
 
 
@@ -314,7 +315,9 @@ def _moment_panel(mode, x0, x1, deg, beta, nodes, weights, out, pk):
     for q in range(nodes.size):
         t = t0 + L * nodes[q]
         rp = _map_r(mode, t)
-        xi = min(1.0, max(-1.0, (2.0 * rp - x0 - x1) / (x1 - x0)))
+        xi = (2.0 * rp - x0 - x1) / (x1 - x0)
+        xi = xi if xi > -1.0 else -1.0
+        xi = xi if xi < 1.0 else 1.0
         _legendre(xi, deg, pk)
         c = weights[q] * L * _jac_weight(mode, t) * rp
         if beta > 0.0:
@@ -335,7 +338,10 @@ def weighted_moments(mode, edges, deg, beta, gl_x, gl_w, de_x, de_w):
     """
     n_el = edges.size - 1
     nb = deg + 1
-    out = np.zeros((n_el * nb, 2))
+    out = np.empty((n_el * nb, 2))
+    for j in range(n_el * nb):
+        out[j, 0] = 0.0
+        out[j, 1] = 0.0
     pk = np.empty(nb)
     for e in range(n_el):
         block = out[e * nb:(e + 1) * nb]
@@ -359,7 +365,7 @@ def annulus_self_integral(beta, de_x, de_w):
     return s * L
 
 
-@njit(**_JIT)
+@njit(inline="always", **_JIT)
 def annulus_terms(mode, edges, deg, beta, gl_x, gl_w, de_x, de_w, lg_x, lg_w, eta):
     """The beta-dependent data of one meniscus evaluation, in one pass.
 
@@ -368,12 +374,19 @@ def annulus_terms(mode, edges, deg, beta, gl_x, gl_w, de_x, de_w, lg_x, lg_w, et
     (column 1 of :func:`weighted_moments`) and self_int the annulus integral
     (:func:`annulus_self_integral`). A Newton step needs all three at each new b;
     one call saves the per-call overhead and the beta-independent load moments.
+
+    Inlined into :func:`meniscus_response`, its only caller in a solve: numba would otherwise build,
+    optimise and code-generate a library of its own holding every element integral once more, about
+    7 % of the first call (docs/performance.md, session 10).
     """
     n_el = edges.size - 1
     nb = deg + 1
     row = np.empty(n_el * nb)
-    _influence_row(beta, mode, edges, deg, gl_x, gl_w, lg_x, lg_w, eta, row)
-    recip = np.zeros((n_el * nb, 2))
+    for e in range(n_el):
+        element_integrals(beta, mode, edges[e], edges[e + 1], deg, gl_x, gl_w, lg_x, lg_w, eta, row[e * nb:(e + 1) * nb])
+    recip = np.empty((n_el * nb, 2))
+    for j in range(n_el * nb):
+        recip[j, 1] = 0.0
     pk = np.empty(nb)
     for e in range(n_el):
         nodes, weights = (de_x, de_w) if e == n_el - 1 else (gl_x, gl_w)
@@ -400,7 +413,9 @@ def meniscus_response(lu, piv, points, rhs_f, beta_p, load_moment, edge_row, edg
         rhs[i, 1] = 4.0 * disk_integral(points[i], beta_p)
     sol = lu_solve(lu, piv, rhs)
     row, recip, self_int = annulus_terms(mode, edges, deg, beta, gl_x, gl_w, de_x, de_w, lg_x, lg_w, eta)
-    terms = np.zeros(8)
+    terms = np.empty(8)
+    for k in range(8):
+        terms[k] = 0.0
     for j in range(row.size):
         d_row = 4.0 * row[j] - edge_row[j]
         d_rec = 4.0 * recip[j] - edge_moment[j]
