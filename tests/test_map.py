@@ -508,3 +508,28 @@ def test_a_scheduler_that_is_no_address_is_an_error_naming_it(tmp_path, capsys, 
     assert _cli(tmp_path, text, "--scheduler", address) == 1
     err = capsys.readouterr().err
     assert f"--scheduler {address!r} is not a Dask scheduler address" in err and "tcp://host:port" in err
+
+
+def test_ctrl_c_ends_the_map_with_a_note_on_resume_not_a_traceback(tmp_path, capsys, monkeypatch):
+    """KeyboardInterrupt escaped `capbem map` as a traceback; the finished points were written, but nothing said so."""
+    import capbem.apps.maps as maps
+
+    real, calls = maps.evaluate_point, []
+
+    def interrupted_at_the_fifth(*args):
+        calls.append(args)
+        if len(calls) == 5:
+            raise KeyboardInterrupt
+        return real(*args)
+
+    monkeypatch.setattr(maps, "evaluate_point", interrupted_at_the_fifth)
+    text = toml_text({**ALPHA, "count": 3}, {**KAX, "count": 2}, ["alpha"], load=False)
+    try:
+        code = _cli(tmp_path, text, "--workers", "1")
+    except KeyboardInterrupt:
+        code = "KeyboardInterrupt escaped"
+    assert code == 130
+    err = capsys.readouterr().err
+    assert "interrupted" in err and "--resume" in err and "Traceback" not in err
+    header, rows = read_map(tmp_path / "m.csv")
+    assert len(rows) == 4 and all(len(r) == len(header) for r in rows)  # the four finished points

@@ -261,8 +261,13 @@ def _cmd_map(args):
 
     scene = load_scene(args.scene)
     refuse_existing(args.plot, force=args.force)
-    res = run_map(scene, args.output, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
-                  force=args.force)
+    try:
+        res = run_map(scene, args.output, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
+                      force=args.force)
+    except KeyboardInterrupt:  # Ctrl-C: the finished points were written; say so, not a traceback
+        print(f"capbem: interrupted; the finished points are in {args.output}: add --resume to compute the rest",
+              file=sys.stderr)
+        return 130
     failed = ", ".join(f"{n} {k}" for k, n in sorted(Counter(res.failed).items()))
     print(f"{res.total} points in {args.output} ({res.computed} computed in {res.elapsed:.1f} s"
           + (f"; failed: {failed}" if failed else "") + ")")
