@@ -102,6 +102,16 @@ def test_bad_summit_rows_are_named_by_line(tmp_path):
     assert "line 4" in str(exc.value) and "line 5" in str(exc.value) and "line 2" not in str(exc.value)
 
 
+def test_a_summits_file_with_a_byte_order_mark_is_read(tmp_path):
+    """A CSV saved as "UTF-8 with BOM" (Excel's CSV UTF-8) was refused: "the first row must be the header
+    height,radius", which it was. Reference: the same rows without the BOM."""
+    plain, bom = tmp_path / "plain.csv", tmp_path / "bom.csv"
+    plain.write_text("height,radius\n0,1e-6\n2e-9,5e-7\n")
+    bom.write_bytes(b"\xef\xbb\xbf" + plain.read_bytes())
+    scenes = [Scene.from_dict(scene_dict({"nominal_area": 1e-10, "summits": str(p)}, load={"separation": 0.0}))
+              for p in (plain, bom)]
+    assert scenes[1].surface.summits == scenes[0].surface.summits == ((0.0, 1e-6), (2e-9, 5e-7))
+
 def test_a_range_where_nothing_touches_warns(tmp_path):
     path = tmp_path / "s.csv"
     path.write_text("height,radius\n0,1e-6\n-1e-9,1e-6\n")

@@ -106,7 +106,7 @@ def read_summits(sec, key, file):
     """((height, radius), ...) from a CSV with header height,radius [m]; '#' lines are comments."""
     path = _resolve(file, sec.source)
     try:
-        lines = path.read_text(encoding="utf-8").splitlines()
+        lines = path.read_text(encoding="utf-8-sig").splitlines()  # -sig: a BOM (as Excel writes) is no header
     except (OSError, UnicodeDecodeError) as exc:
         raise sec.error(key, f"cannot read the summits file {str(path)!r}: {exc}") from None
     rows = [(i, r) for i, r in enumerate(csv.reader(lines), start=1)
