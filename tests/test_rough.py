@@ -112,6 +112,15 @@ def test_a_summits_file_with_a_byte_order_mark_is_read(tmp_path):
               for p in (plain, bom)]
     assert scenes[1].surface.summits == scenes[0].surface.summits == ((0.0, 1e-6), (2e-9, 5e-7))
 
+def test_a_map_of_a_surface_is_refused_as_such():
+    """[map] beside [surface] and its [load] separation was refused as "this map needs a load: give [load]"."""
+    axis = {"quantity": "relative_humidity", "range": [0.3, 0.6], "count": 2}
+    d = {**scene_dict(GAUSS, load={"separation": 0.0}),
+         "map": {"x": axis, "y": {"quantity": "contact_angle", "range": [0.0, 30.0], "count": 2}, "record": ["alpha"]}}
+    with pytest.raises(SceneError) as exc:
+        Scene.from_dict(d)
+    assert exc.value.key == "map" and "[surface] and [map] conflict" in str(exc.value)
+
 def test_a_range_where_nothing_touches_warns(tmp_path):
     path = tmp_path / "s.csv"
     path.write_text("height,radius\n0,1e-6\n-1e-9,1e-6\n")

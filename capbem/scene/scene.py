@@ -325,6 +325,9 @@ def _check_axis(scene, name, axis):
 
 def _check_map(scene, power):
     spec, u = scene.map, scene.units
+    if scene.surface is not None:  # was "this map needs a load", whatever [load] said
+        raise _error(scene, "[surface] and [map] conflict: a map point is one punch's solve; for a rough surface "
+                            "sweep relative_humidity with [sweep] (docs/scene.md)", "map")
     if scene.sweep is not None:
         raise _error(scene, "[sweep] and [map] conflict: a map point is one solve; give [load] or a load axis",
                      "sweep")
