@@ -533,3 +533,15 @@ def test_ctrl_c_ends_the_map_with_a_note_on_resume_not_a_traceback(tmp_path, cap
     assert "interrupted" in err and "--resume" in err and "Traceback" not in err
     header, rows = read_map(tmp_path / "m.csv")
     assert len(rows) == 4 and all(len(r) == len(header) for r in rows)  # the four finished points
+
+
+def test_solve_of_a_map_scene_without_load_names_capbem_map():
+    """It said "a [sweep] scene is run with `capbem sweep`" of a scene that has a [map] and no [sweep]."""
+    from capbem.api.run import solve
+
+    q = {"quantity": "Q", "range": [0.0, 1e-3], "count": 2, "spacing": "linear"}
+    scene = Scene.from_dict({"units": "paper", "punch": {"profile": "power", "n": 1}, "liquid": {"K": 1e-4, "V": 1e-4},
+                             "map": {"x": q, "y": KAX, "record": ["alpha"]}})
+    with pytest.raises(SceneError, match="a \\[map\\] scene is run with `capbem map`") as exc:
+        solve(scene)
+    assert exc.value.key == "load"

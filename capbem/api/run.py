@@ -175,8 +175,9 @@ def solve(scene, fields=False, map_tasks=None, store=None):
         return rough_force(scene, map_tasks, store)
     _no_tables(scene, map_tasks, store)
     if scene.load is None:
-        raise SceneError("this scene has no [load] table; a [sweep] scene is run with `capbem sweep`",
-                         key="load", source=scene.source)
+        other = "a [map] scene is run with `capbem map`" if scene.map is not None else \
+            "a [sweep] scene is run with `capbem sweep`"
+        raise SceneError(f"this scene has no [load] table; {other}", key="load", source=scene.source)
     t0 = time.perf_counter()
     problem = scene.problem()
     try:
