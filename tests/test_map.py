@@ -323,12 +323,14 @@ def test_dask_worker_killed_mid_map_loses_no_point(tmp_path, allowed_failures):
 
 
 
-def test_sigterm_mid_map_ends_the_pool_workers_and_keeps_whole_rows(tmp_path):
-    """`capbem map --workers 2` sent SIGTERM (as by `kill` or a batch system's time limit) while its pool runs.
+@pytest.mark.parametrize("workers", ["2", "1"])
+def test_sigterm_mid_map_ends_the_pool_workers_and_keeps_whole_rows(tmp_path, workers):
+    """`capbem map` sent SIGTERM (as by `kill` or a batch system's time limit) while its points run.
 
-    Before the fix the main process died alone and its spawned workers waited on their queue forever, holding
-    its stdout: reading it to its end never returned. Now it exits 143 with its workers, and the CSV holds whole
-    rows of the grid (a resume then completes it, as test_interrupted_then_resumed_equals_whole shows).
+    Before the fix the main process died at once: with a pool its spawned workers waited on their queue
+    forever, holding its stdout (reading it to its end never returned), and serially the finished points not
+    yet written were lost. Now it exits 143 with its workers, the finished points written, and the CSV holds
+    whole rows of the grid (a resume then completes it, as test_interrupted_then_resumed_equals_whole shows).
     """
     import signal
     import subprocess
@@ -337,7 +339,7 @@ def test_sigterm_mid_map_ends_the_pool_workers_and_keeps_whole_rows(tmp_path):
     x, y = {**ALPHA, "count": 20}, {**KAX, "count": 12}
     path, out = tmp_path / "term.toml", tmp_path / "term.csv"
     path.write_text(toml_text(x, y, RECORD, load=False, tol=1e-9))
-    cmd = [sys.executable, "-m", "capbem.apps.cli", "map", str(path), "-o", str(out), "--workers", "2"]
+    cmd = [sys.executable, "-m", "capbem.apps.cli", "map", str(path), "-o", str(out), "--workers", workers]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
     try:
         t0 = time.monotonic()
@@ -353,6 +355,7 @@ def test_sigterm_mid_map_ends_the_pool_workers_and_keeps_whole_rows(tmp_path):
     header, rows = read_map(out)
     assert header == columns(load_scene(path))
     assert 0 < len(rows) < 240 and all(len(r) == len(header) and r["status"] for r in rows)
+    assert not [f for f in os.listdir(tmp_path) if f.startswith(".capbem-")]  # no temporary file left
 
 
 # ------------------------------------------------ axes over any scene quantity, solves per record

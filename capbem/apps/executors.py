@@ -22,17 +22,19 @@ __all__ = ["results", "Progress"]
 
 
 def _serial(task, scene, points):
-    for p in points:
-        yield task(scene, *p)
+    with _terminate_as_exit():
+        for p in points:
+            yield task(scene, *p)
 
 
 @contextlib.contextmanager
 def _terminate_as_exit():
-    """While a pool runs, SIGTERM raises SystemExit(143) here instead of killing this process alone.
+    """While points run, SIGTERM raises SystemExit(143) here instead of killing this process at once.
 
-    The default action leaves the pool's workers waiting forever on their queue
-    (they hold both of its ends); raised here, the exit shuts the pool down, so
-    the workers end with this process, and the finished points are written.
+    The default action leaves a pool's workers waiting forever on their queue
+    (they hold both of its ends) and drops the finished points not yet written;
+    raised here, the exit shuts the pool down, so the workers end with this
+    process, and the finished points are written.
     """
     if threading.current_thread() is not threading.main_thread():
         yield
@@ -90,28 +92,29 @@ def _dask(task, scene, points, address):
         # workers holding it. A task whose worker dies is rescheduled by Dask itself; one that still comes
         # back lost (KilledWorker after the scheduler's allowed failures, or cancelled) is resubmitted here,
         # so a worker death loses no point.
-        try:
-            which = {}
-            for p in points:
-                which[client.submit(task, scene, *p, pure=False)] = (p, 0)
-            ac = as_completed(list(which))
+        with _terminate_as_exit():
             try:
-                for f in ac:
-                    p, tries = which.pop(f)
-                    try:
-                        value = f.result()
-                    except Exception as exc:
-                        if not _lost(exc) or tries >= LOST_RETRIES:
-                            raise
-                        again = client.submit(task, scene, *p, pure=False)
-                        which[again] = (p, tries + 1)
-                        ac.add(again)
-                        continue
-                    yield value
+                which = {}
+                for p in points:
+                    which[client.submit(task, scene, *p, pure=False)] = (p, 0)
+                ac = as_completed(list(which))
+                try:
+                    for f in ac:
+                        p, tries = which.pop(f)
+                        try:
+                            value = f.result()
+                        except Exception as exc:
+                            if not _lost(exc) or tries >= LOST_RETRIES:
+                                raise
+                            again = client.submit(task, scene, *p, pure=False)
+                            which[again] = (p, tries + 1)
+                            ac.add(again)
+                            continue
+                        yield value
+                finally:
+                    client.cancel(list(which))
             finally:
-                client.cancel(list(which))
-        finally:
-            client.close()
+                client.close()
 
     return finished()
 
