@@ -1,9 +1,12 @@
 """``capbem fit``: scene quantities (and a contact-point offset and a force baseline) from measured data.
 
-Method. ``scipy.optimize.least_squares`` (trf, bounded) on normalised parameters: x = ln(value /
-start) for the positive quantities (radius, moduli, volume, surface tension, pressures,
-temperature), x = (value - start) / scale for contact_angle (scale 1 degree), relative_humidity
-(0.01), ``offset`` (1 % of the data's approach span) and ``baseline`` (1 % of the force span).
+Method. ``scipy.optimize.least_squares`` (trf) on normalised parameters x, each mapped onto its
+scene quantity's domain by :class:`capbem.apps.fitparams.Parameter` (so no trial point leaves it):
+x = ln(value / start) for the positive quantities (radius, moduli, volume, surface tension,
+pressures, temperature), a logistic onto (lo, hi) for n, contact_angle and relative_humidity,
+x = (value - start) / scale for ``offset`` (1 % of the data's approach span) and ``baseline``
+(1 % of the force span). A parameter that runs against an end of its domain is reported
+``at_edge``, unidentifiable.
 The Jacobian is a forward difference with the absolute step ``STEP`` = 1e-4 in x (our own, not
 scipy's ``diff_step``, which is relative to |x|).
 
@@ -24,7 +27,7 @@ computed from the SVD of J with its columns normalised; a parameter is *unidenti
 its column is zero, or when it carries a weight > 0.1 in a right singular vector whose singular
 value is below ``SINGULAR`` = 1e-3 of the largest (10x the Jacobian's relative error
 above): its value is reported, with stderr None and identifiable false, never a number.
-Standard errors in physical units: value * sigma_x for a log parameter, scale * sigma_x else.
+Standard errors in physical units: sigma_x times the map's slope d value / dx at the optimum.
 AIC = m ln(RSS / m) + 2k, BIC = m ln(RSS / m) + k ln m, k the parameters the model depends on
 (a non-zero column; identifiable or not).
 
@@ -39,6 +42,7 @@ from scipy.optimize import least_squares
 
 from capbem.apps.fitcompare import COMPARISONS, comparison_model, comparison_names, comparison_starts, unsupported
 from capbem.apps.fitmodels import NUISANCE, check_names, curve_model, humidity_model
+from capbem.apps.fitparams import SPREAD, Parameter, parameters_for
 from capbem.errors import CapbemError, SceneError
 
 __all__ = ["STEP", "MODEL_TOL", "SINGULAR", "SPREAD", "Parameter", "fit_model", "fit_scene", "fit_comparison",
@@ -48,91 +52,14 @@ STEP = 1e-4
 MODEL_TOL = 1e-3 * STEP
 SINGULAR = 1e-3
 ROUGH = 0.1
-SPREAD = 1e3
 POLISH = 5  # restarts of a comparison's best fit from its own end point
-_LINEAR = {"contact_angle": (1.0, 0.0, 90.0), "relative_humidity": (0.01, 0.0, 1.0)}
-
-
-class Parameter:
-    """One fitted parameter: its start, its normalisation (log or linear) and its bounds in x (given as values)."""
-
-    def __init__(self, name, start, scale=None, lo=None, hi=None):
-        self.name, self.start = name, float(start)
-        self.log = scale is None
-        if self.log and not self.start > 0:
-            raise SceneError(f"{name} starts at {start!r}: a positive quantity needs a positive start", key="--fit")
-        self.scale = scale
-        x = (lambda v: math.log(v / self.start)) if self.log else (lambda v: (v - self.start) / scale)
-        self.lo = -np.inf if lo is None else x(lo)
-        self.hi = np.inf if hi is None else x(hi)
-        if self.hi <= 0:  # an open upper end (90 degrees, RH = 1): stay just inside
-            self.hi = 1e-9
-        self.hi = self.hi * (1 - 1e-9) if math.isfinite(self.hi) else self.hi
-
-    def value(self, x):
-        return self.start * math.exp(x) if self.log else self.start + self.scale * x
-
-    def dvalue(self, x):
-        return self.value(x) if self.log else self.scale
-
-
-def parameters_for(scene, data, names, start=None, bounded=False):
-    """Parameters for ``names`` started from the scene's values (``start`` overrides: {name: value}).
-
-    ``bounded`` (the comparison fits): a positive quantity stays within a factor ``SPREAD`` of the
-    scene's value, the contact point (``offset``) within the data's positions widened by half
-    their span, the ``baseline`` within one force span; a start outside is moved onto the bound.
-    """
-    out = []
-    for name in names:
-        s = _scene_start(scene, name)
-        lo, hi = _bounds(name, s, data) if bounded else (None, None)
-        if start and name in start:
-            s = min(max(start[name], -np.inf if lo is None else lo), np.inf if hi is None else hi)
-        if name == "offset":
-            out.append(Parameter(name, s, 0.01 * (float(np.ptp(data.x)) or 1.0), lo, hi))
-        elif name == "baseline":
-            out.append(Parameter(name, s, 0.01 * (float(np.ptp(data.y)) or 1.0), lo, hi))
-        elif name in _LINEAR:
-            scale, dlo, dhi = _LINEAR[name]
-            out.append(Parameter(name, s, scale, dlo, dhi))
-        else:
-            out.append(Parameter(name, s, None, lo, hi))
-    return out
-
-
-def _bounds(name, s, data):
-    """(lo, hi) of a bounded fit (:func:`parameters_for`); None for the linear scene quantities' own domain."""
-    if name == "offset":
-        span = float(np.ptp(data.x))
-        return float(np.min(data.x)) - 0.5 * span, float(np.max(data.x)) + 0.5 * span
-    if name == "baseline":
-        span = float(np.ptp(data.y))
-        return -span, span
-    if name in _LINEAR:
-        return None, None
-    return s / SPREAD, s * SPREAD
-
-
-def _scene_start(scene, name):
-    """The scene's value of ``name`` (0 for the nuisance parameters)."""
-    if name == "offset" or name == "baseline":
-        return 0.0
-    from capbem.scene.sections import scene_quantity
-
-    table, key = scene_quantity(name).field.split(".")
-    s = scene.to_dict().get(table, {}).get(key)
-    if s is None and name == "reduced_modulus":
-        s = scene.solid.reduced_modulus
-    if s is None:
-        raise SceneError(f"{name} has no value in the scene to start from", key="--fit", source=scene.source)
-    return s
 
 
 def _covariance(J, r, params, m, rough):
     """(stderr list or None per parameter, correlation matrix (None entries), identifiable flags, info).
 
-    ``rough`` marks the columns that fail the step check (:func:`_step_change`): no stderr for them.
+    ``rough`` marks the columns that fail the step check (:func:`_step_change`) or whose parameter is at
+    an edge of its domain (``Parameter.at_edge``): no stderr for them.
     """
     p = len(params)
     norms = np.linalg.norm(J, axis=0)
@@ -140,7 +67,7 @@ def _covariance(J, r, params, m, rough):
     big = smooth.max() if p else 0.0
     # a column below 1e-8 of the largest is zero: rounding alone gives ~eps / STEP = 1e-12
     ok = (norms > 1e-8 * big) | rough if big > 0 else rough.copy()
-    Jn = J[:, ok] / norms[ok]
+    Jn = J[:, ok] / np.where(norms[ok] > 0, norms[ok], 1.0)  # a forced column may be zero (at an edge)
     U, sv, Vt = np.linalg.svd(Jn, full_matrices=False)
     ident = ok.copy()
     weak = sv < SINGULAR * sv[0] if sv.size else np.array([], bool)
@@ -239,12 +166,14 @@ def fit_model(predict, data, params, fixed=None, step=STEP, max_nfev=60):
     J = J * unit
     m, rss = y.size, float(r @ r)
     rough = change > ROUGH
-    stderr_x, corr, ident, info = _covariance(J, r, params, m, rough)
+    edge = np.array([p.at_edge(xi) for p, xi in zip(params, x)], bool)  # no linearised stderr against an end
+    stderr_x, corr, ident, info = _covariance(J, r, params, m, rough | edge)
     out = {}
-    for p, xi, se, idf, ch in zip(params, x, stderr_x, ident, change):
-        out[p.name] = {"value": p.value(xi), "stderr": None if se is None else se * p.dvalue(xi),
-                       "identifiable": bool(idf and ch <= ROUGH), "step_change": float(ch), "smooth": bool(ch <= ROUGH),
-                       "start": p.start, "scale": "log" if p.log else p.scale}
+    for p, xi, se, idf, ch, e in zip(params, x, stderr_x, ident, change, edge):
+        out[p.name] = {"value": p.value(xi), "stderr": None if se is None else se * p.dvalue(xi),  # by the map's slope
+                       "identifiable": bool(idf and ch <= ROUGH and not e), "step_change": float(ch),
+                       "smooth": bool(ch <= ROUGH), "at_edge": bool(e), "domain": p.what, "start": p.start,
+                       "map": p.describe()}
     k = info["depends"]  # every parameter the model depends on is charged, identifiable or not
     ll = m * math.log(rss / m) if rss > 0 else -math.inf
     return {"parameters": out, "fixed": fixed, "correlation": {"names": [p.name for p in params], "matrix": corr},
@@ -360,6 +289,8 @@ def fit_summary(result, si):
     for name, p in result["parameters"].items():
         unit = (" " + _unit(name, si)).rstrip()
         se = f"{unit}, unidentifiable" if not p["identifiable"] else f" +- {p['stderr']:.4g}{unit}"
+        if p.get("at_edge"):
+            se += f", at the edge of its domain {p['domain']} (the data ask for a value beyond it)"
         lines.append(f"{name:>18} = {p['value']:.6g}{se}")
     lines.append(f"{'residual_norm':>18} = {result['residual_norm']:.4g}{force}, AIC {result['aic']:.4g}, "
                  f"BIC {result['bic']:.4g}")
