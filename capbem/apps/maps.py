@@ -39,19 +39,16 @@ complete CSV of whole rows.
 """
 
 from collections import Counter
-import csv
 import dataclasses
-import hashlib
-import io
-import json
 import math
 import os
 import time
 
-from capbem.apps.executors import Progress, results
-from capbem.apps.output import refuse_existing, write_text
+from capbem.apps.executors import results
+from capbem.apps.mapfile import (cell_text, collect_rows, columns, read_map, record_columns, resumed_rows,  # noqa: F401
+                                 scene_digest, write_map)  # read_map, record_columns: re-exported
+from capbem.apps.output import refuse_existing
 from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium, SceneError
-from capbem.model.profiles import TableProfile
 from capbem.model.units import quantity, scene_key
 from capbem.scene.sections import record_solves
 
@@ -72,28 +69,6 @@ class MapResult:
     computed: int
     failed: Counter
     elapsed: float
-
-
-def _digest(scene):
-    """A digest of the normalised scene; a table punch adds its (r, f) rows, which the scene names by file only."""
-    d = scene.to_dict()
-    profile = scene.punch.profile
-    if isinstance(profile, TableProfile):  # an edited table file must not resume the rows of the old one
-        d["punch"]["rows"] = [list(map(float, profile.r)), list(map(float, profile.f))]
-    text = json.dumps(d, sort_keys=True)
-    return hashlib.sha256(text.encode()).hexdigest()[:12]
-
-
-def record_columns(scene):
-    """The CSV columns of the recorded quantities (``<name>_solved`` for one that is also an axis)."""
-    axes = (scene.map.x.quantity, scene.map.y.quantity)
-    return [f"{r}_solved" if r in axes else r for r in scene.map.record]
-
-
-def columns(scene):
-    """The CSV header of a map scene."""
-    return ["ix", "iy", scene.map.x.quantity, scene.map.y.quantity] + record_columns(scene) + [
-        "status", "message", "scene"]
 
 
 def _points(scene):
@@ -257,80 +232,11 @@ def evaluate_point(scene, x, y):
     return out, status, message
 
 
-def _cell(v):
-    if v is None:
-        return ""
-    if isinstance(v, int):
-        return str(v)
-    return repr(float(v))
-
-
 def _task(scene, ix, iy, x, y):
     """One CSV row (a list of strings) for grid point (ix, iy); runs in a worker."""
     values, status, message = evaluate_point(scene, x, y)
-    cells = [str(ix), str(iy), repr(x), repr(y)] + [_cell(values.get(r)) for r in scene.map.record]
-    return ix, iy, cells + [status, message, _digest(scene)]
-
-
-def _csv_text(header, rows):
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(header)
-    w.writerows(rows)
-    return buf.getvalue()
-
-
-def _write(path, header, done):
-    """The whole file, rows in grid order, through a temporary file and a rename."""
-    text = _csv_text(header, [done[k] for k in sorted(done, key=lambda k: (k[1], k[0]))])
-    write_text(path, text, force=True)
-
-
-def read_map(path):
-    """(header, rows) of a map CSV; each row a dict of strings."""
-    with open(path, encoding="utf-8", newline="") as fh:
-        reader = csv.reader(fh)
-        header = next(reader, None)
-        rows = [_row(header, r) for r in reader] if header else []
-    return header, rows
-
-
-def _row(header, cells):
-    """A row as a dict; cells beyond the header under the key None (as csv.DictReader), so its length tells."""
-    row = dict(zip(header, cells))
-    if len(cells) > len(header):
-        row[None] = cells[len(header):]
-    return row
-
-
-def _resumed(scene, path, header):
-    """The finished rows of an earlier run of the same map, keyed by (ix, iy)."""
-    where = f"{path} cannot be resumed"
-    try:
-        old_header, rows = read_map(path)
-    except (UnicodeDecodeError, csv.Error) as exc:
-        raise SceneError(f"{where}: it is not a map CSV ({exc}); pass --force without --resume to overwrite it",
-                         key="map", source=scene.source) from None
-    if old_header is None:
-        return {}
-    if old_header != header:
-        raise SceneError(f"{where}: its columns {old_header} differ from this map's {header}; "
-                         "pass --force without --resume to start over", key="map", source=scene.source)
-    grid = {(ix, iy): (x, y) for ix, iy, x, y in _points(scene)}
-    digest, xq, yq = _digest(scene), header[2], header[3]
-    done = {}
-    for n, row in enumerate(rows, start=2):
-        try:
-            key = (int(row["ix"]), int(row["iy"]))
-            ok = len(row) == len(header) and grid.get(key) == (float(row[xq]), float(row[yq]))
-        except (KeyError, TypeError, ValueError):  # a blank or short line has no ix
-            ok = False
-        if not ok or row["scene"] != digest or key in done:
-            why = "another scene" if ok and row["scene"] != digest else "a malformed, repeated or foreign point"
-            raise SceneError(f"{where}: line {n} holds {why}; pass --force without --resume to start over",
-                             key="map", source=scene.source)
-        done[key] = [row[h] for h in header]
-    return done
+    cells = [str(ix), str(iy), repr(x), repr(y)] + [cell_text(values.get(r)) for r in scene.map.record]
+    return ix, iy, cells + [status, message, scene_digest(scene)]
 
 
 def run_map(scene, output, workers=None, scheduler=None, resume=False, force=False, chunk=None, on_chunk=None):
@@ -369,42 +275,15 @@ def run_map(scene, output, workers=None, scheduler=None, resume=False, force=Fal
     path = os.path.abspath(output)
     header = columns(scene)
     refuse_existing(path, force=force or resume, hint="pass --resume to continue it or --force to overwrite it")
-    done = _resumed(scene, path, header) if resume and os.path.exists(path) else {}
     points = _points(scene)
+    done = resumed_rows(scene, path, header, points) if resume and os.path.exists(path) else {}
     todo = [p for p in points if (p[0], p[1]) not in done]
     failed = Counter(r[-3] for r in done.values() if r[-3] != "ok")
     t0 = time.perf_counter()
     if todo:
         chunk = chunk or max(1, min(64, len(points) // 20))
-        _collect(results(_task, scene, todo, workers, scheduler), path, header, done, failed, len(points),
+        collect_rows(results(_task, scene, todo, workers, scheduler), path, header, done, failed, len(points),
                  chunk, on_chunk)
     else:
-        _write(path, header, done)
+        write_map(path, header, done)
     return MapResult(path, len(points), len(todo), failed, time.perf_counter() - t0 if todo else 0.0)
-
-
-def _collect(finished, path, header, done, failed, total, chunk, on_chunk):
-    """Add the ``finished`` rows to ``done`` and ``failed``, writing the file every ``chunk`` rows or 30 s."""
-    progress = Progress(total, len(done))
-    pending, last = 0, time.monotonic()
-    _write(path, header, done)
-    try:
-        for ix, iy, row in finished:
-            done[(ix, iy)] = row
-            status = row[-3]
-            if status != "ok":
-                failed[status] += 1
-            progress.point(status == "ok")
-            pending += 1
-            if pending >= chunk or time.monotonic() - last > 30.0:
-                _write(path, header, done)
-                pending, last = 0, time.monotonic()
-                if on_chunk is not None:
-                    on_chunk(len(done), total)
-    finally:
-        progress.close()
-        if pending:
-            _write(path, header, done)
-        finished.close()
-    if on_chunk is not None and pending:
-        on_chunk(len(done), total)
