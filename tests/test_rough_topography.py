@@ -73,16 +73,22 @@ def test_the_example_file_is_what_the_generator_writes_and_the_scene_runs(tmp_pa
     assert dry.contacting[0] == 16 and dry.force[0] > 0 and not result.warnings
 
 
+def _dry_scan_scene(tmp_path, nominal_area):
+    """A dry SI scene on the topography file scan.nc in ``tmp_path``, at zero separation."""
+    scene = tmp_path / "s.toml"
+    scene.write_text(f'units = "si"\n[solid]\nE = 70e9\nnu = 0.17\n[surface]\nnominal_area = {nominal_area}\n'
+                     'topography = "scan.nc"\nlaws = ["dry"]\n[effects]\nmeniscus = false\n'
+                     '[load]\nseparation = 0.0\n')
+    return scene
+
+
 def test_a_topography_that_fails_to_read_gives_the_readers_message_exit_2(tmp_path):
     pytest.importorskip("SurfaceTopography")
     from capbem.apps.cli import main
 
     bad = tmp_path / "scan.nc"
     bad.write_text("not a netcdf file\n")
-    scene = tmp_path / "s.toml"
-    scene.write_text('units = "si"\n[solid]\nE = 70e9\nnu = 0.17\n[surface]\nnominal_area = 1e-12\n'
-                     'topography = "scan.nc"\nlaws = ["dry"]\n[effects]\nmeniscus = false\n'
-                     '[load]\nseparation = 0.0\n')
+    scene = _dry_scan_scene(tmp_path, 1e-12)
     import capbem
 
     with pytest.raises(SceneError, match="cannot read the topography") as exc:
@@ -105,10 +111,7 @@ def test_undefined_points_of_a_measured_map_are_refused_not_read_as_their_fill_v
     back = read_topography(tmp_path / "scan.nc")[0]
     assert np.isnan(back[30, 40]) and np.isnan(back).sum() == 1
     assert np.array_equal(np.delete(back.ravel(), 30 * N + 40), np.delete(h.ravel(), 30 * N + 40))
-    scene = tmp_path / "s.toml"
-    scene.write_text('units = "si"\n[solid]\nE = 70e9\nnu = 0.17\n[surface]\nnominal_area = 4e-12\n'
-                     'topography = "scan.nc"\nlaws = ["dry"]\n[effects]\nmeniscus = false\n'
-                     '[load]\nseparation = 0.0\n')
+    scene = _dry_scan_scene(tmp_path, 4e-12)
     with pytest.raises(SceneError, match="undefined") as exc:
         capbem.solve(str(scene))
     assert exc.value.key == "surface.topography"
