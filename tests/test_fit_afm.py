@@ -58,6 +58,23 @@ def test_jittered_heights_are_sorted_per_segment(tmp_path):
     assert sorted(zip(c.tolist(), data.y.tolist())) == sorted(zip((-(z - z.min())).tolist(), f.tolist()))
 
 
+@pytest.mark.parametrize("column, row", [("force", 3), ("height (measured)", 0), ("force", 11)])
+def test_a_nan_in_an_afm_file_is_refused_naming_the_row_and_column(tmp_path, capsys, column, row):
+    """A NaN row was dropped without a word (the CSV reader refuses one). afmformats' readers give no
+    NaN padding (its AFM Workshop reader drops a whole column with a NaN), so a NaN inside or at
+    either end is refused alike: exit 2, the file, the row and the column named."""
+    z = np.concatenate([np.linspace(2.0e-6, 1.0e-6, 7), np.linspace(1.0e-6, 2.0e-6, 5)])
+    cols = {"height (measured)": z, "force": np.concatenate([np.linspace(0.0, -3e-9, 7), np.linspace(-4e-9, 0.0, 5)])}
+    cols[column][row] = np.nan
+    path = tmp_path / "curve.h5"
+    _write(path, cols["height (measured)"], cols["force"], [0] * 7 + [1] * 5)
+    s = tmp_path / "s.toml"
+    s.write_text(SCENE)
+    assert main(["fit", str(s), str(path), "--fit", "volume", "--no-comparisons"]) == 2
+    err = capsys.readouterr().err
+    assert str(path) in err and f"row {row}" in err and f"column {column!r} holds nan" in err, err
+
+
 # The AFM Workshop text layout, as afmformats' reader documents it (fmt_workshop/ws_single.py)
 WORKSHOP_HEADER = """Force-Distance Curve
 File Format:    3

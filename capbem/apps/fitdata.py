@@ -15,7 +15,8 @@ AFM files are read with afmformats (``pip install 'capbem[afm]'``): its ``height
 (or ``height (piezo)``) and ``force`` columns become ``approach = -(height - min(height))``
 (see :func:`read_afm`). A ``.csv`` or ``.txt`` whose header is neither layout above goes to
 afmformats too (AFM Workshop and NT-MDT write such text files). Every error is a SceneError
-(exit 2) naming the file and the line or column.
+(exit 2) naming the file and the line (an AFM file: the row) or column; a non-finite value is
+refused by both readers alike, never dropped.
 """
 
 import csv
@@ -167,6 +168,20 @@ def _afm_curves(path, source):
             log.disabled = q
 
 
+def _refuse_nonfinite(source, name, col):
+    """SceneError naming the first non-finite row of column ``name``, as read_csv refuses a CSV's.
+
+    afmformats' own readers give no NaN padding (its AFM Workshop reader drops a column with any
+    NaN, warning), so a NaN here is a hole in the data: no row is dropped silently.
+    """
+    bad = np.flatnonzero(~np.isfinite(col))
+    if bad.size:
+        i = int(bad[0])
+        raise _error(source, f"row {i}", f"column {name!r} holds {float(col[i])!r} at row {i} (0-based, of the "
+                     f"{col.size} rows afmformats read; {bad.size} non-finite in all): every value must be finite, "
+                     "as in a capbem CSV (remove or fill those rows in the file)")
+
+
 def read_afm(path):
     """FitData of the first curve afmformats reads from ``path`` (JPK, NT-MDT, AFM workshop, ...).
 
@@ -174,7 +189,8 @@ def read_afm(path):
     ``height (measured)`` or else ``height (piezo)`` (m, larger = further from the surface):
     approach = -(height - min(height)) + 0 puts the deepest indentation at c = 0, so the
     fitted ``offset`` is the contact point. Segments: afmformats' ``segment`` 0 = approach,
-    1 = retract. The afmformats error is given in the message.
+    1 = retract. The afmformats error is given in the message. A NaN or inf in either column is
+    refused, naming the row and the column (:func:`_refuse_nonfinite`), as :func:`read_csv` does.
     """
     source = str(path)
     groups = _afm_curves(path, source)
@@ -186,11 +202,12 @@ def read_afm(path):
     if zcol is None or "force" not in cols:
         raise _error(source, None, f"afmformats gave the columns {cols}: need 'force' and a height column")
     z, f = np.asarray(fd[zcol], float), np.asarray(fd["force"], float)
+    for name, col in ((zcol, z), ("force", f)):
+        _refuse_nonfinite(source, name, col)
     seg = np.asarray(fd["segment"], int) if "segment" in cols else np.zeros(z.size, int)
-    keep = np.isfinite(z) & np.isfinite(f)
-    c = -(z - np.min(z[keep]))
-    dirs = tuple("retract" if s else "approach" for s in seg[keep])
-    data = FitData("curve", c[keep], f[keep], dirs, source)
+    c = -(z - np.min(z))
+    dirs = tuple("retract" if s else "approach" for s in seg)
+    data = FitData("curve", c, f, dirs, source)
     order_ok = all(np.all(np.diff(data.x[np.array(dirs) == d]) * (1 if d == "approach" else -1) >= 0)
                    for d in DIRECTIONS)
     if not order_ok:  # measured heights jitter: fit them in the recorded order, sorted per segment
