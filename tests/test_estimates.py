@@ -181,3 +181,22 @@ def test_approach_roots_are_estimated_within_ten_over_and_under(n, alpha, stiffn
             continue  # the control keeps its own estimate; below the floor only rounding is left
         assert true <= tol, name
         assert _honest(true, s.error_estimate[name]), (name, true, s.error_estimate[name])
+
+
+def test_a_root_found_between_a_fold_s_two_roots_is_walked_onto_its_load():
+    # the load 3e-5 above the pull-off of n = 3 (K = 1.4e-6, V = 3.9e-5, tol 1e-3; a hunt of extreme draws):
+    # the bracketing curve's fold lies on the other side of the load, so both roots were found near the
+    # fold, between the final mesh's two roots. The walk onto the load stopped at its first step, which
+    # lands beyond the root, farther off: both roots came back 1.4e-8 off the load and 3e-3 off in a,
+    # against an estimate of 4e-5. True values: the series (capbem.series solve_load).
+    n, K_, V_, Q = 3, 1.3837414926624496e-06, 3.909177118438236e-05, -0.0004861750521591536
+    tol = 1e-3
+    sols = equilibria_at_load(Problem(PowerProfile(n), "Q", Q, K=K_, V=V_, numerics=Numerics(tol=tol)))
+    refs = analytic.solve_load(Q, n, K_, V_)
+    assert len(sols) == len(refs) == 2
+    for root, (s, r) in enumerate(zip(sols, refs)):
+        scale = dict(zip(QUANTITIES, s.error_scales()))
+        vals = {"a": r.alpha, "b": r.beta, "p0": r.P0, "c": r.C, "q": r.Q, "fa": r.Fa}
+        for name, v in vals.items():
+            true = abs(getattr(s, name) - v) / scale[name]
+            assert true <= s.error_estimate[name] <= tol, (root, name, true, s.error_estimate[name])

@@ -17,7 +17,7 @@ from capbem.equilibrium.residuals import check_residuals
 
 __all__ = ["root_solution", "located_estimates"]
 
-_TARGET_STEPS = 4  # Newton steps in a onto the control's value (load or approach), at most
+_TARGET_STEPS = 6  # Newton steps in a onto the control's value (load or approach), at most
 
 
 def root_solution(problem, sol, stable, control="Q", stiffness=None):
@@ -50,14 +50,14 @@ def root_solution(problem, sol, stable, control="Q", stiffness=None):
     return dataclasses.replace(full, stable=stable, error_estimate=est, residuals=check_residuals(prob, full.state))
 
 
-def located_estimates(sol, est, da):
+def located_estimates(sol, est, da, known=None):
     """The error estimates ``est`` of ``sol`` with its contact radius located to ``da`` (relative) besides.
 
     An extremum (the pull-off, a fold of a force curve) is located by a search, not fixed by a control:
     a radius off by da moves each quantity X that moves with a by |dX/da| da a, on top of its
-    estimate, and a itself by da. The slopes are those of a root (:func:`_slopes`).
+    estimate, and a itself by da. The slopes are those of a root (:func:`_slopes`; ``known`` as there).
     """
-    slopes = _slopes(sol.problem, sol, {})
+    slopes = _slopes(sol.problem, sol, {} if known is None else known)
     est = dict(est)
     est["a"] = est.get("a", 0.0) + da
     scales = dict(zip(QUANTITIES, sol.error_scales()))
@@ -80,6 +80,7 @@ def _onto_target(problem, prob, full, control, stiffness):
     """
     weights = _weights(control, stiffness)
     miss = _control(full, weights)[0] - problem.value
+    best = (abs(miss), prob, full)
     known = {}  # the slopes of the solutions seen: the last one's serve _propagate too
     for _ in range(_TARGET_STEPS):
         slope = _control_slope(_derivatives(full, known), weights) if miss != 0.0 else math.nan
@@ -89,12 +90,25 @@ def _onto_target(problem, prob, full, control, stiffness):
         moved = solve_at(step, full.start(), check=False, stability=False, jacobian=full.state.jacobian,
                          mesh=full.mesh)
         last, miss = miss, _control(moved, weights)[0] - problem.value
-        if abs(miss) > abs(last):
-            break  # the step overshot: the root before it is the nearer
-        prob, full = step, moved
-        if abs(miss) <= 0.1 * _control(full, weights)[1] or abs(miss) > 0.5 * abs(last):
+        # a step that crossed the root brackets it: from a start between the two roots of a fold the
+        # step lands beyond one, farther off, and the steps from there close in on it monotonically
+        # (Z is convex there); a step that neither crossed nor shrank the miss ends the walk
+        crossed = miss * last < 0.0
+        if abs(miss) > abs(last) and not crossed:
             break
-    return prob, full, _propagate(prob, full, control, stiffness, known)
+        prob, full = step, moved
+        if abs(miss) < best[0]:
+            best = (abs(miss), prob, full)
+        if abs(miss) <= 0.1 * _control(full, weights)[1] or (abs(miss) > 0.5 * abs(last) and not crossed):
+            break
+    left, prob, full = best
+    est = _propagate(prob, full, control, stiffness, known)
+    if left == 0.0:
+        return prob, full, est
+    # the miss the walk left is an error of a besides the discretisation's (near a fold a walk can stop
+    # short): carried into a and what moves with it, as a located radius is
+    slope = abs(_control_slope(_slopes(prob, full, known), weights))
+    return prob, full, located_estimates(full, est, left / (slope * full.a) if slope > 0 else math.inf, known)
 
 
 def _derivatives(sol, known):
