@@ -333,3 +333,30 @@ def test_newton_stopped_at_a_step_lies_within_about_that_step_of_the_root(xtol):
     for name in ("b", "p0"):
         miss = abs(getattr(stopped, name) / getattr(polished, name) - 1)
         assert miss <= 3 * stopped.step_left, (name, miss, stopped.step_left)
+
+
+PUSHING = [
+    (PolynomialProfile(((5.018282149834413, 2.0), (1.0, 4.0))), "alpha", 0.0013814793691395422, 0.028610047765196073,
+     0.007120456198809024, 0.22065273213937198, True),
+    (SphereProfile(0.08830109403530641), "Q", 0.0, 2.1073168403784817e-06, 7.520634421304446e-06,
+     0.0025290330785232807, False),
+]
+
+
+@pytest.mark.parametrize("profile,control,value,K_,V_,cos_theta,outer", PUSHING, ids=["alpha", "Q"])
+def test_a_meniscus_that_pushes_is_no_equilibrium_named_by_its_curvatures(profile, control, value, K_, V_,
+                                                                           cos_theta, outer):
+    # under the azimuthal term a wide rigid gap, h(b) > 2 b cos(theta), takes p0 = 2 K cos/h - K/b below 0
+    # (drawn by a hunt of extreme cases: small cos(theta), large V): the start's Newton met log p0 of a
+    # negative p0 and stopped with a ConvergenceError blaming double precision. Reference: (1.2) in closed
+    # form at the rigid-gap meniscus radius, whose two curvatures the message names.
+    from capbem.api.run import bem_solutions
+    from capbem.model.meniscus import gap
+
+    problem = Problem(profile, control, value, K=K_, V=V_, cos_theta=cos_theta,
+                      effects=Effects(outer_deformation=outer, azimuthal_curvature=True), numerics=Numerics(tol=1e-6))
+    with pytest.raises(NoEquilibrium, match="pushes instead of pulling") as err:
+        bem_solutions(problem)
+    b = float(str(err.value).split("(b = ")[1].split(",")[0])
+    a = float(str(err.value).split(" at a = ")[1].split(":")[0])
+    assert 2.0 * K_ * cos_theta / float(gap(profile, a, b)) < K_ / b

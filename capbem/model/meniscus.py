@@ -147,8 +147,26 @@ def simplified_geometry(problem, a):
     g = _checked(g, f"the rigid-gap meniscus at a = {a:.6g}")
     with np.errstate(all="ignore"):
         b = a * (1.0 + math.exp(_bracketed_log_delta(g, a, rmax)))
-    p0 = problem.P0 if problem.P0 is not None else rigid_laplace_pressure(problem, a, b)
+    p0 = problem.P0 if problem.P0 is not None else _pulling(problem, a, b)
     return b, p0
+
+
+def _pulling(problem, a, b):
+    """The rigid-gap Laplace pressure (1.2) at (a, b); NoEquilibrium where it is not positive.
+
+    Only the azimuthal term -K/b can take it to 0 or below: where h(b) >= 2 b cos(theta) the meniscus
+    bulges out and pushes, and the model (p0 > 0, solved in log p0) holds no such state.
+    """
+    p0 = rigid_laplace_pressure(problem, a, b)
+    if not p0 > 0:
+        h = float(gap(problem.profile, a, b))
+        raise NoEquilibrium(
+            f"the liquid pushes instead of pulling at a = {a:.6g}: the rigid-gap meniscus (b = {b:.6g}, h(b) = "
+            f"{h:.6g}) has the azimuthal curvature K/b = {problem.K / b:.6g} above 2 K cos(theta)/h(b) = "
+            f"{2.0 * problem.K * problem.cos_theta / h:.6g}, a Laplace pressure p0 = {p0:.6g} <= 0, which the "
+            "model (p0 > 0) does not cover: the gap h(b) exceeds 2 b cos(theta) (cos(theta) = "
+            f"{problem.cos_theta:.6g}); a larger cos(theta), a smaller volume or azimuthal_curvature = false")
+    return p0
 
 
 _LOG_DELTA_LO = math.log(1e-14)  # b = a (1 + 1e-14): the narrowest meniscus the bracket starts from
@@ -198,5 +216,5 @@ def simplified_contact_radius(problem, g):
         if r_lo * r_hi > 0:
             raise NoEquilibrium(f"no contact radius fits gamma = {g} with the rigid gap")
         a = math.exp(_root(resid, lo, hi, 1e-14, f"the rigid-gap contact radius at gamma = {g}", r_lo, r_hi))
-    p0 = problem.P0 if problem.P0 is not None else rigid_laplace_pressure(problem, a, a / g)
+    p0 = problem.P0 if problem.P0 is not None else _pulling(problem, a, a / g)
     return a, p0
