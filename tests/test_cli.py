@@ -183,6 +183,40 @@ def test_solve_output_into_missing_folder_is_an_io_error(capsys, tmp_path):
     assert code == 1 and "cannot write output" in err
 
 
+def _no_work(*args, **kwargs):
+    raise AssertionError("the work started before the output paths were checked")
+
+
+@pytest.mark.parametrize("argv, work", [
+    (["solve", "{scene}", "-o", "{bad}/r.json"], "capbem.api.run.solve"),
+    (["sweep", "{sweep}", "-o", "{bad}/c.csv"], "capbem.api.run.sweep"),
+    (["sweep", "{sweep}", "-o", "{tmp}/c.csv", "--plot", "{bad}/c.png"], "capbem.api.run.sweep"),
+    (["map", "{map}", "-o", "{bad}/m.csv"], "capbem.apps.maps.results"),
+    (["map", "{map}", "-o", "{tmp}/m.csv", "--plot", "{bad}/m.png", "--resume"], "capbem.apps.maps.results"),
+    (["demo", "--plot", "{bad}/x.png"], "capbem.api.run.solve"),
+    (["figures", "--out", "{bad}/figs", "--force"], "capbem.apps.figdata.figure_data"),
+    (["fit", "{fit_scene}", "{fit_data}", "--fit", "volume", "-o", "{bad}/fit.json"], "capbem.apps.fit.fit_scene"),
+    (["fit", "{fit_scene}", "{fit_data}", "--fit", "volume", "--plot", "{bad}/f.png", "--force"],
+     "capbem.apps.fit.fit_scene"),
+])
+@pytest.mark.parametrize("bad, why", [("nodir", "does not exist"), ("afile", "is not a folder")])
+def test_an_output_into_a_missing_folder_is_refused_before_any_work(capsys, tmp_path, monkeypatch, argv, work,
+                                                                    bad, why):
+    """`capbem fit ... -o nodir/fit.json` (and demo --plot, ...) failed only after the whole computation."""
+    if argv[0] == "figures":
+        pytest.importorskip("matplotlib")  # without it, the missing plotting extra is said first
+    monkeypatch.setattr(work, _no_work)
+    (tmp_path / "afile").write_text("x")
+    names = {"tmp": tmp_path, "bad": tmp_path / bad, "scene": write(tmp_path, PAPER_N1 + "[load]\nalpha = 0.1\n"),
+             "sweep": write(tmp_path, SWEEP, "sweep.toml"), "map": EXAMPLES / "maps" / "n1_QK.toml",
+             "fit_scene": EXAMPLES / "fit_bridge.toml", "fit_data": EXAMPLES / "fit_bridge.csv"}
+    argv = [a.format(**names) for a in argv]
+    code, _, err = run(capsys, *argv)
+    target = next(a for a in argv if str(tmp_path / bad) in a)
+    assert code == 1 and f"cannot write output {target}: its folder {tmp_path / bad} {why}" in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["afile", *(p.name for p in tmp_path.glob("*.toml"))])
+
+
 def test_solve_fields(capsys, tmp_path):
     scene = write(tmp_path, PAPER_N1 + "[load]\nalpha = 0.1\n")
     code, out, _ = run(capsys, "solve", scene, "--json")

@@ -2,7 +2,8 @@
 
 Each file is written to a temporary file beside it and renamed, so it is
 complete or absent. An existing file is refused (:class:`OutputExists`, exit
-code 1) unless the caller passes ``force``; a missing optional extra (the
+code 1) unless the caller passes ``force``, and so is an output whose folder does not exist
+(:class:`MissingFolder`, exit code 1, ``force`` or not); a missing optional extra (the
 guard of :mod:`capbem.apps.plots`, Dask) is a :class:`MissingDependency`
 (exit code 1).
 """
@@ -12,7 +13,7 @@ import tempfile
 
 from capbem.errors import CapbemError, SceneError
 
-__all__ = ["OutputExists", "MissingDependency", "NO_MATPLOTLIB", "refuse_existing",
+__all__ = ["OutputExists", "MissingFolder", "MissingDependency", "NO_MATPLOTLIB", "refuse_existing",
            "replace_atomically", "write_text", "save_figure"]
 
 #: the one message for a plot requested without matplotlib
@@ -21,6 +22,12 @@ NO_MATPLOTLIB = "matplotlib is not installed; no plot written (pip install 'capb
 
 class OutputExists(CapbemError, FileExistsError):
     """An output file exists and the caller did not pass ``--force``."""
+
+    exit_code = 1
+
+
+class MissingFolder(CapbemError, FileNotFoundError):
+    """The folder an output would go into does not exist (or is no folder): refused before any work."""
 
     exit_code = 1
 
@@ -35,9 +42,16 @@ def refuse_existing(*paths, force=False, hint="pass --force to overwrite it"):
     """Raise OutputExists for the first of ``paths`` (None entries skipped) that exists, unless ``force``.
 
     Two of ``paths`` that name one file are a SceneError (exit 2), ``force`` or not: the second
-    output would replace the first.
+    output would replace the first. A path whose folder does not exist, or is no folder, is a
+    MissingFolder (exit 1), ``force`` or not: nothing creates it, so the write would fail after the work.
     """
     given = [p for p in paths if p]
+    for p in given:
+        folder = os.path.dirname(os.fspath(p)) or os.curdir
+        if not os.path.isdir(folder):
+            why = "is not a folder" if os.path.exists(folder) else "does not exist"
+            raise MissingFolder(f"cannot write output {p}: its folder {folder} {why}; create the folder first, "
+                                "or give a path in an existing folder")
     real = [os.path.realpath(p) for p in given]
     for i, r in enumerate(real):
         if r in real[:i]:

@@ -291,7 +291,10 @@ def render(out, points=None, force=False, progress=None):
         raise ValueError(f"points = {points!r}: the contact radii per traced curve must be a positive integer")
     plt = pyplot()
     paths = [os.path.join(out, f"{name}.png") for name in FIGURES]
-    refuse_existing(*paths, force=force)
+    if os.path.isdir(out):
+        refuse_existing(*paths, force=force)
+    else:  # the folder is created here: it must not be a file, and its own folder must exist
+        refuse_existing(out, hint="--out names the folder for the figures")
     os.makedirs(out, exist_ok=True)
     for name, path in zip(FIGURES, paths):
         if progress:
