@@ -200,3 +200,18 @@ def test_a_root_found_between_a_fold_s_two_roots_is_walked_onto_its_load():
         for name, v in vals.items():
             true = abs(getattr(s, name) - v) / scale[name]
             assert true <= s.error_estimate[name] <= tol, (root, name, true, s.error_estimate[name])
+
+
+def test_a_load_within_the_pull_offs_error_is_searched_on_the_pull_offs_mesh():
+    # n = 1 (K = 2.9e-4, V = 3.2e-8, tol 1e-4; a hunt of extreme draws): the load lies 2e-10 above the refined
+    # pull-off, and the piece from the traced point 1e-4 above it to the pull-off was searched on the traced
+    # point's mesh, on which the pull-off's radius lies above the load: Brent found no sign change and
+    # stopped with a ConvergenceError. True values: the series (capbem.series solve_load).
+    n, K_, V_, Q = 1, 0.0002896097044622744, 3.1957570973565405e-08, -0.0013651028910970097
+    tol = 1e-4
+    sols = equilibria_at_load(Problem(PowerProfile(n), "Q", Q, K=K_, V=V_, numerics=Numerics(tol=tol)))
+    refs = analytic.solve_load(Q, n, K_, V_)
+    assert len(sols) == len(refs) == 2
+    for root, (s, r) in enumerate(zip(sols, refs)):
+        true = abs(s.a - r.alpha) / s.a
+        assert true <= s.error_estimate["a"] <= tol, (root, true, s.error_estimate["a"])

@@ -93,14 +93,15 @@ def near_pulloff(curve, Q):
 def _root_between(problem, s0, s1, Q, s2=None):
     """The solve at load Q between two points of the curve whose loads straddle it.
 
-    Newton at the load itself, on the mesh of s0: one solve where a root
-    search takes many. It starts where the parabola of q through s0, s1 (and
-    s2, when given) meets Q, and again, if that lands on another root, at the
-    end with the higher load: past a fold the root lies on that end's branch.
-    A root that Newton misses both times is searched for by Brent's method on
-    log a instead.
+    Newton at the load itself, on the mesh of the end whose load lies nearer Q
+    (:func:`_nearer_end`): one solve where a root search takes many. It starts
+    where the parabola of q through s0, s1 (and s2, when given) meets Q, and
+    again, if that lands on another root, at the end with the higher load: past
+    a fold the root lies on that end's branch. A root that Newton misses both
+    times is searched for by Brent's method on log a instead.
     """
-    near = dict(check=False, stability=False, mesh=s0.mesh)  # the search shares one discretisation
+    # the search shares one discretisation
+    near = dict(check=False, stability=False, mesh=_nearer_end(s0, s1, Q).mesh)
     lo, hi = s0.a - _load_margin(s0, s0, s1), s1.a + _load_margin(s1, s0, s1)
     for start in (_interpolated_start(s0, s1, Q, s2), max(s0, s1, key=lambda s: s.q).start()):
         try:
@@ -110,6 +111,13 @@ def _root_between(problem, s0, s1, Q, s2=None):
         if lo <= sol.a <= hi:
             return sol
     return _brent_between(problem, s0, s1, Q)
+
+
+def _nearer_end(s0, s1, Q):
+    """The end of a piece whose load lies nearer Q: the end whose sign of q - Q a change of discretisation
+    can flip. Its own mesh keeps it (a refined pull-off 2e-10 below a load whose other end is 1e-4 above
+    it: on that other end's mesh the pull-off's radius lay above the load, and Brent found no sign change)."""
+    return s0 if abs(s0.q - Q) <= abs(s1.q - Q) else s1
 
 
 def _load_margin(end, s0, s1):
@@ -161,9 +169,10 @@ def _parabola_root(t, q, Q, fallback):
 
 
 def _brent_between(problem, s0, s1, Q):
-    """The root of q(a) = Q between s0 and s1 by Brent's method on log a."""
-    seed = s0.start()
-    near = dict(jacobian=s0.state.jacobian, mesh=s0.mesh)  # the search shares one discretisation
+    """The root of q(a) = Q between s0 and s1 by Brent's method on log a, on the nearer end's mesh."""
+    base = _nearer_end(s0, s1, Q)
+    seed = base.start()
+    near = dict(jacobian=base.state.jacobian, mesh=base.mesh)  # the search shares one discretisation
 
     def g(log_a):
         return solve_at_radius(problem, math.exp(log_a), seed, **near).q - Q
