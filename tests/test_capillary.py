@@ -360,3 +360,24 @@ def test_a_meniscus_that_pushes_is_no_equilibrium_named_by_its_curvatures(profil
     b = float(str(err.value).split("(b = ")[1].split(",")[0])
     a = float(str(err.value).split(" at a = ")[1].split(":")[0])
     assert 2.0 * K_ * cos_theta / float(gap(profile, a, b)) < K_ / b
+
+
+@pytest.mark.parametrize("alpha", [0.82, 0.85])
+def test_a_thin_meniscus_on_a_wide_contact_solves(alpha):
+    # n = 3.72, V = 1.7e-8 on a contact of a = 0.8 (b/a - 1 = 3.5e-5; a hunt of extreme draws, under a load
+    # control): the volume is the difference of reciprocity terms 2e5 times larger, noisy at 3e-8, and the
+    # Jacobian's difference step of 1e-7 made its volume row 10x off, so Newton's line search failed.
+    # Reference: a degree-20 solve at the same radius on the answer's mesh (a convergence study).
+    from capbem.api.run import bem_solutions
+    from capbem.equilibrium.continuation import solve_at_radius
+
+    problem = Problem(PowerProfile(3.7238431189156174), "alpha", alpha, K=0.0005444977823592591,
+                      V=1.7195074115080007e-08, numerics=Numerics(tol=1e-4))
+    (sol,) = bem_solutions(problem)
+    ref = solve_at_radius(problem.replace(numerics=Numerics(degree=20)), sol.a, sol.start(), mesh=sol.mesh)
+    scales = dict(zip(("a", "b", "p0", "c", "q", "fa"), ref.error_scales()))
+    for name in ("b", "p0", "c", "q", "fa"):
+        true = abs(getattr(sol, name) - getattr(ref, name)) / scales[name]
+        # within 10x under (p0 at 0.82: 1.8x), over the noise of both solves (1e-10)
+        assert true <= 10.0 * max(sol.error_estimate[name], 1e-11) and sol.error_estimate[name] <= 1e-4, \
+            (name, true, sol.error_estimate[name])

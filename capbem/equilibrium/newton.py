@@ -301,7 +301,7 @@ def _newton(problem, evaluator, a0, delta0, p00, tol, max_iter, jacobian, xtol):
         it += 1
         fresh = J is None
         if fresh:
-            J = jacobian_by_differences(evaluate, x, r, aff, names)
+            J = jacobian_by_differences(evaluate, x, r, aff, names, aff.conditioning(unpack(x)[2]))
         step = newton_step(J, r)
         if step is None:
             raise failure("singular Newton Jacobian")

@@ -32,12 +32,18 @@ def all_finite(values):
     return all(map(math.isfinite, values))
 
 
-def jacobian_by_differences(evaluate, x, r, aff, names):
-    """Forward differences; the p0 column reuses the solve (everything is affine in p0). Rows of J."""
+def jacobian_by_differences(evaluate, x, r, aff, names, conditioning=1.0):
+    """Forward differences; the p0 column reuses the solve (everything is affine in p0). Rows of J.
+
+    The step balances the truncation error (~h) against the residuals' noise over h: 1e-7 where they are
+    well conditioned, growing as the square root of their ``conditioning`` (``Affine.conditioning``: their
+    noise grows with it), up to 1e-3. A thin meniscus on a wide contact (b/a - 1 = 3e-5, conditioning 2e5)
+    has a volume noisy at 3e-8, which a step of 1e-7 turned into a Jacobian 10x off.
+    """
     n = len(names)
     J = [[0.0] * n for _ in r]
+    h = min(1e-7 * math.sqrt(max(conditioning, 1.0)), 1e-3)
     for j, name in enumerate(names):
-        h = 1e-7
         xp = list(x)
         xp[j] += h
         rp = evaluate(xp, aff if name == "p0" else None)[0]
