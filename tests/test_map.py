@@ -253,6 +253,18 @@ def test_cli_invalid_map_is_a_scene_error(tmp_path, capsys, x, words):
     assert not (tmp_path / "m.csv").exists()
 
 
+def test_a_grid_beyond_the_cap_is_refused_when_the_scene_is_read(tmp_path):
+    """1001 x 1000 points (each axis within its own cap of 100000) would be held in memory point by point;
+    read as a scene, not run (before the cap the map started on its million points)."""
+    x = {**ALPHA, "count": 1001}
+    (tmp_path / "big.toml").write_text(toml_text(x, {**KAX, "count": 1000}, RECORD))
+    with pytest.raises(SceneError, match=r"1001 \* 1000 = 1001000 points; a map holds at most 1000000") as exc:
+        load_scene(tmp_path / "big.toml")
+    assert exc.value.key == "map.y"
+    (tmp_path / "ok.toml").write_text(toml_text(x, {**KAX, "count": 999}, RECORD))
+    assert load_scene(tmp_path / "ok.toml").map.x.count == 1001  # 999999 points: allowed
+
+
 def test_cli_scene_without_map_and_bad_workers(tmp_path, capsys):
     assert _cli(tmp_path, toml_text(ALPHA, KAX, RECORD).split("[map]")[0]) == 2
     assert "no [map]" in capsys.readouterr().err

@@ -18,7 +18,7 @@ from capbem.model.units import paper_name, scene_key
 __all__ = [
     "SceneQuantity", "SCENE_QUANTITIES", "scene_quantity", "MapAxis", "MapSpec", "Record", "RECORD_QUANTITIES",
     "record_solves", "DRY_RECORDS", "LOADLESS_RECORDS", "read_map", "read_quantity_axis", "misplaced_hints",
-    "MAX_POINTS", "KELVIN_KEYS",
+    "MAX_POINTS", "MAX_MAP_POINTS", "KELVIN_KEYS",
 ]
 
 @dataclass(frozen=True)
@@ -69,6 +69,9 @@ LOADLESS_RECORDS = tuple(k for k, r in RECORD_QUANTITIES.items() if r.solves == 
 KELVIN_KEYS = ("relative_humidity", "temperature", "molar_volume")
 # Cap on sweep points and map axis counts: far beyond any useful curve, far below a memory blow-up.
 MAX_POINTS = 100_000
+# Cap on a map's grid (x count times y count): its point list and rows are held in memory, ~1 kB a
+# point; 1e6 points at ~5-20 ms each is a day of one core. A larger map is split into maps by range.
+MAX_MAP_POINTS = 1_000_000
 
 
 @dataclass(frozen=True)
@@ -297,6 +300,9 @@ def read_map(sec, units):
         axis_sec = Section(sec.data[name], f"map.{name}", sec.source)
         axes.append(_read_axis(axis_sec, units))
     x, y = axes
+    if x.count * y.count > MAX_MAP_POINTS:
+        raise sec.error("y", f"map.x.count * map.y.count = {x.count} * {y.count} = {x.count * y.count} points; "
+                             f"a map holds at most {MAX_MAP_POINTS}: split it into maps over parts of a range")
     loads = {q.key(units) for q in SCENE_QUANTITIES.values() if q.control == "load"}
     same = {x.quantity, y.quantity}
     if x.quantity == y.quantity or same <= loads or any(same <= group for group in _SAME_THING):
