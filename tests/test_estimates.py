@@ -14,7 +14,7 @@ import pytest
 
 from capbem.series import equilibria as analytic
 from capbem.equilibrium.loadroots import equilibria_at_load
-from capbem.model.problem import Numerics, Problem
+from capbem.model.problem import Effects, Numerics, Problem
 from capbem.model.profiles import PowerProfile
 from capbem.equilibrium.ladder import QUANTITIES, initial_state, solve_at
 from capbem.equilibrium.rootsolve import _combined_estimates
@@ -215,3 +215,19 @@ def test_a_load_within_the_pull_offs_error_is_searched_on_the_pull_offs_mesh():
     for root, (s, r) in enumerate(zip(sols, refs)):
         true = abs(s.a - r.alpha) / s.a
         assert true <= s.error_estimate["a"] <= tol, (root, true, s.error_estimate["a"])
+
+
+def test_a_root_whose_tighter_tol_the_ladder_cannot_meet_keeps_its_larger_estimate():
+    # 3e-8 of the load above the pull-off (n = 4.59, azimuthal term, tol 1e-8; a hunt of extreme draws), the
+    # flat curve amplifies the load's error into a, and root_solution tightens tol to 7e-11, which the ladder
+    # does not meet on the root's mesh by degree 28: its ConvergenceError stopped the load control. The
+    # documented answer is the larger estimate (root_solution): both roots are returned, each with its
+    # estimate. Reference: the outcome class (a degree-20 solve is no better than 4e-7 this near the fold).
+    problem = Problem(PowerProfile(4.589523951517216), "Q", -0.14819903663977235, K=0.015183678170292241,
+                      V=4.4521741413285664e-07, cos_theta=0.4665005201364788,
+                      effects=Effects(azimuthal_curvature=True), numerics=Numerics(tol=1e-8))
+    sols = equilibria_at_load(problem)
+    assert len(sols) == 2 and sols[0].a < sols[1].a
+    for s in sols:
+        assert abs(s.q / problem.value - 1.0) < 1e-9
+        assert all(math.isfinite(v) and v > 0 for v in s.error_estimate.values())

@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 
+from capbem.errors import ConvergenceError
 from capbem.equilibrium.ladder import QUANTITIES, derivatives_at, level_estimates, solve_at
 from capbem.equilibrium.residuals import check_residuals
 
@@ -44,9 +45,12 @@ def root_solution(problem, sol, stable, control="Q", stiffness=None):
         tighter = max(prob.numerics.tol * 0.5 * tol / max(est.values()), 1e-12)
         if tighter >= prob.numerics.tol:
             break
-        prob = prob.replace(numerics=dataclasses.replace(prob.numerics, tol=tighter))
-        full = solve_at(prob, full.start(), check=False, stability=False)
-        prob, full, est = _onto_target(problem, prob, full, control, stiffness)
+        tight = prob.replace(numerics=dataclasses.replace(prob.numerics, tol=tighter))
+        try:
+            finer = solve_at(tight, full.start(), check=False, stability=False)
+            prob, full, est = _onto_target(problem, tight, finer, control, stiffness)
+        except ConvergenceError:
+            break  # the ladder cannot meet the tighter tol on this mesh (by degree 28): the larger estimate stands
     return dataclasses.replace(full, stable=stable, error_estimate=est, residuals=check_residuals(prob, full.state))
 
 
