@@ -10,13 +10,10 @@ import json
 import sys
 
 from capbem.apps.output import MissingDependency, refuse_existing, write_text
+from capbem.apps.sweepout import curve_csv, force_csv, force_summary, short_number
 from capbem.errors import CapbemError
 
 __all__ = ["main"]
-
-
-def _fmt(x):
-    return "-" if x is None else f"{x:.10g}"
 
 
 def _solution_table(d):
@@ -32,7 +29,7 @@ def _solution_table(d):
             if block in s:
                 lines.append(f"  {unit}:")
                 for k, v in s[block].items():
-                    lines.append(f"    {k:>7} = {_fmt(v)}")
+                    lines.append(f"    {k:>7} = {short_number(v)}")
         if s["error_estimate"]:
             lines.append("  relative error estimate: " + ", ".join(f"{k} {v:.1e}" for k, v in s["error_estimate"].items()))
         if s["residuals"]:
@@ -57,16 +54,6 @@ def _cmd_solve(args):
     return 0
 
 
-def _curve_csv(result):
-    names, data, stable = result.table()
-    err_names, errors = result.error_table()
-    rows = [",".join(names + ["stable"] + err_names)]
-    for row, st, err in zip(data, stable, errors):
-        rows.append(",".join(f"{v:.17g}" for v in row) + f",{int(bool(st))}"
-                    + "".join(f",{v:.17g}" for v in err))
-    return "\n".join(rows) + "\n"
-
-
 def _pulloff_block(result):
     """The pull-off values of a Curve in the scene's units (the SI block when there is one)."""
     from capbem.api.result import solution_dict
@@ -85,42 +72,13 @@ def _plot_or_say(draw):
     return True
 
 
-def _force_csv(result):
-    rows = result.rows()
-    names = list(rows[0].keys())
-    lines = [",".join(names)]
-    for r in rows:
-        lines.append(",".join(f"{v:.17g}" if isinstance(v, float) else str(int(v)) if isinstance(v, bool)
-                              else str(v) for v in r.values()))
-    return "\n".join(lines) + "\n"
-
-
-def _force_summary(result, path):
-    d = result.to_dict()
-    unit = "SI (m, N, J)" if result.scene.units == "si" else "paper units"
-    lines = [f"{len(d['curve'])} rows written to {path} ({unit})"]
-    for j in d["jumps"]:
-        lines.append(f"  jump on {j['direction']} ({j['kind']}) at position {_fmt(j['position'])}: "
-                     f"{j['from']['branch']} q = {_fmt(j['from']['q'])} -> {j['to']['branch']} "
-                     f"q = {_fmt(j['to']['q'])}" + (f", c = {_fmt(j['to']['c'])}" if "c" in j["to"] else ""))
-    if d["pulloff"] is not None:
-        p = d["pulloff"]
-        lines.append(f"pull-off: q = {_fmt(p['q'])} at position {_fmt(p['position'])} (the most tensile load on retract)")
-    lines.append(f"dissipated work (approach-retract hysteresis): {_fmt(d['dissipated_work'])}")
-    stretched = sum(not r["thin_gap_ok"] for r in d["curve"])
-    if stretched:
-        lines.append(f"note: {stretched} rows have h(b)/b > {d['thin_gap_limit']}: the thin-gap Laplace law is "
-                     "stretched there (column thin_gap_ok = 0)")
-    return "\n".join(lines)
-
-
 def _cmd_force_sweep(args, result):
     from capbem.apps.plots.forceplot import plot_force_distance
 
-    write_text(args.output, _force_csv(result), args.force)
+    write_text(args.output, force_csv(result), args.force)
     if args.plot:
         _plot_or_say(lambda: plot_force_distance(result, args.plot, args.force))
-    print(json.dumps(result.to_dict(), indent=2) if args.json else _force_summary(result, args.output))
+    print(json.dumps(result.to_dict(), indent=2) if args.json else force_summary(result, args.output))
     return 0
 
 
@@ -184,7 +142,7 @@ def _cmd_sweep(args):
         return _cmd_force_sweep(args, result)
     if isinstance(result, QuantitySweep):
         return _cmd_quantity_sweep(args, result)
-    write_text(args.output, _curve_csv(result), args.force)
+    write_text(args.output, curve_csv(result), args.force)
     pulloff = None if result.pulloff is None else _pulloff_block(result)
     if args.plot:
         _plot_or_say(lambda: plot_curve(result, args.plot, pulloff, args.force))
@@ -193,7 +151,7 @@ def _cmd_sweep(args):
         print(json.dumps(d, indent=2))
     else:
         if pulloff is not None:
-            print("pull-off: " + ", ".join(f"{k} = {_fmt(v)}" for k, v in pulloff.items()))
+            print("pull-off: " + ", ".join(f"{k} = {short_number(v)}" for k, v in pulloff.items()))
             radii = result.scene.sweep.control == "alpha" and result.solutions  # a contact-radius sweep
             first, last = (result.solutions[0].a, result.solutions[-1].a) if radii else (0.0, 0.0)
             if radii and result.pulloff.a in (first, last):
@@ -205,7 +163,7 @@ def _cmd_sweep(args):
                 print("note: the pull-off lies outside the swept range of contact radii")
         if d["beyond_pulloff"]:
             print(f"note: {len(d['beyond_pulloff'])} loads beyond pull-off have no equilibrium and are not in "
-                  f"the CSV: {', '.join(_fmt(Q) for Q in d['beyond_pulloff'])}")
+                  f"the CSV: {', '.join(short_number(Q) for Q in d['beyond_pulloff'])}")
         print(f"{len(result.solutions)} points written to {args.output}"
               + ("" if result.complete else f" (incomplete: {result.message})"))
     return 0 if result.complete else 4

@@ -1,9 +1,58 @@
-"""The CSV and the printed summary of a quantity sweep (``capbem sweep`` on ``[sweep] quantity``)."""
+"""The CSVs and printed summaries of ``capbem sweep``: a load curve, a force-distance curve, a quantity sweep."""
 
 import csv
 import io
 
-__all__ = ["quantity_csv", "quantity_summary"]
+__all__ = ["short_number", "curve_csv", "force_csv", "force_summary", "quantity_csv", "quantity_summary"]
+
+
+def short_number(x):
+    """A printed number to 10 significant digits; '-' for None."""
+    return "-" if x is None else f"{x:.10g}"
+
+
+def curve_csv(result):
+    """A load curve (Curve): its table, the stable flag, then the error column of each quantity."""
+    names, data, stable = result.table()
+    err_names, errors = result.error_table()
+    rows = [",".join(names + ["stable"] + err_names)]
+    for row, st, err in zip(data, stable, errors):
+        rows.append(",".join(f"{v:.17g}" for v in row) + f",{int(bool(st))}"
+                    + "".join(f",{v:.17g}" for v in err))
+    return "\n".join(rows) + "\n"
+
+
+def force_csv(result):
+    """A ForceCurve's rows, numbers to 17 digits, booleans as 0/1."""
+    rows = result.rows()
+    names = list(rows[0].keys())
+    lines = [",".join(names)]
+    for r in rows:
+        lines.append(",".join(f"{v:.17g}" if isinstance(v, float) else str(int(v)) if isinstance(v, bool)
+                              else str(v) for v in r.values()))
+    return "\n".join(lines) + "\n"
+
+
+def force_summary(result, path):
+    """The printed lines of a force-distance sweep: rows written, jumps, pull-off, dissipated work, notes."""
+    d = result.to_dict()
+    unit = "SI (m, N, J)" if result.scene.units == "si" else "paper units"
+    lines = [f"{len(d['curve'])} rows written to {path} ({unit})"]
+    for j in d["jumps"]:
+        to_c = f", c = {short_number(j['to']['c'])}" if "c" in j["to"] else ""
+        lines.append(f"  jump on {j['direction']} ({j['kind']}) at position {short_number(j['position'])}: "
+                     f"{j['from']['branch']} q = {short_number(j['from']['q'])} -> {j['to']['branch']} "
+                     f"q = {short_number(j['to']['q'])}" + to_c)
+    if d["pulloff"] is not None:
+        p = d["pulloff"]
+        lines.append(f"pull-off: q = {short_number(p['q'])} at position {short_number(p['position'])} "
+                     "(the most tensile load on retract)")
+    lines.append(f"dissipated work (approach-retract hysteresis): {short_number(d['dissipated_work'])}")
+    stretched = sum(not r["thin_gap_ok"] for r in d["curve"])
+    if stretched:
+        lines.append(f"note: {stretched} rows have h(b)/b > {d['thin_gap_limit']}: the thin-gap Laplace law is "
+                     "stretched there (column thin_gap_ok = 0)")
+    return "\n".join(lines)
 
 
 def _text(v):
