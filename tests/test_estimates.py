@@ -231,3 +231,23 @@ def test_a_root_whose_tighter_tol_the_ladder_cannot_meet_keeps_its_larger_estima
     for s in sols:
         assert abs(s.q / problem.value - 1.0) < 1e-9
         assert all(math.isfinite(v) and v > 0 for v in s.error_estimate.values())
+
+
+def test_a_load_root_search_takes_its_ends_loads_from_the_curve():
+    # an 801-row table of r^6.4, 1.9e-7 of the load above pull-off (tol 1e-3; a hunt of extreme draws): Brent
+    # between a traced point and the refined pull-off solved the far end again on the near end's mesh, which
+    # put it on the load's other side (no sign change, a ConvergenceError), or where that mesh does not resolve
+    # it at all (a narrow meniscus at tol 1e-12). The ends' loads are the curve's. Reference: the outcome
+    # class and the load (q = Q to the root's estimate); one root, as q(a) falls monotonically there to the
+    # curve's end, where the meniscus reaches the table's last row (a contact-radius scan, ad hoc).
+    from capbem.model.profiles import TableProfile
+
+    r = np.linspace(0.0, 0.8961262590225736, 801)
+    table = TableProfile(tuple(r), tuple(r ** (2 * 3.1995081877875413)))
+    problem = Problem(table, "Q", -0.17628600919503382, K=0.022677988765684155, V=1.3381603819880688e-05,
+                      numerics=Numerics(tol=1e-3))
+    sols = equilibria_at_load(problem)
+    assert len(sols) == 1
+    for s in sols:
+        scale_q = s.error_scales()[QUANTITIES.index("q")]
+        assert abs(s.q - problem.value) / scale_q <= s.error_estimate["q"] and max(s.error_estimate.values()) <= 1e-3

@@ -178,7 +178,9 @@ def _brent_between(problem, s0, s1, Q):
         return solve_at_radius(problem, math.exp(log_a), seed, **near).q - Q
 
     try:
-        la = find_root(g, math.log(s0.a), math.log(s1.a), xtol=1e-14)
+        # the ends' loads are the curve's: the far end, solved again on the near end's mesh, may lie where that
+        # mesh does not resolve it (a narrow meniscus at tol 1e-12, 2e-3 of a wide, on a mesh graded to 1e-1)
+        la = find_root(g, math.log(s0.a), math.log(s1.a), xtol=1e-14, fa=s0.q - Q, fb=s1.q - Q)
     except CapbemError:
         raise
     except (RuntimeError, ValueError) as exc:  # the solves lost the sign change of the curve, or Brent stalled
