@@ -381,3 +381,20 @@ def test_a_thin_meniscus_on_a_wide_contact_solves(alpha):
         # within 10x under (p0 at 0.82: 1.8x), over the noise of both solves (1e-10)
         assert true <= 10.0 * max(sol.error_estimate[name], 1e-11) and sol.error_estimate[name] <= 1e-4, \
             (name, true, sol.error_estimate[name])
+
+
+def test_a_kelvin_gap_far_below_the_contact_height_solves_without_the_outer_deformation():
+    # n = 1, P0 fixed with the Kelvin gap 2 K cos / P0 = 8.5e-8 under a load Q = 5.8 (a = 1.9, f(a) = 3.6; a hunt
+    # of extreme draws): the rigid gap f(b) - f(a) rounds at eps f(a) / h(b) = 1e-8, which the residuals' floor
+    # left out (conditioning 1 without the outer deformation), so Newton's line search failed at the rounding.
+    # Reference: the rigid gap in closed form, f(b) - f(a) = b^2 - a^2 = h_K.
+    from capbem.api.run import bem_solutions
+
+    K_, P0, cos_theta = 2.716386087856979e-08, 0.539530667300462, 0.8479849194125016
+    problem = Problem(PowerProfile(1), "Q", 5.811102794347372, K=K_, P0=P0, cos_theta=cos_theta,
+                      effects=Effects(outer_deformation=False), numerics=Numerics(tol=1e-6))
+    (sol,) = bem_solutions(problem)
+    h_k = 2.0 * K_ * cos_theta / P0
+    delta = math.sqrt(1.0 + h_k / sol.a ** 2) - 1.0
+    assert abs((sol.b / sol.a - 1.0) / delta - 1.0) < 1e-6
+    assert abs(sol.q / problem.value - 1.0) < 1e-6

@@ -145,7 +145,10 @@ class Evaluator:
         df = float(gap(prof, a, b, f_a=f_a))
         vf = rigid_volume(prob, a, b, self._rule, f_a=f_a)
         if not prob.effects.outer_deformation:
-            return Affine(df, 0.0, vf, 0.0, self.op.solve(prof, a, gamma))
+            # the rigid gap f(b) - f(a) and volume 2 pi int r (f - f(a)) dr are differences of terms of size
+            # f(a): a narrow meniscus on a high contact (b/a - 1 = 4e-8 at f(a) = 3.6) rounds them at eps f(a)/h
+            mags = ((abs(df) + 2.0 * abs(f_a), 0.0), (abs(vf) + 2.0 * math.pi * abs(f_a) * (b * b - a * a), 0.0))
+            return Affine(df, 0.0, vf, 0.0, self.op.solve(prof, a, gamma), *mags)
         resp, t = self.op.meniscus_solve(prof, a, beta)
         # u(b) - u(a), each part affine in p0
         row_dry, row_p = t.row_dry, t.row_p
