@@ -56,6 +56,48 @@ def cases(count=240, seed=7, tol=1e-6):
     return out
 
 
+def extreme_cases(count=60, seed=11):
+    """``count`` problems at the extremes users meet (a hunt of session 10): K and V over 1e-8..1e-1 (P0 over
+    1e-6..1), cos(theta) down to 1e-3, power laws n = 0.55..6, spheres R = 0.03..10, tables of 5 to 201 rows,
+    contact radii down to 1e-4 and loads from 0 to 10; tol 1e-4..1e-8. Before that hunt's fixes (fe46e0a)
+    2 of these 60 failed with a ConvergenceError: the start's log of a pushing meniscus's negative p0 (case
+    5), and Newton's line search on a 5-row table under load (case 21). Its other failures lie nearer the
+    pull-off or at tighter tol than a draw reaches in seconds: they have tests of their own."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for i in range(count):
+        prof, name = _extreme_profile(rng)
+        K = float(10 ** rng.uniform(-8, -1))
+        volume = rng.uniform() < 0.6
+        liquid = {"V": float(10 ** rng.uniform(-8, -1))} if volume else {"P0": float(10 ** rng.uniform(-6, 0))}
+        cos_theta = 1.0 if rng.uniform() < 0.4 else float(10 ** rng.uniform(-3, 0))
+        effects = Effects(outer_deformation=bool(rng.uniform() < 0.7), azimuthal_curvature=bool(rng.uniform() < 0.4))
+        tol = float(rng.choice([1e-4, 1e-6, 1e-8]))
+        if i % 2 == 0:
+            control, value = "alpha", float(10 ** rng.uniform(-4, 0)) * 0.99 * min(1.0, prof.r_max)
+        else:
+            control, value = "Q", (0.0 if rng.uniform() < 0.5 else float(10 ** rng.uniform(-4, 1)))
+        out.append(Case(i, name, Problem(prof, control, value, K=K, cos_theta=cos_theta, effects=effects,
+                                         numerics=Numerics(tol=tol), **liquid)))
+    return out
+
+
+def _extreme_profile(rng):
+    kind = int(rng.integers(0, 4))
+    if kind == 0:
+        n = float(rng.uniform(0.55, 6.0))
+        return PowerProfile(n), f"power n={n:.3g}"
+    if kind == 1:
+        R = float(10 ** rng.uniform(-1.5, 1.0))
+        return SphereProfile(R), f"sphere R={R:.3g}"
+    rows = int(rng.choice([5, 8, 21, 201]))
+    R = float(10 ** rng.uniform(-0.5, 0.7))
+    r = np.linspace(0.0, 0.999 * R, rows)
+    if kind == 2:
+        return TableProfile(tuple(r), tuple(R - np.sqrt(R * R - r * r))), f"table: sphere R={R:.3g}, {rows} rows"
+    return TableProfile(tuple(r), tuple(r ** 2 + 0.5 * r ** 4)), f"table: r^2 + r^4/2, {rows} rows"
+
+
 def outcome(case):
     """("ok", contact radii) or (the exception's name, its message)."""
     from capbem.api.run import bem_solutions

@@ -1,4 +1,4 @@
-"""Random problems solve or fail by name (``random_cases.py``): all 240, on every run (about 6 s).
+"""Random problems solve or fail by name (``random_cases.py``): 240 drawn and 60 extreme, every run (about 10 s).
 
 Reference: the outcome classes themselves. A drawn problem either solves, or raises NoEquilibrium with a
 physical reason; any other exception is a defect. Before 5151f6c (session 8's start in log delta, 4b93d98)
@@ -7,13 +7,23 @@ physical reason; any other exception is a defect. Before 5151f6c (session 8's st
 
 import pytest
 
-from random_cases import cases, outcome
+from random_cases import cases, extreme_cases, outcome
 
 SAMPLE = cases()
+EXTREME = extreme_cases()
 
 
 @pytest.mark.parametrize("case", SAMPLE, ids=lambda c: f"{c.index}-{c.profile}-{c.problem.control}")
 def test_a_drawn_problem_solves_or_has_no_equilibrium(case):
+    kind, detail = outcome(case)
+    assert kind in ("ok", "NoEquilibrium"), detail
+    if kind == "ok":
+        assert detail and all(a > 0 for a in detail)
+
+
+@pytest.mark.parametrize("case", EXTREME, ids=lambda c: f"extreme-{c.index}-{c.profile}-{c.problem.control}")
+def test_an_extreme_draw_solves_or_has_no_equilibrium(case):
+    # the second draw (random_cases.extreme_cases, about 4 s): K, V over 1e-8..1e-1, cos(theta) to 1e-3, n to 6
     kind, detail = outcome(case)
     assert kind in ("ok", "NoEquilibrium"), detail
     if kind == "ok":
