@@ -38,9 +38,6 @@ except ModuleNotFoundError:  # Python 3.10
 
 from capbem.scene.punch import Punch, read_punch
 from capbem.scene.sections import (
-    DRY_RECORDS,
-    scene_quantity,
-    LOADLESS_RECORDS,
     RECORD_QUANTITIES,
     Liquid,
     Load,
@@ -59,7 +56,7 @@ from capbem.scene.sections import (
     read_sweep,
 )
 from capbem.scene.validate import Section, type_name
-from capbem.scene.scope import check_series_scope, check_surface_scope
+from capbem.scene.scope import check_map_scope, check_series_scope, check_surface_scope, has_load_axis
 from capbem.scene.surface import Surface, read_surface
 from capbem.errors import SceneError
 from capbem.model.problem import CONTROLS, Effects, Numerics, Problem
@@ -219,13 +216,9 @@ class Scene:
         return _map_point_problem(self, self.map_point(x, y) if point is None else point, control, value)
 
 
-def _has_load_axis(scene):
-    return any(scene_quantity(a.quantity).control == "load" for a in (scene.map.x, scene.map.y))
-
-
 def _map_point_problem(scene, point, control=None, value=None):
     """The Problem of ``point`` (:meth:`Scene.map_point`): a load axis wins, then ``control``, then [load]."""
-    if not _has_load_axis(scene) and control is not None:
+    if not has_load_axis(scene) and control is not None:
         return _assemble(point, *_load_override(point, control, value), blame="map")
     if point.load is None:
         raise _error(scene, "this map has no load axis and the scene no [load]: pass control= and value=", "load")
@@ -297,7 +290,7 @@ def _check(scene):
         raise _error(scene, 'numerics.method = "analytic" needs a power-law punch with integer n; '
                             f'this punch is {scene.input_profile!r}; use method = "bem"', "numerics.method")
     if scene.map is not None:
-        _check_map(scene, power)
+        check_map_scope(scene)
     elif scene.load is None and scene.sweep is None and scene.surface is None:
         raise _error(scene, "the scene needs [load] (one equilibrium) or [sweep] (a curve)", "load")
     if scene.load is not None:
@@ -313,38 +306,6 @@ def _check(scene):
         check_surface_scope(scene)
     if scene.method == "analytic":
         check_series_scope(scene)
-
-
-def _check_axis(scene, name, axis):
-    """The axis's quantity is one the scene uses (:func:`capbem.scene.quantities.check_quantity`)."""
-    from capbem.scene.quantities import check_quantity
-
-    key = f"map.{name}.quantity"
-    check_quantity(scene, axis.quantity, key)
-
-
-def _check_map(scene, power):
-    spec, u = scene.map, scene.units
-    if scene.surface is not None:  # was "this map needs a load", whatever [load] said
-        raise _error(scene, "[surface] and [map] conflict: a map point is one punch's solve; for a rough surface "
-                            "sweep relative_humidity with [sweep] (docs/scene.md)", "map")
-    if scene.sweep is not None:
-        raise _error(scene, "[sweep] and [map] conflict: a map point is one solve; give [load] or a load axis",
-                     "sweep")
-    for name, axis in zip("xy", (spec.x, spec.y)):
-        _check_axis(scene, name, axis)
-    if not scene.effects.meniscus and any(r not in DRY_RECORDS for r in spec.record):
-        raise _error(scene, f"a dry map can record only {', '.join(DRY_RECORDS)}", "map.record")
-    has_load_axis = _has_load_axis(scene)
-    needs_load = any(r not in LOADLESS_RECORDS for r in spec.record)
-    if scene.load is None and not has_load_axis and needs_load:
-        raise _error(scene, "this map needs a load: give [load] or make one axis "
-                            f"{scene_key(u, 'Q')} or {scene_key(u, 'alpha')}", "load")
-    for x in (spec.x.lo, spec.x.hi):
-        for y in (spec.y.lo, spec.y.hi):
-            point = scene.map_point(x, y)
-            if scene.load is not None or has_load_axis:
-                _map_point_problem(scene, point)
 
 
 def _checked(scene, value, name, key, blame, positive=True):

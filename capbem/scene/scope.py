@@ -1,15 +1,18 @@
-"""What a scene may ask of the solvers it names: the series' case, and what a rough surface's laws fix.
+"""What a scene may ask of the solvers it names: the series' case, what a rough surface's laws fix, a map.
 
 :func:`check_series_scope` keeps ``method = "analytic"`` to the problems the paper's series answers
 (``capbem.model.problem.series_gap``), and :func:`check_surface_scope` keeps ``[effects]`` and
 ``[numerics]`` out of a ``[surface]`` scene, whose asperity laws fix them. Either would otherwise be
-answered by something else without a word. Called by ``scene._check`` once the scene is built.
+answered by something else without a word. :func:`check_map_scope` does the same for a ``[map]``.
+Called by ``scene._check`` once the scene is built.
 """
 
 from capbem.errors import SceneError
 from capbem.model.problem import Effects, Numerics, series_gap
+from capbem.model.units import scene_key
+from capbem.scene.sections import DRY_RECORDS, LOADLESS_RECORDS, scene_quantity
 
-__all__ = ["check_series_scope", "check_surface_scope"]
+__all__ = ["check_map_scope", "check_series_scope", "check_surface_scope", "has_load_axis"]
 
 
 def check_surface_scope(scene):
@@ -61,3 +64,41 @@ def _series_problems(scene):
     values = sw.values() if sw.key == "n" else (sw.lo, sw.hi)
     points = [scene.with_values({sw.key: v}, "sweep.range") for v in values]
     return [p.problem() if p.load is not None else p.problem("alpha", 1.0) for p in points]
+
+
+def has_load_axis(scene):
+    """Whether one of the [map] axes is a load (Q, force, alpha, ...: a quantity of the load control)."""
+    return any(scene_quantity(a.quantity).control == "load" for a in (scene.map.x, scene.map.y))
+
+
+def _check_axis(scene, name, axis):
+    """The axis's quantity is one the scene uses (:func:`capbem.scene.quantities.check_quantity`)."""
+    from capbem.scene.quantities import check_quantity
+
+    key = f"map.{name}.quantity"
+    check_quantity(scene, axis.quantity, key)
+
+
+def check_map_scope(scene):
+    """What a [map] may ask for: no [surface] or [sweep] beside it, axes the scene uses, records a dry map or a
+    loadless map can give; then the Problem at each corner of the grid, which checks every range end."""
+    spec, u = scene.map, scene.units
+    if scene.surface is not None:  # was "this map needs a load", whatever [load] said
+        _refuse(scene, "[surface] and [map] conflict: a map point is one punch's solve; for a rough surface "
+                       "sweep relative_humidity with [sweep] (docs/scene.md)", "map")
+    if scene.sweep is not None:
+        _refuse(scene, "[sweep] and [map] conflict: a map point is one solve; give [load] or a load axis", "sweep")
+    for name, axis in zip("xy", (spec.x, spec.y)):
+        _check_axis(scene, name, axis)
+    if not scene.effects.meniscus and any(r not in DRY_RECORDS for r in spec.record):
+        _refuse(scene, f"a dry map can record only {', '.join(DRY_RECORDS)}", "map.record")
+    load_axis = has_load_axis(scene)
+    needs_load = any(r not in LOADLESS_RECORDS for r in spec.record)
+    if scene.load is None and not load_axis and needs_load:
+        _refuse(scene, "this map needs a load: give [load] or make one axis "
+                       f"{scene_key(u, 'Q')} or {scene_key(u, 'alpha')}", "load")
+    for x in (spec.x.lo, spec.x.hi):
+        for y in (spec.y.lo, spec.y.hi):
+            point = scene.map_point(x, y)
+            if scene.load is not None or load_axis:
+                scene.map_problem(x, y, point=point)
