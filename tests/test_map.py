@@ -370,6 +370,32 @@ def test_sigterm_mid_map_ends_the_pool_workers_and_keeps_whole_rows(tmp_path, wo
     assert not [f for f in os.listdir(tmp_path) if f.startswith(".capbem-")]  # no temporary file left
 
 
+def _sigterm_in_a_finaliser(scene, i):
+    """A point whose garbage sends SIGTERM from its __del__, where the handler's SystemExit is swallowed."""
+    import signal
+
+    class Finaliser:
+        def __del__(self):
+            os.kill(os.getpid(), signal.SIGTERM)
+            sum(range(1000))  # bytecodes, at which the handler runs: here, inside __del__
+
+    Finaliser()
+    return i
+
+
+def test_a_sigterm_swallowed_in_a_finaliser_still_ends_the_points(monkeypatch):
+    """Python only prints "Exception ignored" for an exception raised in __del__: the handler's SystemExit was
+    lost there and the map went on to its end, exit 0 (the serial case of the SIGTERM test, once in a while)."""
+    from capbem.apps.executors import results
+
+    swallowed = []
+    monkeypatch.setattr(sys, "unraisablehook", lambda u: swallowed.append(u.exc_type))
+    with pytest.raises(SystemExit) as exc:
+        list(results(_sigterm_in_a_finaliser, None, [(i,) for i in range(5)], workers=1))
+    assert exc.value.code == 143
+    assert swallowed == [SystemExit]  # the handler's own exit was lost in __del__, as in the wild
+
+
 # ------------------------------------------------ axes over any scene quantity, solves per record
 
 KELVIN = {"units": "si", "punch": {"profile": "sphere", "radius": 10e-6}, "solid": {"E": 70e9, "nu": 0.17},

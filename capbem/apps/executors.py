@@ -22,9 +22,11 @@ __all__ = ["results", "Progress"]
 
 
 def _serial(task, scene, points):
-    with _terminate_as_exit():
+    with _terminate_as_exit() as received:
         for p in points:
+            _exit_if_terminated(received)
             yield task(scene, *p)
+        _exit_if_terminated(received)
 
 
 @contextlib.contextmanager
@@ -36,27 +38,38 @@ def _terminate_as_exit():
     raised here, the exit shuts the pool down, so the workers end with this
     process, and the finished points are written.
     """
+    received = []  # the signal, for _exit_if_terminated
     if threading.current_thread() is not threading.main_thread():
-        yield
+        yield received
         return
 
     def terminated(signum, frame):
+        received.append(signum)
         raise SystemExit(128 + signum)
 
     previous = signal.signal(signal.SIGTERM, terminated)
     try:
-        yield
+        yield received
     finally:
         signal.signal(signal.SIGTERM, previous)
 
 
+def _exit_if_terminated(received):
+    """Exit for a SIGTERM whose SystemExit was swallowed: a handler that runs inside a finaliser (``__del__``)
+    or a callback raises there, and Python only prints "Exception ignored" and goes on with the points."""
+    if received:
+        raise SystemExit(128 + received[0])
+
+
 def _pool(task, scene, points, workers):
     ctx = multiprocessing.get_context("spawn")
-    with _terminate_as_exit(), cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as ex:
+    with _terminate_as_exit() as received, cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as ex:
         futures = [ex.submit(task, scene, *p) for p in points]
         try:
             for f in cf.as_completed(futures):
+                _exit_if_terminated(received)
                 yield f.result()
+            _exit_if_terminated(received)
         finally:
             for f in futures:
                 f.cancel()
@@ -92,7 +105,7 @@ def _dask(task, scene, points, address):
         # workers holding it. A task whose worker dies is rescheduled by Dask itself; one that still comes
         # back lost (KilledWorker after the scheduler's allowed failures, or cancelled) is resubmitted here,
         # so a worker death loses no point.
-        with _terminate_as_exit():
+        with _terminate_as_exit() as received:
             try:
                 which = {}
                 for p in points:
@@ -100,6 +113,7 @@ def _dask(task, scene, points, address):
                 ac = as_completed(list(which))
                 try:
                     for f in ac:
+                        _exit_if_terminated(received)
                         p, tries = which.pop(f)
                         try:
                             value = f.result()
