@@ -340,6 +340,10 @@ points = 6
     assert "incomplete: no equilibrium found at the loads 0.39994, 0.59996, 0.79998, 1 N" in out
     data = np.genfromtxt(csv, delimiter=",", names=True)
     assert list(data["q"]) == pytest.approx([-1e-4, 0.19992], rel=1e-12)
+    # with --json the same exit 4 says why on stderr too (it said nothing there: test_fuzz's extreme draw)
+    code, out, err = run(capsys, "sweep", write(tmp_path, text), "-o", tmp_path / "j.csv", "--json")
+    assert code == 4 and not json.loads(out)["complete"]
+    assert err.startswith("capbem: incomplete sweep: no equilibrium found at the loads 0.39994, 0.59996")
 
 
 def test_a_dry_load_sweep_names_the_loads_beyond_pulloff(capsys, tmp_path):

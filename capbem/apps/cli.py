@@ -90,7 +90,9 @@ def _cmd_quantity_sweep(args, result):
     if args.plot:
         _plot_or_say(lambda: plot_quantity_sweep(result, args.plot, args.force))
     print(json.dumps(result.to_dict(), indent=2) if args.json else quantity_summary(result, args.output))
-    return 0 if result.complete else 4
+    failed = sum("failed" in r.get("status", "") for r in result.rows)
+    return 0 if result.complete else _incomplete(f"{failed} of {len(result.rows)} rows failed; the status column "
+                                                 "of each says why")
 
 
 def _table_map(args):
@@ -166,7 +168,13 @@ def _cmd_sweep(args):
                   f"the CSV: {', '.join(short_number(Q) for Q in d['beyond_pulloff'])}")
         print(f"{len(result.solutions)} points written to {args.output}"
               + ("" if result.complete else f" (incomplete: {result.message})"))
-    return 0 if result.complete else 4
+    return 0 if result.complete else _incomplete(result.message)
+
+
+def _incomplete(message):
+    """Exit 4 for a sweep that wrote what it could: say why on stderr, as every failing exit does (--json too)."""
+    print(f"capbem: incomplete sweep: {message}", file=sys.stderr)
+    return 4
 
 
 def _compare_text(bem, tables):
