@@ -9,7 +9,7 @@ from capbem.calculus.quadrature import tanh_sinh
 from capbem.errors import ConvergenceError
 from capbem.model.meniscus import gap, laplace_ratio, rigid_volume
 
-__all__ = ["check_residuals"]
+__all__ = ["check_residuals", "recheck_spread"]
 
 
 def check_residuals(problem, state):
@@ -33,6 +33,32 @@ def check_residuals(problem, state):
         raise ConvergenceError("the residual re-check is not finite: the state is beyond what double "
                                "precision resolves")
     return out
+
+
+def recheck_spread(problem, state, residuals):
+    """The relative spread the re-check's residuals of (1.2), (1.6) and the load leave in the unknowns.
+
+    max_i sum_j |J^-1_ij| |r_j| with J the state's Newton Jacobian (log-unknowns against the residuals, in
+    the order the solve uses them). The ladder measures a level by the next, which starts at its root: where
+    the two differ by less than the rounding of the residuals (a very thin meniscus), the finer level takes
+    no step and their difference is 0, while the independent re-check still sees the misfit. 0 where the
+    state has no Jacobian (no free unknowns).
+    """
+    J = state.jacobian
+    if J is None or np.size(J) == 0:
+        return 0.0
+    r = []
+    if problem.effects.meniscus:
+        r.append(residuals["laplace"])
+        if problem.V is not None:
+            r.append(residuals["volume"])
+    if problem.control == "Q":
+        r.append(residuals["load"])
+    J = np.asarray(J, dtype=float)
+    if J.shape != (len(r), len(r)):
+        raise ValueError(f"the Jacobian's shape {J.shape} does not match the {len(r)} re-checked equations")
+    spread = np.abs(np.linalg.inv(J)) @ np.abs(np.asarray(r, dtype=float))
+    return float(np.max(spread))
 
 
 _Y_END = 1e-4  # annulus nodes at y < _Y_END (r - a < 1e-8 (b - a)) are left out (_annulus_rule)

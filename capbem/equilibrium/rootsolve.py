@@ -13,8 +13,8 @@ import math
 import numpy as np
 
 from capbem.errors import ConvergenceError
-from capbem.equilibrium.ladder import QUANTITIES, derivatives_at, level_estimates, solve_at
-from capbem.equilibrium.residuals import check_residuals
+from capbem.equilibrium.ladder import QUANTITIES, at_least_recheck, derivatives_at, level_estimates, solve_at
+from capbem.equilibrium.residuals import check_residuals, recheck_spread
 
 __all__ = ["root_solution", "located_estimates"]
 
@@ -51,7 +51,9 @@ def root_solution(problem, sol, stable, control="Q", stiffness=None):
             prob, full, est = _onto_target(problem, tight, finer, control, stiffness)
         except ConvergenceError:
             break  # the ladder cannot meet the tighter tol on this mesh (by degree 28): the larger estimate stands
-    return dataclasses.replace(full, stable=stable, error_estimate=est, residuals=check_residuals(prob, full.state))
+    residuals = check_residuals(prob, full.state)
+    est = at_least_recheck(est, recheck_spread(prob, full.state, residuals))
+    return dataclasses.replace(full, stable=stable, error_estimate=est, residuals=residuals)
 
 
 def located_estimates(sol, est, da, known=None):
