@@ -10,20 +10,15 @@ import pytest
 from random_cases import cases, extreme_cases, outcome
 
 SAMPLE = cases()
-EXTREME = extreme_cases()
+EXTREME = extreme_cases()  # the second draw: K, V over 1e-8..1e-1, cos(theta) to 1e-3, n to 6 (about 4 s)
 
 
-@pytest.mark.parametrize("case", SAMPLE, ids=lambda c: f"{c.index}-{c.profile}-{c.problem.control}")
+DRAWS = [pytest.param(c, id=f"{draw}{c.index}-{c.profile}-{c.problem.control}")
+         for draw, group in (("", SAMPLE), ("extreme-", EXTREME)) for c in group]
+
+
+@pytest.mark.parametrize("case", DRAWS)
 def test_a_drawn_problem_solves_or_has_no_equilibrium(case):
-    kind, detail = outcome(case)
-    assert kind in ("ok", "NoEquilibrium"), detail
-    if kind == "ok":
-        assert detail and all(a > 0 for a in detail)
-
-
-@pytest.mark.parametrize("case", EXTREME, ids=lambda c: f"extreme-{c.index}-{c.profile}-{c.problem.control}")
-def test_an_extreme_draw_solves_or_has_no_equilibrium(case):
-    # the second draw (random_cases.extreme_cases, about 4 s): K, V over 1e-8..1e-1, cos(theta) to 1e-3, n to 6
     kind, detail = outcome(case)
     assert kind in ("ok", "NoEquilibrium"), detail
     if kind == "ok":
