@@ -30,7 +30,7 @@ from capbem.errors import ConvergenceError, NoEquilibrium
 from capbem.model import meniscus
 
 __all__ = ["Solution", "QUANTITIES", "DEGREES", "solve_at", "initial_state", "gamma_start", "mesh_delta",
-           "derivatives_at", "level_estimates", "at_least_recheck"]
+           "derivatives_at", "level_estimates", "rechecked"]
 
 QUANTITIES = ("a", "b", "p0", "c", "q", "fa")
 DEGREES = (2, 4, 6, 8, 10, 12, 14, 16, 20, 24, 28, 32)
@@ -205,15 +205,18 @@ def level_estimates(levels, scales):
     return np.maximum(_SAFETY * diff / scales, _FLOOR)
 
 
-def at_least_recheck(est, spread):
-    """The estimates, none below twice the spread the residual re-check leaves (residuals.recheck_spread).
+def rechecked(problem, state, est):
+    """(residuals, estimates): the residual re-check of ``state``, and ``est`` with none below twice the
+    spread those residuals leave in the unknowns (residuals.recheck_spread).
 
     A quantity the control fixes (estimate exactly 0) stays exact. Where the levels resolve the state the
     spread lies far below the estimates (1e-14 to 4e-12 on the benchmark rows); where the finer level
     accepted the coarser root below the residuals' rounding, it is the only measure (a 1.4e-5-wide
     meniscus on a table punch: 2e-13 from the levels, 4e-7 from the re-check, 5e-7 true).
     """
-    return {k: (max(v, _SAFETY * spread) if v > 0 else v) for k, v in est.items()}
+    residuals = check_residuals(problem, state)
+    spread = recheck_spread(problem, state, residuals)
+    return residuals, {k: (max(v, _SAFETY * spread) if v > 0 else v) for k, v in est.items()}
 
 
 def _estimates(problem, values, scales, step_left=0.0):
@@ -384,7 +387,7 @@ def solve_at(problem, start, check=True, stability=True, jacobian=None, mesh=Non
     Returns a :class:`Solution` whose error estimate meets ``problem.numerics.tol``
     (or, with an explicit degree, the estimate of that discretisation). The residual re-check
     (``check``) can raise it above tol where the levels agree below the rounding of the residuals
-    (:func:`at_least_recheck`): the estimate then says how far double precision resolves the state.
+    (:func:`rechecked`): the estimate then says how far double precision resolves the state.
     """
     if problem.control == "Q" and not problem.effects.meniscus and problem.value <= 0:
         raise NoEquilibrium(
@@ -393,9 +396,7 @@ def solve_at(problem, start, check=True, stability=True, jacobian=None, mesh=Non
         )
     ev, state, est, iterations, levels = _climb(problem, start, jacobian, mesh, polish, first_degree)
     stable = is_stable(problem, ev, state) if stability else None
-    residuals = check_residuals(problem, state) if check else {}
-    if residuals:
-        est = at_least_recheck(est, recheck_spread(problem, state, residuals))
+    residuals, est = rechecked(problem, state, est) if check else ({}, est)
     return Solution(
         a=state.a,
         b=state.b,

@@ -13,8 +13,7 @@ import math
 import numpy as np
 
 from capbem.errors import ConvergenceError
-from capbem.equilibrium.ladder import QUANTITIES, at_least_recheck, derivatives_at, level_estimates, solve_at
-from capbem.equilibrium.residuals import check_residuals, recheck_spread
+from capbem.equilibrium.ladder import QUANTITIES, derivatives_at, level_estimates, rechecked, solve_at
 
 __all__ = ["root_solution", "located_estimates"]
 
@@ -51,8 +50,7 @@ def root_solution(problem, sol, stable, control="Q", stiffness=None):
             prob, full, est = _onto_target(problem, tight, finer, control, stiffness)
         except ConvergenceError:
             break  # the ladder cannot meet the tighter tol on this mesh (by degree 28): the larger estimate stands
-    residuals = check_residuals(prob, full.state)
-    est = at_least_recheck(est, recheck_spread(prob, full.state, residuals))
+    residuals, est = rechecked(prob, full.state, est)
     return dataclasses.replace(full, stable=stable, error_estimate=est, residuals=residuals)
 
 
