@@ -22,11 +22,8 @@ __all__ = ["results", "Progress"]
 
 
 def _serial(task, scene, points):
-    with _terminate_as_exit() as received:
-        for p in points:
-            _exit_if_terminated(received)
-            yield task(scene, *p)
-        _exit_if_terminated(received)
+    for p in points:
+        yield task(scene, *p)
 
 
 @contextlib.contextmanager
@@ -63,13 +60,11 @@ def _exit_if_terminated(received):
 
 def _pool(task, scene, points, workers):
     ctx = multiprocessing.get_context("spawn")
-    with _terminate_as_exit() as received, cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as ex:
+    with cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as ex:
         futures = [ex.submit(task, scene, *p) for p in points]
         try:
             for f in cf.as_completed(futures):
-                _exit_if_terminated(received)
                 yield f.result()
-            _exit_if_terminated(received)
         finally:
             for f in futures:
                 f.cancel()
@@ -105,30 +100,28 @@ def _dask(task, scene, points, address):
         # workers holding it. A task whose worker dies is rescheduled by Dask itself; one that still comes
         # back lost (KilledWorker after the scheduler's allowed failures, or cancelled) is resubmitted here,
         # so a worker death loses no point.
-        with _terminate_as_exit() as received:
+        try:
+            which = {}
+            for p in points:
+                which[client.submit(task, scene, *p, pure=False)] = (p, 0)
+            ac = as_completed(list(which))
             try:
-                which = {}
-                for p in points:
-                    which[client.submit(task, scene, *p, pure=False)] = (p, 0)
-                ac = as_completed(list(which))
-                try:
-                    for f in ac:
-                        _exit_if_terminated(received)
-                        p, tries = which.pop(f)
-                        try:
-                            value = f.result()
-                        except Exception as exc:
-                            if not _lost(exc) or tries >= LOST_RETRIES:
-                                raise
-                            again = client.submit(task, scene, *p, pure=False)
-                            which[again] = (p, tries + 1)
-                            ac.add(again)
-                            continue
-                        yield value
-                finally:
-                    client.cancel(list(which))
+                for f in ac:
+                    p, tries = which.pop(f)
+                    try:
+                        value = f.result()
+                    except Exception as exc:
+                        if not _lost(exc) or tries >= LOST_RETRIES:
+                            raise
+                        again = client.submit(task, scene, *p, pure=False)
+                        which[again] = (p, tries + 1)
+                        ac.add(again)
+                        continue
+                    yield value
             finally:
-                client.close()
+                client.cancel(list(which))
+        finally:
+            client.close()
 
     return finished()
 
@@ -142,10 +135,27 @@ def results(task, scene, points, workers=None, scheduler=None):
     if workers is None:
         workers = os.cpu_count() or 1
     if scheduler:
-        return _dask(task, scene, points, scheduler)
+        return _until_terminated(_dask(task, scene, points, scheduler))
     if workers > 1 and len(points) > 1:
-        return _pool(task, scene, points, min(workers, len(points)))
-    return _serial(task, scene, points)
+        return _until_terminated(_pool(task, scene, points, min(workers, len(points))))
+    return _until_terminated(_serial(task, scene, points))
+
+
+def _until_terminated(finished):
+    """The values of ``finished`` (an executor's generator) while SIGTERM raises SystemExit(143) here.
+
+    Raised inside ``finished`` or around it, the exit closes it: a pool shuts down with its workers, and
+    the caller writes the finished points. A signal whose SystemExit was swallowed is caught up with after
+    the next point (:func:`_exit_if_terminated`).
+    """
+    with _terminate_as_exit() as received:
+        try:
+            for value in finished:
+                _exit_if_terminated(received)
+                yield value
+            _exit_if_terminated(received)
+        finally:
+            finished.close()
 
 
 class Progress:
