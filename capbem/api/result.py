@@ -251,9 +251,14 @@ class QuantitySweep:
         return self.scene.sweep.key
 
     @property
+    def failed(self):
+        """How many rows failed (their status says "failed: ..."; a flagged row is computed)."""
+        return sum("failed" in r.get("status", "") for r in self.rows)
+
+    @property
     def complete(self):
         """Whether every row was computed (flagged rows count; a "failed" note does not)."""
-        return not any("failed" in r.get("status", "") for r in self.rows)
+        return self.failed == 0
 
     def table(self):
         """(columns, rows as lists of cells), every row, flagged ones included."""

@@ -90,9 +90,8 @@ def _cmd_quantity_sweep(args, result):
     if args.plot:
         _plot_or_say(lambda: plot_quantity_sweep(result, args.plot, args.force))
     print(json.dumps(result.to_dict(), indent=2) if args.json else quantity_summary(result, args.output))
-    failed = sum("failed" in r.get("status", "") for r in result.rows)
-    return 0 if result.complete else _incomplete(f"{failed} of {len(result.rows)} rows failed; the status column "
-                                                 "of each says why")
+    return 0 if result.complete else _incomplete(f"{result.failed} of {len(result.rows)} rows failed; the status "
+                                                 "column of each says why")
 
 
 def _table_map(args):
