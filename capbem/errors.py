@@ -5,7 +5,7 @@ Each carries enough context for a user to act on it: the scene key for a
 and the last iterate for a `ConvergenceError`.
 """
 
-__all__ = ["CapbemError", "SceneError", "NoEquilibrium", "ConvergenceError"]
+__all__ = ["CapbemError", "SceneError", "NoEquilibrium", "PushingMeniscus", "ConvergenceError"]
 
 
 class CapbemError(Exception):
@@ -57,6 +57,25 @@ class NoEquilibrium(CapbemError):
 
     def __init__(self, message, pulloff=None):
         self.pulloff = pulloff
+        super().__init__(message)
+
+
+class PushingMeniscus(NoEquilibrium):
+    """A load curve ends where its meniscus begins to push (p0 = 0), which the model (p0 > 0) does not cover.
+
+    Parameters
+    ----------
+    message : str
+        Where and why.
+    radius : float
+        The contact radius at which the meniscus begins to push.
+    load : float, optional
+        The load there (the dry load: p0 = 0), when it is known.
+    """
+
+    def __init__(self, message, radius, load=None):
+        self.radius = radius
+        self.load = load
         super().__init__(message)
 
 

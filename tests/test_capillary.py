@@ -362,6 +362,53 @@ def test_a_meniscus_that_pushes_is_no_equilibrium_named_by_its_curvatures(profil
     assert 2.0 * K_ * cos_theta / float(gap(profile, a, b)) < K_ / b
 
 
+def _rigid_power_pressure(n, a, K, V, cos_theta):
+    """(1.2) with the azimuthal term at the rigid-gap meniscus of f = r^(2n): b from the volume's closed form
+    2 pi [(b^(2n+2) - a^(2n+2)) / (2n+2) - a^(2n) (b^2 - a^2) / 2] = V by scipy's brentq."""
+    from scipy.optimize import brentq
+
+    def volume(b):
+        rise = (b ** (2 * n + 2) - a ** (2 * n + 2)) / (2 * n + 2) - a ** (2 * n) * (b * b - a * a) / 2
+        return 2 * math.pi * rise - V
+
+    b = brentq(volume, a, a + 1.0, xtol=1e-15, rtol=1e-15)
+    return 2 * K * cos_theta / (b ** (2 * n) - a ** (2 * n)) - K / b
+
+
+def test_a_load_curve_into_a_pushing_meniscus_stops_naming_it_where_it_begins():
+    # a load curve whose p0 falls to 0 (an ad hoc hunt: n = 5.997, cos(theta) = 0.002828) stopped with the
+    # Newton failure "the state may be beyond a turning point", and a load beyond it with a ConvergenceError.
+    # Reference: the sign of (1.2) at the rigid-gap meniscus of the volume, in closed form (_rigid_power_pressure)
+    from capbem.equilibrium.continuation import bracketing_curve
+    from capbem.errors import ConvergenceError, PushingMeniscus
+
+    n, liquid = 5.997, dict(K=8.434e-4, V=2.124e-4, cos_theta=0.002828)
+    prob = Problem(PowerProfile(n), "Q", 0.2202, effects=Effects(outer_deformation=False, azimuthal_curvature=True),
+                   numerics=Numerics(tol=1e-4), **liquid)
+    curve = trace(prob.replace(control="alpha", value=0.1), stability=False)
+    err, last = curve.error, curve.solutions[-1]
+    assert not curve.complete and isinstance(err, PushingMeniscus), curve.message
+    assert "pushes instead of pulling" in curve.message and "turning point" not in curve.message
+    stop = float(curve.message.split("stopped at a = ")[1].split(":")[0])
+    assert last.a < err.radius < stop
+
+    def pressure(a):
+        return _rigid_power_pressure(n, a, **liquid)
+
+    assert pressure(last.a) == pytest.approx(last.p0, rel=1e-6)  # the rigid gap: b and p0 are the volume's
+    assert pressure(err.radius * (1 - 1e-6)) > 0 > pressure(err.radius * (1 + 1e-6)) and pressure(stop) < 0
+    # at p0 = 0 the load is the dry one, which a pulling meniscus lowers: above every point traced
+    assert max(s.state.q_dry for s in curve.solutions) < err.load
+    with pytest.raises(NoEquilibrium, match="pushes instead of pulling"):
+        equilibria_at_load(prob)
+    # between the last load traced and the onset's the untraced part may hold equilibria: not a NoEquilibrium
+    coarse = bracketing_curve(prob)
+    assert isinstance(coarse.error, PushingMeniscus) and coarse.solutions[-1].q < coarse.error.load
+    between = prob.replace(value=0.5 * (coarse.solutions[-1].q + coarse.error.load))
+    with pytest.raises(ConvergenceError, match="pushes instead of pulling"):
+        equilibria_at_load(between, curve=coarse)
+
+
 @pytest.mark.parametrize("alpha", [0.82, 0.85])
 def test_a_thin_meniscus_on_a_wide_contact_solves(alpha):
     # n = 3.72, V = 1.7e-8 on a contact of a = 0.8 (b/a - 1 = 3.5e-5; a hunt of extreme draws, under a load

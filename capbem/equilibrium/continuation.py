@@ -15,9 +15,10 @@ import numpy as np
 
 from capbem.calculus.extremum import FIT_STEP, fitted_extremum
 from capbem.calculus.roots import minimise
-from capbem.errors import CapbemError, ConvergenceError
+from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium, PushingMeniscus
 from capbem.equilibrium.ladder import QUANTITIES, initial_state, level_estimates, solve_at
 from capbem.equilibrium.rootsolve import located_estimates
+from capbem.model.meniscus import pushing_onset
 
 __all__ = ["Trace", "trace", "solve_at_radius", "find_pulloff", "bracketing_curve", "refine_pulloff",
            "default_range", "located_extremum"]
@@ -100,7 +101,8 @@ def trace(problem, lo=None, hi=None, points=60, stability=True, grid=None, refin
     bound (hi and grid both None) the range is extended until the load rises
     past its minimum, so that the pull-off found is a true turning point.
     Returns a :class:`Trace`; a failed point ends the trace with
-    ``complete = False`` and the part traced. ``refine=False`` leaves the
+    ``complete = False`` and the part traced (its ``error`` a PushingMeniscus
+    where the meniscus of a rigid gap begins to push before it: :func:`_pushing`). ``refine=False`` leaves the
     pull-off at the lowest traced point (``pulloff_refined`` False), for a
     caller that refines it only when it needs it. ``stride`` traces only
     every stride-th point of the grid and of its extensions (and their last).
@@ -149,6 +151,7 @@ def _strided(alphas, stride):
 
 def _broken(problem, sols, a, exc):
     """The part of a trace done before a point failed, with its best pull-off estimate."""
+    exc = _pushing(problem, sols, a, exc) or exc
     message = f"trace stopped at a = {a:.6g}: {exc}"
     pull = None
     if sols:
@@ -157,6 +160,38 @@ def _broken(problem, sols, a, exc):
         except CapbemError as inner:
             message += f"; refining its pull-off failed too: {inner}"
     return Trace(tuple(sols), pull, False, message, error=exc)
+
+
+def _pushing(problem, sols, a, exc):
+    """The PushingMeniscus of a curve whose point at a failed because its meniscus pushes there; else None.
+
+    Newton met p0 -> 0, where log p0 has no root, and blamed a turning point. Decided only on a rigid gap
+    (outer deformation off), where it is exact (:func:`capbem.model.meniscus.pushing_onset`); on a deformed
+    gap b depends on p0, and the rigid gap's sign does not decide the model's.
+    """
+    eff = problem.effects
+    if isinstance(exc, NoEquilibrium) or not sols or not eff.meniscus or eff.outer_deformation \
+            or not eff.azimuthal_curvature or problem.V is None:
+        return None
+    try:
+        onset = pushing_onset(problem, sols[-1].a, a)
+    except CapbemError:
+        return None
+    if onset is None:
+        return None
+    try:  # at p0 = 0 the load is the dry one
+        load = solve_at_radius(problem.replace(effects=dataclasses.replace(eff, meniscus=False)), onset).q
+    except CapbemError:
+        load = None
+    at = "" if load is None else f" (Q = {load:.6g}, the dry load at p0 = 0)"
+    err = PushingMeniscus(
+        f"the liquid pushes instead of pulling from a = {onset:.6g}{at} on, where the curve ends: the rigid-gap "
+        f"meniscus of V = {problem.V:.6g} reaches h(b) = 2 b cos(theta) there (cos(theta) = "
+        f"{problem.cos_theta:.6g}), its Laplace pressure p0 falls to 0, and the model needs p0 > 0 (the last "
+        f"point traced, a = {sols[-1].a:.6g}, has p0 = {sols[-1].p0:.6g}, Q = {sols[-1].q:.6g}); a larger "
+        "cos(theta), a smaller volume or azimuthal_curvature = false reach further", onset, load)
+    err.__cause__ = exc
+    return err
 
 
 def _pulloff_from(problem, sols, refine=True, locate=True):

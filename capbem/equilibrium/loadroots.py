@@ -9,7 +9,7 @@ the piece); the piece's slope gives the stability flag.
 import math
 
 from capbem.calculus.roots import find_root
-from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium
+from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium, PushingMeniscus
 from capbem.equilibrium.continuation import bracketing_curve, refine_pulloff, solve_at_radius
 from capbem.equilibrium.ladder import QUANTITIES, solve_at
 from capbem.equilibrium.rootsolve import root_solution
@@ -36,7 +36,7 @@ def equilibria_at_load(problem, curve=None, points=24):
         if curve.error is not None:
             raise curve.error
         raise ConvergenceError(curve.message or "the load curve could not be traced")
-    if not curve.complete and sols[-1].q < Q and not isinstance(curve.error, NoEquilibrium):
+    if not curve.complete and sols[-1].q < Q and not _ends_below(curve.error, Q):
         raise ConvergenceError(f"the load curve broke off before it reached Q = {Q:.6g}, so equilibria "
                                f"may be missing: {curve.message}")
     pull = curve.pulloff
@@ -72,6 +72,19 @@ def equilibria_at_load(problem, curve=None, points=24):
         raise NoEquilibrium(f"no equilibrium at Q = {Q:.6g} within a in [{sols[0].a:.3g}, {sols[-1].a:.3g}]")
     out = [root_solution(problem, sol, stable) for sol, stable in found]
     return sorted(out, key=lambda s: s.a)
+
+
+def _ends_below(error, Q):
+    """Whether a curve stopped by ``error`` holds no equilibrium at Q above its traced loads.
+
+    A NoEquilibrium ends the curve where it stopped. A pushing meniscus ends it at its onset, which the
+    trace may not have reached: below the onset's load (the dry load at p0 = 0) the part not traced may
+    hold equilibria, above it none, since a pulling meniscus only lowers the load below the dry load at
+    its radius, and the dry load rises with the radius.
+    """
+    if isinstance(error, PushingMeniscus):
+        return error.load is not None and Q > error.load
+    return isinstance(error, NoEquilibrium)
 
 
 def near_pulloff(curve, Q):

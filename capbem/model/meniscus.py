@@ -16,7 +16,8 @@ from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium
 _PIECE_POINTS = 8  # Gauss-Legendre points per piece of a piecewise profile
 
 __all__ = ["gap", "laplace_ratio", "laplace_pressure", "laplace_gap", "kelvin_gap", "rigid_volume",
-           "rigid_laplace_pressure", "simplified_geometry", "simplified_contact_radius", "start"]
+           "rigid_laplace_pressure", "rigid_meniscus_radius", "pushing_onset", "simplified_geometry",
+           "simplified_contact_radius", "start"]
 
 
 def gap(profile, a, r, u=None, u_a=0.0, f_a=None):
@@ -127,6 +128,13 @@ def simplified_geometry(problem, a):
     The rigid gap h = f(r) - f(a) in (1.2) and (1.6): the paper's simplified
     approach (2.21)-(2.22) for any profile.
     """
+    b = rigid_meniscus_radius(problem, a)
+    p0 = problem.P0 if problem.P0 is not None else _pulling(problem, a, b)
+    return b, p0
+
+
+def rigid_meniscus_radius(problem, a):
+    """The meniscus radius b at contact radius a with the rigid gap: from the volume, or from P0 by (1.2)."""
     rule = tanh_sinh()
     rmax = problem.profile.r_max
 
@@ -146,9 +154,7 @@ def simplified_geometry(problem, a):
 
     g = _checked(g, f"the rigid-gap meniscus at a = {a:.6g}")
     with np.errstate(all="ignore"):
-        b = a * (1.0 + math.exp(_bracketed_log_delta(g, a, rmax)))
-    p0 = problem.P0 if problem.P0 is not None else _pulling(problem, a, b)
-    return b, p0
+        return a * (1.0 + math.exp(_bracketed_log_delta(g, a, rmax)))
 
 
 def _pulling(problem, a, b):
@@ -167,6 +173,24 @@ def _pulling(problem, a, b):
             "model (p0 > 0) does not cover: the gap h(b) exceeds 2 b cos(theta) (cos(theta) = "
             f"{problem.cos_theta:.6g}); a larger cos(theta), a smaller volume or azimuthal_curvature = false")
     return p0
+
+
+def pushing_onset(problem, lo, hi):
+    """The contact radius in (lo, hi] where the rigid-gap meniscus of the volume begins to push (p0 = 0).
+
+    None unless it pulls at lo and pushes at hi. With the rigid gap the volume alone fixes b (its volume rises
+    with b), and Laplace (1.2) at that b gives p0: a radius where that p0 <= 0 holds no state of the model.
+    """
+    def p0(log_a):
+        a = math.exp(log_a)
+        return rigid_laplace_pressure(problem, a, rigid_meniscus_radius(problem, a))
+
+    x_lo, x_hi = math.log(lo), math.log(hi)
+    p_lo, p_hi = p0(x_lo), p0(x_hi)
+    if not (p_lo > 0 and p_hi <= 0):
+        return None
+    return math.exp(_root(p0, x_lo, x_hi, 1e-12, f"the onset of a pushing meniscus in a = [{lo:.6g}, {hi:.6g}]",
+                          p_lo, p_hi))
 
 
 _LOG_DELTA_LO = math.log(1e-14)  # b = a (1 + 1e-14): the narrowest meniscus the bracket starts from
