@@ -6,7 +6,8 @@ Plain script (not part of CI), run after a change of the numerics:
 
 Each map scene examples/maps/<name>.toml is recomputed into a temporary CSV
 with `capbem map`'s engine and compared row by row with the shipped CSV: the
-status must be the same, the message the same once its numbers are masked, and
+status must be the same, the message the same once its numbers are masked, the
+scene digest the same (the ``code`` digest is not compared: it changes with the numerics), and
 every number within 2 tol of the scene (``numerics.tol``): relative to the
 column's largest magnitude, and for a ``*_rel_diff`` column (a difference of two
 solves, each within tol) absolutely, 2 tol (1 + |value|). The examples' outputs
@@ -29,8 +30,10 @@ NUMBER = re.compile(r"[-+]?\d+\.?\d*(?:[eE][-+]?\d+)?")
 
 
 def _rows(path):
+    """(header, rows by (ix, iy)) without the ``code`` column: a change of the numerics, which this script checks,
+    changes it by design, and CSVs shipped before the column have none."""
     header, rows = read_map(path)
-    return header, {(r["ix"], r["iy"]): r for r in rows}
+    return [h for h in header if h != "code"], {(r["ix"], r["iy"]): r for r in rows}
 
 
 def _number(v):

@@ -1,6 +1,6 @@
 """Regenerate the regime maps of docs/regimes.md.
 
-    python benchmarks/regimes.py                 # every map in examples/maps/, resumable
+    python benchmarks/regimes.py                 # every map in examples/maps/, resumable by the same code
     python benchmarks/regimes.py --force         # recompute from scratch
     python benchmarks/regimes.py --time n1_QK    # wall time serially and with 2 workers
 

@@ -11,7 +11,8 @@ import pytest
 
 from capbem.api.run import bem_solutions
 from capbem.apps.cli import main
-from capbem.errors import SceneError
+from capbem.errors import CapbemError, SceneError
+from capbem.apps import mapfile, maps
 from capbem.apps.maps import columns, read_map, run_map
 from capbem.apps.output import MissingDependency
 from capbem.scene.scene import Scene, load_scene
@@ -169,6 +170,83 @@ def test_resume_refuses_the_rows_of_an_edited_punch_table(tmp_path):
     table.write_text("r,f\n" + "".join(f"{x!r},{1.5 * x * x / 20e-6!r}\n" for x in r))
     with pytest.raises(SceneError, match="another scene"):
         run_map(load_scene(path), out, resume=True)
+
+
+def _rewritten(ref, out, edit):
+    """``ref`` copied to ``out`` with ``edit(rows)`` applied to its rows of cells (the header first)."""
+    rows = list(csv.reader(ref.open()))
+    edit(rows)
+    with out.open("w", newline="") as fh:
+        csv.writer(fh, lineterminator="\n").writerows(rows)
+
+
+def test_resume_of_the_same_code_keeps_its_rows(small, tmp_path):
+    """Every row names the code that computed it; a resume by that code keeps them all."""
+    scene, _, ref = small
+    header, rows = read_map(ref)
+    assert header[-1] == "code" and {r["code"] for r in rows} == {mapfile.code_digest()}
+    out = tmp_path / "same.csv"
+    shutil.copy(ref, out)
+    assert run_map(scene, out, resume=True).computed == 0
+    assert out.read_bytes() == ref.read_bytes()
+
+
+def test_resume_refuses_the_rows_of_other_code(small, tmp_path, monkeypatch):
+    """Rows computed by other numerics were resumed as this code's: the version string is never bumped."""
+    scene, _, ref = small
+    out = tmp_path / "other.csv"
+    _rewritten(ref, out, lambda rows: rows[5].__setitem__(-1, "0123456789ab"))
+    with pytest.raises(SceneError, match="line 6 holds a point computed by other code") as exc:
+        run_map(scene, out, resume=True)
+    assert "'0123456789ab'" in str(exc.value) and "--force without --resume" in str(exc.value)
+    shutil.copy(ref, out)
+    monkeypatch.setattr(mapfile, "code_digest", lambda: "feedfacecafe")  # this capbem's source edited since
+    with pytest.raises(SceneError, match="line 2 holds a point computed by other code.*'feedfacecafe'"):
+        run_map(scene, out, resume=True)
+    assert out.read_bytes() == ref.read_bytes()  # left as it was
+
+
+def test_resume_refuses_a_file_without_the_code_column(small, tmp_path):
+    """A CSV written before rows named their code came from unknown code: refused, not resumed nor a crash."""
+    scene, _, ref = small
+    out = tmp_path / "old.csv"
+    _rewritten(ref, out, lambda rows: [row.pop() for row in rows])
+    with pytest.raises(SceneError, match="no code digest.*unknown.*--force without --resume"):
+        run_map(scene, out, resume=True)
+
+
+def test_a_worker_of_other_code_is_refused(small, tmp_path, monkeypatch):
+    """A row from a worker of another capbem (a Dask worker, say) must not join this code's rows."""
+    scene, _, _ = small
+    monkeypatch.setattr(maps, "code_digest", lambda: "feedfacecafe")  # what _task, the worker's side, calls
+    with pytest.raises(CapbemError, match="point \\(0, 0\\) was computed by capbem code 'feedfacecafe'"):
+        run_map(scene, tmp_path / "mixed.csv", workers=1)
+
+
+def test_code_digest_reads_the_source_not_its_caches_or_mtimes(tmp_path):
+    """An installed and an editable copy of the same source agree; an edit of the numerics changes the digest."""
+    import capbem
+
+    package = os.path.dirname(capbem.__file__)
+    copy = tmp_path / "capbem"
+    shutil.copytree(package, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    assert mapfile.source_digest(str(copy)) == mapfile.code_digest()
+    (copy / "bem" / "__pycache__").mkdir(exist_ok=True)
+    (copy / "bem" / "__pycache__" / "kernels.f-1.py311.nbi").write_bytes(b"numba cache")
+    (copy / "bem" / "notes.txt").write_text("not source")
+    os.utime(copy / "bem" / "kernels.py", (0, 0))
+    (copy / "apps" / "cli.py").write_text("# the command line computes no numbers\n")
+    assert mapfile.source_digest(str(copy)) == mapfile.code_digest()
+    with (copy / "bem" / "kernels.py").open("a") as fh:
+        fh.write("\n# edited\n")
+    assert mapfile.source_digest(str(copy)) != mapfile.code_digest()
+
+
+def test_importing_capbem_computes_no_code_digest():
+    import subprocess
+
+    code = "import capbem, capbem.apps.maps as m; print(m.code_digest.cache_info().currsize)"
+    assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout == "0\n"
 
 def test_load_map_records_the_stable_root_and_failures(tmp_path):
     q = {"quantity": "Q", "range": [-8e-4, -5e-4], "count": 2, "spacing": "linear"}

@@ -345,7 +345,8 @@ def _parser():
     s.add_argument("-o", "--output", required=True, help="CSV file for the map")
     s.add_argument("--plot", help="PNG heat map (needs matplotlib)")
     _executor_args(s, "local processes (default: the number of cores)")
-    s.add_argument("--resume", action="store_true", help="keep the points already in the CSV, compute the rest")
+    s.add_argument("--resume", action="store_true",
+                   help="keep the points already in the CSV (of this scene, grid and code), compute the rest")
     s.add_argument("--force", action="store_true", help="overwrite existing output files")
     s.set_defaults(func=_cmd_map)
 

@@ -1,24 +1,26 @@
-"""The CSV of a regime map: its columns, the scene digest on every row, whole-file writes, reading, resuming.
+"""The CSV of a regime map: its columns, the scene and code digests on every row, whole-file writes, reading, resuming.
 
 Split from :mod:`capbem.apps.maps`, which computes the points; this module only keeps them. A write
 replaces the whole file through a temporary file and a rename (:func:`capbem.apps.output.write_text`),
 so the file is always a complete CSV of whole rows; ``--resume`` keeps the rows of an earlier run of
-the same scene and grid and refuses anything else, naming the line.
+the same scene, grid and code (:func:`code_digest`) and refuses anything else, naming the line.
 """
 
 import csv
+import functools
 import hashlib
 import io
 import json
+import os
 import time
 
 from capbem.apps.executors import Progress
 from capbem.apps.output import write_text
-from capbem.errors import SceneError
+from capbem.errors import CapbemError, SceneError
 from capbem.model.profiles import TableProfile
 
-__all__ = ["scene_digest", "record_columns", "columns", "cell_text", "write_map", "read_map", "resumed_rows",
-           "collect_rows"]
+__all__ = ["scene_digest", "code_digest", "source_digest", "NUMERIC_SOURCES", "record_columns", "columns",
+           "cell_text", "write_map", "read_map", "resumed_rows", "collect_rows"]
 
 
 def scene_digest(scene):
@@ -31,6 +33,53 @@ def scene_digest(scene):
     return hashlib.sha256(text.encode()).hexdigest()[:12]
 
 
+#: what computes a map's numbers, relative to the capbem package: the numerical subpackages (every .py file in
+#: them), the error classes a row's status names, and apps/maps.py, which picks the root and derives the records
+NUMERIC_SOURCES = ("api", "bem", "calculus", "equilibrium", "model", "reference", "rough", "scene", "series",
+                   "errors.py", "apps/maps.py")
+
+
+def _source_files(package):
+    """The .py files of :data:`NUMERIC_SOURCES` as sorted paths relative to ``package``, with / as separator."""
+    found = []
+    for entry in NUMERIC_SOURCES:
+        if entry.endswith(".py"):
+            found.append(entry)
+            continue
+        for folder, dirs, files in os.walk(os.path.join(package, entry)):
+            dirs[:] = [d for d in dirs if d != "__pycache__"]  # numba's .nbi/.nbc caches and .pyc live there
+            rel = os.path.relpath(folder, package).replace(os.sep, "/")
+            found += [f"{rel}/{f}" for f in files if f.endswith(".py")]
+    return sorted(found)
+
+
+@functools.lru_cache(maxsize=None)
+def code_digest():
+    """A digest of the source that computes a map's numbers: :func:`source_digest` of this capbem, once per process.
+
+    The version string is never bumped, so it cannot tell two codes apart; the source can. Computed on a
+    map's first row or resume, never on import.
+    """
+    return source_digest(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def source_digest(package):
+    """A digest of the .py files of :data:`NUMERIC_SOURCES` under the folder ``package``, each by path and content.
+
+    Contents, not mtimes or caches, so an installed and an editable copy of the same source agree.
+    """
+    h = hashlib.sha256()
+    for rel in _source_files(package):
+        try:
+            with open(os.path.join(package, *rel.split("/")), "rb") as fh:
+                data = fh.read().replace(b"\r\n", b"\n")  # a CRLF checkout is the same code
+        except OSError as exc:
+            raise CapbemError(f"cannot read capbem's source {rel} to tell which code computes the map ({exc}); "
+                              "a map needs capbem installed with its .py files") from None
+        h.update(f"{rel}\0{len(data)}\0".encode() + data)
+    return h.hexdigest()[:12]
+
+
 def record_columns(scene):
     """The CSV columns of the recorded quantities (``<name>_solved`` for one that is also an axis)."""
     axes = (scene.map.x.quantity, scene.map.y.quantity)
@@ -40,7 +89,7 @@ def record_columns(scene):
 def columns(scene):
     """The CSV header of a map scene."""
     return ["ix", "iy", scene.map.x.quantity, scene.map.y.quantity] + record_columns(scene) + [
-        "status", "message", "scene"]
+        "status", "message", "scene", "code"]
 
 
 def cell_text(v):
@@ -94,23 +143,37 @@ def resumed_rows(scene, path, header, points):
     if old_header is None:
         return {}
     if old_header != header:
-        raise SceneError(f"{where}: its columns {old_header} differ from this map's {header}; "
-                         "pass --force without --resume to start over", key="map", source=scene.source)
-    grid = {(ix, iy): (x, y) for ix, iy, x, y in points}
-    digest, xq, yq = scene_digest(scene), header[2], header[3]
+        why = (f"its rows carry no code digest (a capbem before the '{header[-1]}' column wrote it), so the code "
+               "that computed them is unknown" if old_header == header[:-1]
+               else f"its columns {old_header} differ from this map's {header}")
+        raise SceneError(f"{where}: {why}; pass --force without --resume to start over", key="map",
+                         source=scene.source)
+    grid, digest = {(ix, iy): (x, y) for ix, iy, x, y in points}, scene_digest(scene)
     done = {}
     for n, row in enumerate(rows, start=2):
-        try:
-            key = (int(row["ix"]), int(row["iy"]))
-            ok = len(row) == len(header) and grid.get(key) == (float(row[xq]), float(row[yq]))
-        except (KeyError, TypeError, ValueError):  # a blank or short line has no ix
-            ok = False
-        if not ok or row["scene"] != digest or key in done:
-            why = "another scene" if ok and row["scene"] != digest else "a malformed, repeated or foreign point"
+        key, why = _fault(row, header, grid, digest, done)
+        if why is not None:
             raise SceneError(f"{where}: line {n} holds {why}; pass --force without --resume to start over",
                              key="map", source=scene.source)
         done[key] = [row[h] for h in header]
     return done
+
+
+def _fault(row, header, grid, digest, done):
+    """(key, None) for a row that resumes, (key, what is wrong with it) otherwise."""
+    try:
+        key = (int(row["ix"]), int(row["iy"]))
+        ok = len(row) == len(header) and grid.get(key) == (float(row[header[2]]), float(row[header[3]]))
+    except (KeyError, TypeError, ValueError):  # a blank or short line has no ix
+        key, ok = None, False
+    if not ok or key in done:
+        return key, "a malformed, repeated or foreign point"
+    if row["scene"] != digest:
+        return key, "another scene"
+    if row["code"] != code_digest():
+        return key, (f"a point computed by other code (capbem code {row['code']!r}, this capbem's is "
+                     f"{code_digest()!r}: the source of its numerics differs)")
+    return key, None
 
 
 def collect_rows(finished, path, header, done, failed, total, chunk, on_chunk):
@@ -120,8 +183,11 @@ def collect_rows(finished, path, header, done, failed, total, chunk, on_chunk):
     write_map(path, header, done)
     try:
         for ix, iy, row in finished:
+            if row[-1] != code_digest():  # a Dask worker with another capbem: its rows must not join ours
+                raise CapbemError(f"point ({ix}, {iy}) was computed by capbem code {row[-1]!r} on a worker, but "
+                                  f"this capbem's is {code_digest()!r}; install the same capbem on every worker")
             done[(ix, iy)] = row
-            status = row[-3]
+            status = row[header.index("status")]
             if status != "ok":
                 failed[status] += 1
             progress.point(status == "ok")

@@ -31,8 +31,9 @@ Conventions
   could still be computed are recorded, the others are left empty.
 
 The CSV has columns ``ix, iy, <x quantity>, <y quantity>, <records...>,
-status, message, scene`` (``scene``: a digest of the normalised scene, checked
-by ``--resume``), one row per finished point in grid order (``iy`` outer).
+status, message, scene, code`` (``scene``: a digest of the normalised scene;
+``code``: one of the source that computed the row, :func:`capbem.apps.mapfile.code_digest`; both checked by
+``--resume``), one row per finished point in grid order (``iy`` outer).
 Finished points are flushed in chunks, each by writing the whole file to a
 temporary file and renaming it over the output, so the file is always a
 complete CSV of whole rows.
@@ -45,8 +46,8 @@ import os
 import time
 
 from capbem.apps.executors import results
-from capbem.apps.mapfile import (cell_text, collect_rows, columns, read_map, record_columns, resumed_rows,  # noqa: F401
-                                 scene_digest, write_map)  # read_map, record_columns: re-exported
+from capbem.apps.mapfile import (cell_text, code_digest, collect_rows, columns, read_map, record_columns,  # noqa: F401
+                                 resumed_rows, scene_digest, write_map)  # read_map, record_columns: re-exported
 from capbem.apps.output import refuse_existing
 from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium, SceneError
 from capbem.model.units import quantity, scene_key
@@ -236,7 +237,7 @@ def _task(scene, ix, iy, x, y):
     """One CSV row (a list of strings) for grid point (ix, iy); runs in a worker."""
     values, status, message = evaluate_point(scene, x, y)
     cells = [str(ix), str(iy), repr(x), repr(y)] + [cell_text(values.get(r)) for r in scene.map.record]
-    return ix, iy, cells + [status, message, scene_digest(scene)]
+    return ix, iy, cells + [status, message, scene_digest(scene), code_digest()]  # the worker's own code
 
 
 def run_map(scene, output, workers=None, scheduler=None, resume=False, force=False, chunk=None, on_chunk=None):
@@ -278,7 +279,8 @@ def run_map(scene, output, workers=None, scheduler=None, resume=False, force=Fal
     points = _points(scene)
     done = resumed_rows(scene, path, header, points) if resume and os.path.exists(path) else {}
     todo = [p for p in points if (p[0], p[1]) not in done]
-    failed = Counter(r[-3] for r in done.values() if r[-3] != "ok")
+    status = header.index("status")
+    failed = Counter(r[status] for r in done.values() if r[status] != "ok")
     t0 = time.perf_counter()
     if todo:
         chunk = chunk or max(1, min(64, len(points) // 20))
