@@ -631,3 +631,30 @@ def test_the_contact_rows_lie_within_their_estimates():
             for name in ("c", "q"):
                 assert r[f"{name}_error"] == pytest.approx(row.point.errors[name] * unit[name], rel=1e-14)
                 assert r[f"{name}_error"] > 0.0
+
+
+# ------------------------------------------------------------------ 12. the force-distance hunt (session 11)
+
+
+def test_fixed_volume_bridge_with_the_azimuthal_term_has_a_touchdown():
+    # With the azimuthal term a fixed volume pulls only where h(b) < 2 b cos(theta), so a short meniscus radius
+    # holds no bridge; touchdown searched b -> 0 for one until b**2 underflowed: a ZeroDivisionError for every
+    # fixed-volume approach curve with azimuthal_curvature = true. reference: the touch-down of the closed model
+    # for f = r^2 solved by scipy (no capbem): V = pi b^4/2 + pi D b^2 - 16 pi p0 b^3/3 (capbem.reference.bridge),
+    # (p0 + K/b)(b^2 + D - 4 p0 b) = 2 K (Laplace with the azimuthal term), D = 2 pi p0 b (h(0) = 0)
+    from scipy.optimize import fsolve
+
+    K, V = 1e-6, 1e-4
+    p = prob(K=K, V=V, tol=1e-8, effects=Effects(azimuthal_curvature=True))
+    td = br.touchdown(p)
+
+    def model(x):
+        b, p0, D = x
+        return [(math.pi * b**4 / 2 + math.pi * D * b * b - 16 * math.pi * p0 * b**3 / 3 - V) / V,
+                (p0 + K / b) * (b * b + D - 4 * p0 * b) / (2 * K) - 1.0, (D - 2 * math.pi * p0 * b) / (p0 * b)]
+
+    b, p0, D = fsolve(model, [td.b * 1.01, td.p0 * 0.99, -td.c * 1.01], xtol=1e-14)
+    assert rel(td.b, b) < 1e-10 and rel(td.p0, p0) < 1e-10 and rel(-td.c, D) < 1e-8
+    # the whole curve: the bridge from the start of the range through touch-down into contact, and back
+    fd = pa.approach_retract(p, -0.04, 0.01, None, "bridge", 30)
+    assert {r.branch for r in fd.rows} == {"bridge", "contact"} and fd.rows[0].point.p0 > 0

@@ -170,19 +170,47 @@ def _axis_gap(problem, b):
         return -1.0
 
 
+def _holds_volume(problem, b):
+    """Whether a fixed-volume bridge of radius b pulls (p0 > 0); False also where its gap has closed."""
+    try:
+        return bridge_at_radius(problem, b).p0 > 0
+    except NoEquilibrium:
+        return False
+
+
+def _open_radius(problem, lo, rmax):
+    """The smallest radius of the doubling grid from lo at which a bridge with an open axis gap exists.
+
+    With the azimuthal term a fixed volume pulls only where h(b) < 2 b cos(theta): a short meniscus radius
+    holds it as a pushing (p0 < 0) meniscus, so the bridges start at a finite b, not at b -> 0.
+    """
+    b = lo
+    while b < rmax:
+        if _axis_gap(problem, b) > 0:
+            return b
+        if _holds_volume(problem, b):
+            break  # a pulling bridge whose surface already touches: the long bridges lie below
+        b *= 2.0
+    raise NoEquilibrium(f"no separated bridge holds the volume V = {problem.V:.6g} with an open gap on the axis "
+                        f"for any meniscus radius b in [{lo:.6g}, {rmax:.6g}): the surface touches at once")
+
+
 def touchdown(problem):
     """The bridge whose lifted surface just touches the apex (h(0) = 0): where contact begins.
 
     h(0) falls monotonically with b from +inf (fixed V: an infinitely long
-    bridge) or from the Kelvin gap (fixed P0) to negative values, so the
-    root is bracketed by doubling b from a small start.
+    bridge, or with the azimuthal term one whose p0 falls to 0 at a finite b)
+    or from the Kelvin gap (fixed P0) to negative values, so the root is
+    bracketed by doubling b from a small start.
     """
     rmax = problem.profile.r_max
     scale = (problem.V ** (1.0 / 3.0)) if problem.V is not None else 1.0
     lo = 1e-6 * scale
+    if problem.V is not None and problem.effects.azimuthal_curvature and not _holds_volume(problem, lo):
+        lo = _open_radius(problem, lo, rmax)
     while _axis_gap(problem, lo) <= 0:
         lo *= 0.01
-        if lo < 1e-300:
+        if lo < 1e-150:  # b**2 would underflow
             raise NoEquilibrium("no separated bridge exists for this liquid: the surface touches at once")
     hi = 2.0 * lo
     while _axis_gap(problem, hi) > 0:
