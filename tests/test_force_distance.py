@@ -658,3 +658,21 @@ def test_fixed_volume_bridge_with_the_azimuthal_term_has_a_touchdown():
     # the whole curve: the bridge from the start of the range through touch-down into contact, and back
     fd = pa.approach_retract(p, -0.04, 0.01, None, "bridge", 30)
     assert {r.branch for r in fd.rows} == {"bridge", "contact"} and fd.rows[0].point.p0 > 0
+
+
+@pytest.mark.parametrize("samples", [8, 60])
+def test_the_pulloff_inside_a_branch_is_located(samples):
+    # reference: capbem.reference.md_paper (Maugis 1992, no BEM; the contact branch at a fixed Laplace pressure),
+    # its least load by scipy's bounded minimiser. Under approach control the retract passes the least load of
+    # the contact branch inside a smooth stretch; the pull-off was the least sampled row, 2.0e-5 of q off (at 8
+    # and 60 points) against an estimate of 1.3e-11. Now located: 6e-12 off, within its estimate of 1.2e-11.
+    from scipy.optimize import minimize_scalar
+
+    p = prob(tol=1e-8, **MD_P)
+    best = minimize_scalar(lambda a: ref.md_paper(a, **MD_P)[0], bounds=(1e-3, 0.1), method="bounded",
+                           options=dict(xatol=1e-12))
+    q_ref = ref.md_paper(best.x, **MD_P)[0]
+    pull = pa.approach_retract(p, -3e-3, 0.01, None, "kelvin", samples).pulloff
+    assert pull.point.branch == "contact"
+    assert abs(pull.q - q_ref) <= pull.point.errors["q"] + 1e-13 * abs(q_ref)
+    assert pull.point.errors["q"] < 1e-9 * abs(q_ref)

@@ -32,7 +32,7 @@ from capbem.equilibrium.rootsolve import root_solution
 from capbem.equilibrium.ladder import QUANTITIES, Solution
 
 __all__ = ["CurvePoint", "ApproachCurve", "trace_approach", "equilibria_at_position", "equilibria_at_approach",
-           "as_solution", "rupture_distance", "state_on_piece"]
+           "as_solution", "rupture_distance", "state_on_piece", "load_minimum"]
 
 
 @dataclass(frozen=True)
@@ -218,37 +218,51 @@ def _fold(curve, left, mid, right, maximum):
     """Refine an extremum of Z(s) bracketed by three neighbouring points.
 
     Brent's minimiser on Z brackets it to FIT_STEP of s (it could not go below ~sqrt(eps): Z is flat
-    there); the fit of :func:`_fitted_fold` then locates it to the accuracy of Z.
+    there); the fit of :func:`_fitted_extremum` then locates it to the accuracy of Z.
     """
-    sign = -1.0 if maximum else 1.0
+    c_index, q_index = QUANTITIES.index("c"), QUANTITIES.index("q")
+    return _refined_extremum(curve, left, mid, right, -1.0 if maximum else 1.0, curve.position,
+                             lambda v: _position(v[c_index], v[q_index], curve.stiffness))
+
+
+def load_minimum(curve, left, mid, right):
+    """The least load q between ``left`` and ``right``, neighbours on one branch of the least sampled ``mid``.
+
+    A retract that does not end at a fold reads its pull-off at this interior minimum of q(s); the sampled
+    point alone errs by the spacing squared, far beyond its estimate (2 points against 200: 5e-2 of q).
+    Located as a fold is (:func:`_refined_extremum`); a CurvePoint.
+    """
+    q_index = QUANTITIES.index("q")
+    return _refined_extremum(curve, left, mid, right, 1.0, lambda p: p.q, lambda v: v[q_index])
+
+
+def _refined_extremum(curve, left, mid, right, sign, of_point, of_values):
+    """The extremum of ``of_point`` (a CurvePoint's value; ``of_values`` the same of a level's quantities)
+    between left and right: the minimum of sign times it."""
     seed = mid.solution if mid.branch == "contact" else None
 
-    def z(s):
-        return sign * curve.position(curve.point_at(s, seed))
+    def value(s):
+        return sign * of_point(curve.point_at(s, seed))
 
-    # the minimiser only brackets the fold for the fit, whose stencil spans +-4 FIT_STEP |s|
-    s, _ = minimise(z, left.s, right.s, xatol=FIT_STEP * max(abs(right.s), abs(left.s)))
-    return _fitted_fold(curve, curve.point_at(s, seed), seed)
+    # the minimiser only brackets the extremum for the fit, whose stencil spans +-4 FIT_STEP |s|
+    s, _ = minimise(value, left.s, right.s, xatol=FIT_STEP * max(abs(right.s), abs(left.s)))
+    return _fitted_extremum(curve, curve.point_at(s, seed), seed, of_point, of_values)
 
 
-def _fitted_fold(curve, pt, seed):
-    """The fold near ``pt``, located by :func:`capbem.calculus.extremum.fitted_extremum`.
+def _fitted_extremum(curve, pt, seed, of_point, of_values):
+    """The extremum near ``pt``, located by :func:`capbem.calculus.extremum.fitted_extremum`.
 
     A BEM contact point: by ``continuation.located_extremum`` on its own mesh at the degree it answered
-    at, with the estimate of the fold's state measured against the finer level's fold. A bridge point
+    at, with the estimate of the extremum's state measured against the finer level's. A bridge point
     (explicit, to rounding) or an interpolated contact state (a fit's, ``contact_at``): on its own
     values, with no estimate to add.
     """
     sol = pt.solution
     if pt.branch == "bridge" or not isinstance(sol, Solution) or curve.contact_at is not None:
-        s, _, _ = fitted_extremum(lambda x: (curve.position(curve.point_at(x, seed)), None), pt.s,
-                                  FIT_STEP * abs(pt.s))
+        s, _, _ = fitted_extremum(lambda x: (of_point(curve.point_at(x, seed)), None), pt.s, FIT_STEP * abs(pt.s))
         return curve.point_at(s, seed)
-    c_index, q_index = QUANTITIES.index("c"), QUANTITIES.index("q")
     near = dict(jacobian=sol.state.jacobian, mesh=sol.mesh)
-    fold = located_extremum(curve.problem, lambda v: _position(v[c_index], v[q_index], curve.stiffness), pt.s,
-                            False, sol.start(), near, sol.degree)
-    return _point_of(fold)
+    return _point_of(located_extremum(curve.problem, of_values, pt.s, False, sol.start(), near, sol.degree))
 
 
 def _position(c, q, stiffness):

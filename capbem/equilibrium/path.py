@@ -28,8 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from capbem.errors import NoEquilibrium
-from capbem.equilibrium.approach import equilibria_at_position, trace_approach
+from capbem.errors import CapbemError, NoEquilibrium
+from capbem.equilibrium.approach import equilibria_at_position, load_minimum, trace_approach
 from capbem.model.meniscus import kelvin_gap
 
 __all__ = ["PathRow", "Jump", "ForceDistance", "approach_retract", "FORMATIONS"]
@@ -174,6 +174,8 @@ def approach_retract(problem, z_lo, z_hi, stiffness=None, formation="bridge", sa
     # the passes share the curve's nodes, but each adds states the other lacks (landings, range
     # ends): with all of them as nodes the reversible parts of the loop integral cancel exactly
     visited = {r.point for r in rows if r.point is not None} - set(curve.points) - set(curve.folds)
+    # and the located pull-off, so that it is a row of both passes
+    visited |= {pt for pt in [_located_pulloff(curve, rows)] if pt is not None}
     if visited:
         curve = dataclasses.replace(curve, points=tuple(sorted(curve.points + tuple(visited), key=lambda p: p.s)))
         rows, jumps = _travel(curve, problem, z_lo, z_hi, formation)
@@ -208,6 +210,29 @@ def _pulloff(rows):
     """The most tensile load on the retract, the pull-off an AFM reads off its curve."""
     back = [r for r in rows if r.direction == "retract" and r.point is not None]
     return min(back, key=lambda r: r.q) if back else None
+
+
+def _located_pulloff(curve, rows):
+    """The least load of the retract where it lies inside a smooth stretch of one branch, else None.
+
+    Not at a fold, a jump, the touch-down or an end of the range, the least sampled row errs by the spacing
+    squared, beyond its estimate; the minimum of q between its neighbours is located
+    (:func:`approach.load_minimum`), so that the pull-off does not depend on the number of points.
+    """
+    back = [r for r in rows if r.direction == "retract" and r.point is not None]
+    i = min(range(len(back)), key=lambda k: back[k].q) if back else 0
+    if not 0 < i < len(back) - 1:
+        return None
+    left, mid, right = sorted((back[i - 1].point, back[i].point, back[i + 1].point), key=lambda p: p.s)
+    folds = {id(f) for f in curve.folds} | {id(curve.touch)}
+    same_branch = left.branch == mid.branch == right.branch and (left.s > 0 or right.s < 0)
+    if id(mid) in folds or not same_branch or len({back[k].position for k in (i - 1, i, i + 1)}) < 3:
+        return None
+    try:
+        pt = load_minimum(curve, left, mid, right)
+    except CapbemError:  # the sampled minimum stands: its neighbourhood is not that of a smooth minimum
+        return None
+    return pt if pt.q < mid.q and left.s < pt.s < right.s else None
 
 
 def _work(rows):
