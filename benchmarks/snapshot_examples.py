@@ -135,8 +135,9 @@ def within_tol(old, new, tol, scale, path="", key="", pulloff=False, folds=froze
         yield f"{path}: {old!r} != {new!r}"
 
 
-#: Outputs added in session 9, absent from copies stored before: a load sweep's loads beyond pull-off.
-ADDED = {"beyond_pulloff"}
+#: Outputs added since, absent from copies stored before: a load sweep's loads beyond pull-off (session 9),
+#: whether a solution's estimate meets tol and those above it (session 11). Compared where both copies hold them.
+ADDED = {"beyond_pulloff", "tol_met", "above_tol"}
 
 
 def _diagnostic(key):
@@ -185,7 +186,7 @@ def _parsed_table(text):
 def differences(old, new, rtol, path=""):
     """Every difference beyond ``rtol`` (relative; 0: exact), wall times aside."""
     if isinstance(old, dict) and isinstance(new, dict):
-        if old.keys() != new.keys():
+        if old.keys() - ADDED != new.keys() - ADDED:
             yield f"{path}: keys {sorted(old)} != {sorted(new)}"
         for k in old.keys() & new.keys():
             if k not in IGNORED:

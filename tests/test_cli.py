@@ -29,7 +29,7 @@ EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 # issue 5: the top level of `solve --json`, and the per-solution keys besides the si/paper blocks;
 # "degree" is reported next to "rings" (together they name the discretisation)
 TOP_KEYS = {"method", "effects", "elapsed_s", "capbem_version", "scene", "solutions"}
-SOLUTION_KEYS = {"stable", "error_estimate", "residuals", "rings", "degree", "iterations"}
+SOLUTION_KEYS = {"stable", "error_estimate", "tol_met", "above_tol", "residuals", "rings", "degree", "iterations"}
 SI_KEYS = {"a", "b", "p0", "q", "c", "fa", "volume"}
 PAPER_KEYS = {"alpha", "beta", "gamma", "P0", "Q", "C", "Fa", "V"}
 QUANTITIES = ("a", "b", "p0", "c", "q", "fa")
@@ -108,6 +108,45 @@ def test_solve_table(capsys):
     assert re.search(r"^\s+alpha = \d", out, re.M)
     assert "relative error estimate" in out and "method bem" in out
     assert "nan" not in out.lower()
+
+
+THIN_MENISCUS = """\
+units = "paper"
+[punch]
+profile = "table"
+file = "thin.csv"
+[liquid]
+K = 0.0807709360786081
+V = 6.760443357459873e-08
+[load]
+alpha = 0.8823244380720069
+[effects]
+azimuthal_curvature = false
+[numerics]
+tol = 1e-8
+"""
+
+
+def test_a_solve_short_of_tol_says_so(capsys, tmp_path):
+    """The 1.4e-5-wide meniscus of tests/test_estimates.py (thin_meniscus_whose...): double precision
+    resolves its p0 only to ~5e-7 (the scatter over explicit degrees there), so its estimate is above
+    tol = 1e-8. The text, the JSON (tol_met, above_tol) and a note on stderr, with --json too, say so;
+    the exit is 0, as the result is honest. A scene that meets tol has tol_met true and no note."""
+    r = np.linspace(0.0, 4.185957344661383, 11)
+    (tmp_path / "thin.csv").write_text("r,f\n" + "".join(f"{x!r},{x * x + 0.5 * x ** 4!r}\n" for x in r.tolist()))
+    scene = write(tmp_path, THIN_MENISCUS)
+    code, out, err = run(capsys, "solve", scene)
+    assert code == 0
+    assert re.search(r"^  above tol = 1e-08: .*p0 \d\.\de-0[67]", out, re.M), out
+    assert "capbem: note: equilibrium 1 of 1: error estimate above tol = 1e-08" in err
+    code, out, err = run(capsys, "solve", scene, "--json")
+    s = json.loads(out)["solutions"][0]
+    assert code == 0 and s["tol_met"] is False and "note: equilibrium 1 of 1" in err
+    assert s["above_tol"] == {k: v for k, v in s["error_estimate"].items() if v > 1e-8} and "p0" in s["above_tol"]
+    code, out, err = run(capsys, "solve", EXAMPLES / "paper_fig2.toml", "--json")
+    s = json.loads(out)["solutions"][0]
+    assert code == 0 and err == "" and s["tol_met"] is True and s["above_tol"] == {}
+    assert max(s["error_estimate"].values()) <= json.loads(out)["scene"]["numerics"]["tol"]
 
 
 def test_solve_json_keys_si_power(capsys):

@@ -7,6 +7,7 @@ pull-off, whose radius carries the estimate of the load alone.
 Below ~1e-12 the true error is rounding, and only the first condition is asked.
 """
 
+import dataclasses
 import math
 
 import numpy as np
@@ -253,22 +254,45 @@ def test_a_load_root_search_takes_its_ends_loads_from_the_curve():
         assert abs(s.q - problem.value) / scale_q <= s.error_estimate["q"] and max(s.error_estimate.values()) <= 1e-3
 
 
-def test_a_thin_meniscus_whose_levels_agree_below_the_rounding_takes_the_rechecks_spread():
-    """b/a - 1 = 1.4e-5 on an 11-row table (r**2 + r**4/2): the finer level starts at the coarser one's root,
-    whose residuals already lie below their rounding floor, so it takes no step and the levels' difference
-    is 0 (estimate 2e-13). Reference: the same radius solved from one start at explicit degrees 6 ... 20,
-    whose p0 scatter by ~5e-7 (the independent measure of what double precision resolves here); the
-    residual re-check's volume misfit (6e-7) sees it too. Found by session 10's hunt (seed 3, draw 258)."""
+def _thin_meniscus():
+    """(problem, solution) of a 1.4e-5-wide meniscus on an 11-row table punch r**2 + r**4/2, tol 1e-8."""
     from capbem.model.profiles import TableProfile
 
     r = np.linspace(0.0, 4.185957344661383, 11)
     prof = TableProfile(tuple(r), tuple(r ** 2 + 0.5 * r ** 4))
     prob = Problem(prof, "alpha", 0.8823244380720069, K=0.0807709360786081, V=6.760443357459873e-08,
                    effects=Effects(outer_deformation=True, azimuthal_curvature=False), numerics=Numerics(tol=1e-8))
-    sol = solve_at(prob, initial_state(prob, prob.value))
+    return prob, solve_at(prob, initial_state(prob, prob.value))
+
+
+def test_a_thin_meniscus_whose_levels_agree_below_the_rounding_takes_the_rechecks_spread():
+    """b/a - 1 = 1.4e-5 on an 11-row table (r**2 + r**4/2): the finer level starts at the coarser one's root,
+    whose residuals already lie below their rounding floor, so it takes no step and the levels' difference
+    is 0 (estimate 2e-13). Reference: the same radius solved from one start at explicit degrees 6 ... 20,
+    whose p0 scatter by ~5e-7 (the independent measure of what double precision resolves here); the
+    residual re-check's volume misfit (6e-7) sees it too. Found by session 10's hunt (seed 3, draw 258)."""
+    prob, sol = _thin_meniscus()
     assert sol.b / sol.a - 1 < 2e-5
     scatter = max(abs(solve_at(prob.replace(numerics=Numerics(degree=d)), sol.start()).p0 / sol.p0 - 1)
                   for d in (6, 8, 12, 16, 20))
     assert scatter > 1e-8  # the case is what it claims: p0 is resolved to no better than this
     est = sol.error_estimate["p0"]
     assert scatter / 10 <= est <= 10 * scatter, (est, scatter)
+
+
+def test_a_solution_short_of_tol_names_its_estimates_above_it():
+    """Solution.above_tol: the thin meniscus above (its p0 resolved to ~5e-7 only, the scatter over explicit
+    degrees) reports its estimates above tol = 1e-8, and a quantity sweep's row flags them; an explicit
+    degree sets no target (tol None, nothing above it), nor does a solution without an estimate."""
+    from capbem.api.quantity_sweep import _status
+
+    prob, sol = _thin_meniscus()
+    assert sol.tol == 1e-8
+    above = sol.above_tol()
+    assert above == {k: v for k, v in sol.error_estimate.items() if v > 1e-8} and above["p0"] > 1e-7
+    assert _status({}, sol).startswith("flag: error estimate above tol = 1e-08 (") and "p0 " in _status({}, sol)
+    explicit = solve_at(prob.replace(numerics=Numerics(degree=6)), sol.start())
+    assert explicit.tol is None and explicit.above_tol() == {}
+    assert dataclasses.replace(sol, error_estimate={}).tol is None
+    met = solve_at(prob.replace(V=1e-4), initial_state(prob.replace(V=1e-4), prob.value))
+    assert max(met.error_estimate.values()) <= 1e-8 and met.above_tol() == {} and _status({}, met) == "ok"

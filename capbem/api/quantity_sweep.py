@@ -17,7 +17,7 @@ and marked (``status``), never dropped.
 import dataclasses
 import math
 
-from capbem.api.result import THIN_GAP_LIMIT, QuantitySweep
+from capbem.api.result import THIN_GAP_LIMIT, QuantitySweep, above_tol_text
 from capbem.calculus.roots import find_root
 from capbem.equilibrium.continuation import find_pulloff
 from capbem.equilibrium.loadroots import equilibria_at_load
@@ -116,15 +116,18 @@ def _failure(point, exc):
     return f"failed: {type(exc).__name__}: {exc}"
 
 
-def _status(row):
-    """"ok", or "flag: ..." (computed, marked) and "failed: ..." notes joined by "; "."""
-    notes = [x for x in (row.get("status"), row.pop("status_simplified", None)) if x]
+def _status(row, sol=None):
+    """"ok", or "flag: ..." (computed, marked) and "failed: ..." notes joined by "; "; ``sol``, the row's
+    solution, is flagged where its error estimate is above tol (Solution.above_tol)."""
+    above = sol.above_tol() if sol is not None else {}
+    tol_note = f"flag: error estimate above tol = {sol.tol:g} ({above_tol_text(above)})" if above else ""
+    notes = [x for x in (row.get("status"), tol_note, row.pop("status_simplified", None)) if x]
     return "; ".join(notes) or "ok"
 
 
 def _pulloff_row(scene, point, value):
     problem = point.problem("alpha", 1.0)
-    row = {scene.sweep.key: value}
+    row, sol = {scene.sweep.key: value}, None
     try:
         sol, note = _pulloff(point, problem)
         row.update(pulloff=point.scaling.from_paper("force", sol.q), **_state(point, sol))
@@ -135,7 +138,7 @@ def _pulloff_row(scene, point, value):
         row["status"] = _failure(point, exc)
         row["theta"] = point.liquid.contact_angle
     row.update(_references(scene, point, problem, -1.0, lambda p: _pulloff(point, p)[0].q))
-    row["status"] = _status(row)
+    row["status"] = _status(row, sol)
     return [row]
 
 
@@ -185,7 +188,7 @@ def _load_rows(scene, point, value):
                 return min(simple, key=lambda s: abs(s.a - a)).fa
 
             row.update(_references(scene, point, problem, 1.0, nearest))
-        row["status"] = _status(row)
+        row["status"] = _status(row, sol)
         rows.append(row)
     return rows
 

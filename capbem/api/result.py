@@ -17,7 +17,7 @@ from capbem.model.profiles import PowerProfile
 from capbem.model.units import SOLUTION_QUANTITIES, quantity
 from capbem.scene.sections import effects_dict
 
-__all__ = ["Result", "Curve", "ForceCurve", "QuantitySweep", "solution_dict"]
+__all__ = ["Result", "Curve", "ForceCurve", "QuantitySweep", "solution_dict", "above_tol_text"]
 
 
 def _finite(x):
@@ -26,6 +26,11 @@ def _finite(x):
         # a NaN result is a numerical failure (exit 4), never a printed number
         raise ConvergenceError(f"refusing to report a non-finite value {x!r}")
     return x
+
+
+def above_tol_text(estimates):
+    """"p0 1.2e-06, a 3.0e-07": relative estimates above tol (``Solution.above_tol``) as printed."""
+    return ", ".join(f"{k} {v:.1e}" for k, v in estimates.items())
 
 
 def solution_dict(sol, scene, fields=None):
@@ -40,6 +45,9 @@ def solution_dict(sol, scene, fields=None):
         out["paper"] = {q.paper: _finite(getattr(sol, q.attr)) for q in SOLUTION_QUANTITIES}
     out["stable"] = None if sol.stable is None else bool(sol.stable)
     out["error_estimate"] = {k: float(v) for k, v in sol.error_estimate.items()}
+    # whether the estimate meets numerics.tol; None where tol sets no target (Solution.tol)
+    out["tol_met"] = None if sol.tol is None else not sol.above_tol()
+    out["above_tol"] = sol.above_tol()
     out["residuals"] = {k: float(v) for k, v in sol.residuals.items()}
     out["rings"] = int(sol.rings)
     out["degree"] = int(sol.degree)

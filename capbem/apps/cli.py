@@ -10,7 +10,8 @@ import json
 import sys
 
 from capbem.apps.output import MissingDependency, refuse_existing, write_text
-from capbem.apps.sweepout import curve_csv, force_csv, force_summary, short_number
+from capbem.api.result import above_tol_text
+from capbem.apps.sweepout import curve_csv, force_csv, force_summary, short_number, tol_notes
 from capbem.errors import CapbemError
 
 __all__ = ["main"]
@@ -32,6 +33,8 @@ def _solution_table(d):
                     lines.append(f"    {k:>7} = {short_number(v)}")
         if s["error_estimate"]:
             lines.append("  relative error estimate: " + ", ".join(f"{k} {v:.1e}" for k, v in s["error_estimate"].items()))
+        if s["tol_met"] is False:
+            lines.append(f"  above tol = {d['scene']['numerics']['tol']:g}: {above_tol_text(s['above_tol'])}")
         if s["residuals"]:
             lines.append("  residuals (finer points): " + ", ".join(f"{k} {v:.1e}" for k, v in s["residuals"].items()))
     lines.append(f"method {d['method']}, {d['elapsed_s']:.3f} s")
@@ -46,6 +49,7 @@ def _cmd_solve(args):
     if type(result).__name__ == "RoughCurve":
         return _cmd_rough(args, result)
     d = result.to_dict()
+    _say_notes(tol_notes(d))
     text = json.dumps(d, indent=2) if args.json else _solution_table(d)
     if args.output:
         write_text(args.output, text + "\n", args.force)
@@ -148,6 +152,7 @@ def _cmd_sweep(args):
     if args.plot:
         _plot_or_say(lambda: plot_curve(result, args.plot, pulloff, args.force))
     d = result.to_dict()
+    _say_notes(tol_notes(d))
     if args.json:
         print(json.dumps(d, indent=2))
     else:
@@ -168,6 +173,12 @@ def _cmd_sweep(args):
         print(f"{len(result.solutions)} points written to {args.output}"
               + ("" if result.complete else f" (incomplete: {result.message})"))
     return 0 if result.complete else _incomplete(result.message)
+
+
+def _say_notes(notes):
+    """Notes on stderr, with --json too: a result that is honest but short of what the scene asked."""
+    for note in notes:
+        print(f"capbem: note: {note}", file=sys.stderr)
 
 
 def _incomplete(message):

@@ -1,14 +1,42 @@
-"""The CSVs and printed summaries of ``capbem sweep``: a load curve, a force-distance curve, a quantity sweep."""
+"""The CSVs and printed summaries of ``capbem sweep`` (a load curve, a force-distance curve, a quantity sweep),
+and the notes of ``capbem solve`` and ``sweep`` on solutions whose error estimate is above tol."""
 
 import csv
 import io
 
-__all__ = ["short_number", "curve_csv", "force_csv", "force_summary", "quantity_csv", "quantity_summary"]
+from capbem.api.result import above_tol_text
+
+__all__ = ["short_number", "curve_csv", "force_csv", "force_summary", "quantity_csv", "quantity_summary",
+           "tol_notes"]
 
 
 def short_number(x):
     """A printed number to 10 significant digits; '-' for None."""
     return "-" if x is None else f"{x:.10g}"
+
+
+_WHY = ("double precision does not resolve this state to tol (a load near the pull-off, where dq/da -> 0 "
+        "magnifies the load's error, or a very thin meniscus); the estimate is honest, tol is not met")
+_LISTED = 3  # a curve with more such points gets one note that counts them
+
+
+def tol_notes(d):
+    """Notes on the solutions of a Result's or a Curve's dict (``to_dict``) whose estimate is above tol.
+
+    Each names the solution, the estimates above tol and why; a curve with more than _LISTED such points
+    gets one note that counts them. Empty where every estimate meets tol (``tol_met`` not False).
+    """
+    tol = d["scene"]["numerics"]["tol"]
+    if "solutions" in d:
+        n = len(d["solutions"])
+        named = [(f"equilibrium {i + 1} of {n}", s) for i, s in enumerate(d["solutions"])]
+    else:
+        named = [("the pull-off", d["pulloff"])] + [(f"curve point {i + 1}", s) for i, s in enumerate(d["curve"])]
+    missed = [(name, s) for name, s in named if s is not None and s.get("tol_met") is False]
+    if len(missed) > _LISTED:
+        return [f"{len(missed)} of {len(named)} solutions have error estimates above tol = {tol:g} (tol_met "
+                f"false in the JSON; the <column>_error columns of the CSV): {_WHY}"]
+    return [f"{name}: error estimate above tol = {tol:g} ({above_tol_text(s['above_tol'])}): {_WHY}" for name, s in missed]
 
 
 def curve_csv(result):

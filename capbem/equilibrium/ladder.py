@@ -131,6 +131,23 @@ class Solution:
         each relative estimate times the magnitude it is relative to (:meth:`error_scales`)."""
         return {k: float(self.error_estimate[k] * s) for k, s in zip(QUANTITIES, self.error_scales())}
 
+    @property
+    def tol(self):
+        """The tol its estimate is to meet: the problem's; None where tol sets no target, an explicit degree
+        (its estimate describes that discretisation) or no estimate (the series; a separated bridge)."""
+        num = self.problem.numerics if self.problem is not None else None
+        return None if num is None or num.degree is not None or not self.error_estimate else num.tol
+
+    def above_tol(self):
+        """{quantity: relative estimate} of the estimates above :attr:`tol`; empty where it is met or None.
+
+        A ladder solution lands here only where double precision cannot resolve the state to tol: a load
+        near the pull-off, where dq/da -> 0 magnifies the load's error in a, or a very thin meniscus (the
+        residual re-check's spread, :func:`rechecked`). The estimate is honest there; tol is not met.
+        """
+        tol = self.tol
+        return {} if tol is None else {k: float(v) for k, v in self.error_estimate.items() if not v <= tol}
+
 
 def mesh_delta(problem, a, b):
     """Relative distance from the contact edge to the nearest singularity of the effective punch."""
