@@ -139,6 +139,12 @@ def test_rigid_surface_is_the_rigid_bridge(liquid):
         st = br.bridge_at_radius(p, frac * b_dry)
         b, p0, q = ref.rigid_bridge(-st.c, K=K0, **liquid)
         assert rel(st.b, b) < 1e-12 and rel(st.p0, p0) < 1e-12 and rel(st.q, q) < 1e-12
+        # the force-distance curve's bridge (whole_lift): the same at the separation h(0) from the surface,
+        # lifted as a whole with its axis by 2 pi p0 b (test_simplified_contact_branch_starts_at_the_touchdown)
+        st = br.bridge_at_radius(p, frac * b_dry, whole_lift=True)
+        b, p0, q = ref.rigid_bridge(st.h_axis, K=K0, **liquid)
+        assert rel(st.b, b) < 1e-12 and rel(st.p0, p0) < 1e-12 and rel(st.q, q) < 1e-12
+        assert rel(-st.c, st.h_axis + 2 * math.pi * p0 * b) < 1e-12
 
 
 @pytest.mark.parametrize("liquid", [dict(V=V0), dict(P0=P00)])
@@ -676,3 +682,24 @@ def test_the_pulloff_inside_a_branch_is_located(samples):
     assert pull.point.branch == "contact"
     assert abs(pull.q - q_ref) <= pull.point.errors["q"] + 1e-13 * abs(q_ref)
     assert pull.point.errors["q"] < 1e-9 * abs(q_ref)
+
+
+@pytest.mark.parametrize("liquid", [dict(V=V0), dict(P0=P00)])
+def test_simplified_contact_branch_starts_at_the_touchdown(liquid):
+    # Without the outer deformation the contact branch at a -> 0+ has the approach c = -2 pi p0 b (the lift of
+    # the axis by the suction on the annulus), while the curve's bridge stood on the unlifted surface and touched
+    # down at c = 0 (the rigid bridge, which the rough tables keep and cut): Z(s) jumped at s = 0, a spurious fold there ended 26 of 40 such curves of the hunt with "no
+    # extremum within 4 steps". reference: rigid_bridge at D = 0 (capbem.reference) for b, p0, q at the touch-
+    # down, c = -2 pi p0 b (U(0) = 2 pi b, closed form); the contact branch meets it as f(a) = a^2 (slope 2)
+    p = prob(K=K0, tol=1e-8, effects=Effects(outer_deformation=False), **liquid)
+    td = br.touchdown(p, whole_lift=True)
+    b, p0, q = ref.rigid_bridge(0.0, K=K0, **liquid)
+    assert rel(td.b, b) < 1e-12 and rel(td.q, q) < 1e-12 and rel(td.c, -2 * math.pi * p0 * b) < 1e-12
+    fr = np.array([1e-2, 1e-3, 1e-4])
+    d = np.array([[rel(s.c, td.c), rel(s.q, td.q), rel(s.b, td.b)]
+                  for s in (solve_at_radius(p, f * td.b) for f in fr)])
+    for k in range(3):
+        assert slope(fr[1:], d[1:, k]) == pytest.approx(2.0, abs=0.1)
+    assert np.all(d[-1] < 2e-6)  # measured 1.1e-6 (V) / 1.4e-7 (P0) in c, 1e-8 in q
+    fd = pa.approach_retract(p, -3e-3, 0.01, 1.0, "bridge" if "V" in liquid else "kelvin", 20)
+    assert not [j for j in fd.jumps if j.kind == "fold" and abs(j.start.s) < 1e-3 * td.b]

@@ -77,7 +77,7 @@ def rupture_distance(problem):
 
 
 def _bridge_point(problem, b, b_touch):
-    st = bridge_at_radius(problem, b)
+    st = bridge_at_radius(problem, b, whole_lift=True)  # without outer deformation: meets the simplified contact
     return CurvePoint(s=b - b_touch, branch="bridge", a=0.0, b=st.b, p0=st.p0, c=st.c, q=st.q,
                       volume=st.volume, h_b=st.h_b, error_estimate={}, solution=st, errors=bridge_errors(problem, st))
 
@@ -176,7 +176,7 @@ def _thinned(points, count):
 
 
 def _rupture_point(problem, outer, inner, d_rup, b_t):
-    b = find_root(lambda x: bridge_at_radius(problem, x).c + d_rup, outer.b, inner.b, xtol=1e-15 * inner.b)
+    b = find_root(lambda x: bridge_at_radius(problem, x, whole_lift=True).c + d_rup, outer.b, inner.b, xtol=1e-15 * inner.b)
     return _bridge_point(problem, b, b_t)
 
 
@@ -288,7 +288,7 @@ def trace_approach(problem, z_hi, stiffness=None, samples=60, contact_at=None):
     traced in a, ``samples // 6`` points per decade. ``contact_at(problem, a,
     seed)`` gives a contact CurvePoint instead of a fresh solve (None: solve).
     """
-    touch_state = touchdown(problem)
+    touch_state = touchdown(problem, whole_lift=True)
     touch = _bridge_point(problem, touch_state.b, touch_state.b)
     bridge, ruptured = _bridge_points(problem, touch)
     at = contact_at or _contact_point

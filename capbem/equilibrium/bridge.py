@@ -16,7 +16,10 @@ root continuous with the rigid one is taken. So the branch is traced in b
 without any iteration. The lifted surface touches the apex when
 h(0) = -c - p0 U(0) = 0: there the contact branch starts at a = 0+
 (:func:`touchdown`). With ``effects.outer_deformation`` off the surface is
-rigid (U = 0), which is the rigid thin-gap bridge.
+rigid (U = 0), which is the rigid thin-gap bridge; or, with ``whole_lift``
+(the force-distance curve), it moves as a whole with its lift on the axis
+(U = U(0), the paper's simplified gap at a = 0, :func:`_lifts`): the rigid
+bridge at the separation h(0) from the lifted surface.
 """
 
 from dataclasses import dataclass
@@ -48,6 +51,7 @@ class BridgeState:
     h_b: float
     h_axis: float
     rigid_volume: float = 0.0  # 2 pi int_0^b r f dr, kept for bridge_errors
+    whole_lift: bool = False  # without the outer deformation: lifted as a whole with the axis (_lifts)
 
     a = 0.0
 
@@ -65,21 +69,35 @@ def lift_coefficients():
     return float(u0), float(u1), lift_volume
 
 
-def _lifts(problem):
-    if not problem.effects.outer_deformation:
+def _lifts(problem, whole_lift=False):
+    """(U(0), U(b), L_V) per unit b of the lift the gap sees: none on a rigid surface.
+
+    ``whole_lift``: without the outer deformation the gap in contact is the paper's simplified one,
+    f(r) - f(a): the surface outside the contact moves as a whole with its contact edge. At a = 0 that is the
+    axis, lifted by p0 U(0), so the bridge is the rigid one on the uniformly lifted surface (U = U(0) on
+    r < b, L_V = pi U(0)): the limit a -> 0 of the simplified contact branch, whose approach includes that
+    lift. A bridge on the unlifted surface touches down 2 pi p0 b short of that branch's start.
+    """
+    if problem.effects.outer_deformation:
+        return lift_coefficients()
+    if not whole_lift:
         return 0.0, 0.0, 0.0
-    return lift_coefficients()
+    u_axis = lift_coefficients()[0]
+    return u_axis, u_axis, math.pi * u_axis
 
 
-def bridge_at_radius(problem, b):
+def bridge_at_radius(problem, b, whole_lift=False):
     """The bridge equilibrium whose meniscus radius is b (fixed V or fixed P0 as the problem says).
+
+    ``whole_lift``: without the outer deformation the surface is lifted as a whole with its axis
+    (:func:`_lifts`), else it is rigid.
 
     Raises NoEquilibrium when no bridge of this radius holds the liquid (the
     quadratic for p0 has no positive root, or the gap at b would close).
     """
     if not b > 0 or b >= problem.profile.r_max:
         raise NoEquilibrium(f"a bridge radius must lie in (0, r_max = {problem.profile.r_max:.6g}), got {b:.6g}")
-    u_axis, u_edge, l_vol = _lifts(problem)
+    u_axis, u_edge, l_vol = _lifts(problem, whole_lift)
     f_b = float(problem.profile(b))
     v_rigid = rigid_volume(problem, 0.0, b)
     if problem.P0 is not None:
@@ -94,7 +112,7 @@ def bridge_at_radius(problem, b):
     if not (h_b > 0 and math.isfinite(c)):
         raise NoEquilibrium(f"no liquid bridge of radius b = {b:.6g}: the gap at b would close")
     return BridgeState(b=b, p0=p0, c=c, q=-p0 * math.pi * b * b, volume=volume, h_b=h_b,
-                       h_axis=-c - u_axis * b * p0, rigid_volume=v_rigid)
+                       h_axis=-c - u_axis * b * p0, rigid_volume=v_rigid, whole_lift=whole_lift)
 
 
 def bridge_errors(problem, st):
@@ -110,7 +128,7 @@ def bridge_errors(problem, st):
     Gauss-Legendre exact on the pieces of a spline) is taken to be at rounding too.
     Keys as a solve's estimate: a, b, p0, c, q, fa (F_a = -q) and volume.
     """
-    _, u_edge, l_vol = _lifts(problem)
+    _, u_edge, l_vol = _lifts(problem, st.whole_lift)
     b, p0, area = st.b, st.p0, math.pi * st.b * st.b
     f_b = float(problem.profile(b))
     lift_v = l_vol * p0 * b ** 3
@@ -133,10 +151,11 @@ def bridge_errors(problem, st):
 
 def bridge_displacement(problem, st, r):
     """The surface displacement u(r) under the bridge ``st``: the lift -p0 U(r) of the uniform suction p0 on
-    the disk of radius b (U the disk displacement, (2.3)), 0 on a rigid surface. The gap is f(r) + u(r) - c."""
+    the disk of radius b (U the disk displacement, (2.3)); without the outer deformation 0 (a rigid surface),
+    or its value on the axis everywhere (``st.whole_lift``, :func:`_lifts`). The gap is f(r) + u(r) - c."""
     r = np.asarray(r, dtype=float)
     if not problem.effects.outer_deformation:
-        return np.zeros_like(r)
+        return np.full_like(r, -st.p0 * _lifts(problem, st.whole_lift)[0] * st.b)
     return -st.p0 * disk_displacement(r, st.b)
 
 
@@ -162,23 +181,23 @@ def _volume_pressure(problem, b, f_b, v_rigid, u_edge, l_vol):
     return 2.0 * free / den
 
 
-def _axis_gap(problem, b):
+def _axis_gap(problem, b, whole_lift):
     """h(0) of the bridge of radius b; where none exists the gap at b has closed: a negative stand-in."""
     try:
-        return bridge_at_radius(problem, b).h_axis
+        return bridge_at_radius(problem, b, whole_lift).h_axis
     except NoEquilibrium:
         return -1.0
 
 
-def _holds_volume(problem, b):
+def _holds_volume(problem, b, whole_lift):
     """Whether a fixed-volume bridge of radius b pulls (p0 > 0); False also where its gap has closed."""
     try:
-        return bridge_at_radius(problem, b).p0 > 0
+        return bridge_at_radius(problem, b, whole_lift).p0 > 0
     except NoEquilibrium:
         return False
 
 
-def _open_radius(problem, lo, rmax):
+def _open_radius(problem, lo, rmax, whole_lift):
     """The smallest radius of the doubling grid from lo at which a bridge with an open axis gap exists.
 
     With the azimuthal term a fixed volume pulls only where h(b) < 2 b cos(theta): a short meniscus radius
@@ -186,38 +205,39 @@ def _open_radius(problem, lo, rmax):
     """
     b = lo
     while b < rmax:
-        if _axis_gap(problem, b) > 0:
+        if _axis_gap(problem, b, whole_lift) > 0:
             return b
-        if _holds_volume(problem, b):
+        if _holds_volume(problem, b, whole_lift):
             break  # a pulling bridge whose surface already touches: the long bridges lie below
         b *= 2.0
     raise NoEquilibrium(f"no separated bridge holds the volume V = {problem.V:.6g} with an open gap on the axis "
                         f"for any meniscus radius b in [{lo:.6g}, {rmax:.6g}): the surface touches at once")
 
 
-def touchdown(problem):
+def touchdown(problem, whole_lift=False):
     """The bridge whose lifted surface just touches the apex (h(0) = 0): where contact begins.
 
     h(0) falls monotonically with b from +inf (fixed V: an infinitely long
     bridge, or with the azimuthal term one whose p0 falls to 0 at a finite b)
     or from the Kelvin gap (fixed P0) to negative values, so the root is
-    bracketed by doubling b from a small start.
+    bracketed by doubling b from a small start. ``whole_lift`` as in :func:`bridge_at_radius`.
     """
     rmax = problem.profile.r_max
     scale = (problem.V ** (1.0 / 3.0)) if problem.V is not None else 1.0
     lo = 1e-6 * scale
-    if problem.V is not None and problem.effects.azimuthal_curvature and not _holds_volume(problem, lo):
-        lo = _open_radius(problem, lo, rmax)
-    while _axis_gap(problem, lo) <= 0:
+    pushing = problem.V is not None and problem.effects.azimuthal_curvature
+    if pushing and not _holds_volume(problem, lo, whole_lift):
+        lo = _open_radius(problem, lo, rmax, whole_lift)
+    while _axis_gap(problem, lo, whole_lift) <= 0:
         lo *= 0.01
         if lo < 1e-150:  # b**2 would underflow
             raise NoEquilibrium("no separated bridge exists for this liquid: the surface touches at once")
     hi = 2.0 * lo
-    while _axis_gap(problem, hi) > 0:
+    while _axis_gap(problem, hi, whole_lift) > 0:
         lo, hi = hi, 2.0 * hi
         if hi >= rmax:
             raise NoEquilibrium(f"the bridge reaches the edge of the punch profile (r_max = {rmax:.6g}) "
                                 "before the surface touches it: the liquid volume (liquid.volume / V) is too "
                                 "large for this punch")
-    b = find_root(lambda x: _axis_gap(problem, x), lo, hi, xtol=1e-15 * hi)
-    return bridge_at_radius(problem, b)
+    b = find_root(lambda x: _axis_gap(problem, x, whole_lift), lo, hi, xtol=1e-15 * hi)
+    return bridge_at_radius(problem, b, whole_lift)
