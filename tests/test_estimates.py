@@ -296,3 +296,18 @@ def test_a_solution_short_of_tol_names_its_estimates_above_it():
     assert dataclasses.replace(sol, error_estimate={}).tol is None
     met = solve_at(prob.replace(V=1e-4), initial_state(prob.replace(V=1e-4), prob.value))
     assert max(met.error_estimate.values()) <= 1e-8 and met.above_tol() == {} and _status({}, met) == "ok"
+
+
+def test_a_root_solved_to_a_tighter_tol_is_judged_by_the_asked_one():
+    """root_solution tightens tol where a flat q(a) magnifies the load's error; the root's Solution.tol and
+    above_tol are still the caller's tol (the definition of tol_met, docs/scene.md [numerics]). Before, the
+    tighter tol (2.0e-9) was reported, and an estimate of 2.4e-9 under tol = 1e-8 was flagged above tol
+    (a Kelvin scene of the hunt: n = 3, ethanol at 1.3 % RH, just inside its pull-off)."""
+    prob = Problem(PowerProfile(3.0), "Q", -1.5480407893000143, K=0.6471432604956792, P0=17.404600201478647,
+                   cos_theta=0.7614337002791711, numerics=Numerics(tol=1e-8))
+    sols = equilibria_at_load(prob)
+    assert len(sols) == 2
+    for sol in sols:
+        assert sol.tol == 1e-8
+        assert sol.above_tol() == {k: v for k, v in sol.error_estimate.items() if v > 1e-8}
+    assert max(sols[1].error_estimate.values()) > 2.1e-9  # the case is what it claims: above the tightened tol

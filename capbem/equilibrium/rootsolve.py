@@ -51,7 +51,9 @@ def root_solution(problem, sol, stable, control="Q", stiffness=None):
         except ConvergenceError:
             break  # the ladder cannot meet the tighter tol on this mesh (by degree 28): the larger estimate stands
     residuals, est = rechecked(prob, full.state, est)
-    return dataclasses.replace(full, stable=stable, error_estimate=est, residuals=residuals)
+    # the tol the estimate is to meet (Solution.tol, tol_met) is the caller's, not the tightened one it was solved to
+    asked = prob.replace(numerics=dataclasses.replace(prob.numerics, tol=tol))
+    return dataclasses.replace(full, stable=stable, error_estimate=est, residuals=residuals, problem=asked)
 
 
 def located_estimates(sol, est, da, known=None):
