@@ -88,6 +88,22 @@ def test_stiff_pulloff_meets_the_rigid_sphere_and_flags_are_kept():
     assert {"thin_gap_ratio", "thin_gap_ok", "theta", "status"} <= set(low)
 
 
+def test_kelvin_rigid_on_a_sphere_is_its_cap_and_flags_a_gap_above_it():
+    # reference: the exact sphere's rigid meniscus at a fixed p0 ends where R - sqrt(R**2 - b**2) = h_K, so
+    # b**2 = 2 R h_K - h_K**2 and the force p0 pi b**2 (closed form); before, every sphere raised ValueError
+    # (the root bracket evaluated f at r = 2R, beyond the sphere)
+    d = copy.deepcopy(KELVIN)
+    d["punch"] = {"profile": "sphere", "radius": 20e-9}
+    d["solid"] = {"E": 3e13, "nu": 0.35}
+    low, high = rows(sweep(scene(d, range=[0.4, 0.99999], references=["kelvin_rigid"])))
+    p0 = 8.314462618 * 298.15 / 1.807e-5 * math.log(1 / 0.4)
+    h = 2 * 0.072 / p0
+    assert low["kelvin_rigid"] == pytest.approx(-math.pi * p0 * (2 * 20e-9 * h - h * h), rel=1e-9)
+    assert low["pulloff"] == pytest.approx(low["kelvin_rigid"], rel=2e-3)  # stiff: the rigid limit
+    # at 99.999 % h_K = 0.1 mm: no b on a 20 nm sphere; the cell is empty and the status says why
+    assert high["kelvin_rigid"] is None and "no kelvin_rigid: h_K = 0.000104966" in high["status"]
+
+
 def count_simplified(monkeypatch):
     from capbem.equilibrium import ladder
 

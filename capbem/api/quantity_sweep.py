@@ -74,11 +74,15 @@ def _flags(point, problem, sol):
 
 
 def _rigid_punch_radius(profile, h):
-    """b with f(b) = h on the dimensionless profile (f rises monotonically from f(0) = 0)."""
-    hi = 1.0
-    while profile(hi) < h and hi * 2.0 <= profile.r_max:
-        hi *= 2.0
-    return find_root(lambda r: float(profile(r)) - h, 0.0, min(hi, profile.r_max))
+    """b with f(b) = h on the dimensionless profile (f rises monotonically from f(0) = 0); None where f
+    stays below h up to the profile's end (a sphere's f(R) = R, a table's last row)."""
+    top = profile.r_max
+    hi = min(1.0, top)  # never evaluated beyond the end: a sphere's f is undefined past r = R
+    while profile(hi) < h and hi < top:
+        hi = min(hi * 2.0, top)
+    if profile(hi) < h:
+        return None
+    return find_root(lambda r: float(profile(r)) - h, 0.0, hi)
 
 
 def _references(scene, point, problem, sign, simplified):
@@ -92,8 +96,13 @@ def _references(scene, point, problem, sign, simplified):
             R = rigid_sphere_radius(point) / sc.length
             out["rigid_sphere"] = sc.from_paper("force", sign * 4.0 * math.pi * R * problem.K * problem.cos_theta)
         elif ref == "kelvin_rigid":
-            b = _rigid_punch_radius(problem.profile, 2.0 * problem.K * problem.cos_theta / problem.P0)
-            out["kelvin_rigid"] = sc.from_paper("force", sign * math.pi * problem.P0 * b * b)
+            h = 2.0 * problem.K * problem.cos_theta / problem.P0
+            b = _rigid_punch_radius(problem.profile, h)
+            out["kelvin_rigid"] = None if b is None else sc.from_paper("force", sign * math.pi * problem.P0 * b * b)
+            if b is None:  # the reference does not exist; the row's own value stands
+                top = sc.from_paper("length", float(problem.profile(problem.profile.r_max)))
+                out["status_kelvin_rigid"] = (f"flag: no kelvin_rigid: h_K = {sc.from_paper('length', h):.6g} exceeds "
+                                              f"the punch's height {top:.6g} at its end, so no b has f(b) = h_K")
         else:
             try:
                 out["simplified"] = sc.from_paper("force", simplified(_simplified(problem)))
@@ -121,7 +130,8 @@ def _status(row, sol=None):
     solution, is flagged where its error estimate is above tol (Solution.above_tol)."""
     above = sol.above_tol() if sol is not None else {}
     tol_note = f"flag: error estimate above tol = {sol.tol:g} ({above_tol_text(above)})" if above else ""
-    notes = [x for x in (row.get("status"), tol_note, row.pop("status_simplified", None)) if x]
+    notes = [x for x in (row.get("status"), tol_note, row.pop("status_kelvin_rigid", None),
+                         row.pop("status_simplified", None)) if x]
     return "; ".join(notes) or "ok"
 
 
