@@ -104,6 +104,21 @@ def test_kelvin_rigid_on_a_sphere_is_its_cap_and_flags_a_gap_above_it():
     assert high["kelvin_rigid"] is None and "no kelvin_rigid: h_K = 0.000104966" in high["status"]
 
 
+def test_a_pulloff_row_whose_trace_broke_off_names_the_cause():
+    # a soft sphere (E = 1.4 MPa) under hexadecane at 2.4 % RH and tol = 1e-10: the trace toward the pull-off
+    # stops where the thin meniscus (b/a - 1 ~ 5e-5) cannot meet tol; before, the row said "the load still
+    # falls at the end of the traced range", as if a wider range would find it
+    d = {"units": "si", "punch": {"profile": "sphere", "radius": 1.131690477135305e-05},
+         "solid": {"E": 1425026.0861270293, "nu": 0.17},
+         "liquid": {"surface_tension": 0.027, "relative_humidity": 0.02418392414768359, "temperature": 325.0,
+                    "molar_volume": 0.000293},
+         "numerics": {"tol": 1e-10}, "sweep": {"quantity": "temperature", "range": [325.0, 400.0], "points": 2}}
+    out = rows(sweep(capbem.Scene.from_dict(d)))
+    for r in out:
+        assert r["status"].startswith("failed: the trace broke off before the load turned: trace stopped at a = ")
+        assert "did not reach tol = 1e-10" in r["status"]
+
+
 def count_simplified(monkeypatch):
     from capbem.equilibrium import ladder
 

@@ -163,7 +163,10 @@ def _pulloff(point, problem):
     if curve.pulloff_at_vanishing_contact:
         return sol, "flag: pull-off at vanishing contact (the smallest traced a; the a -> 0 limit)"
     if sol.a >= curve.solutions[-1].a:
-        return sol, "failed: the load still falls at the end of the traced range"
+        # a trace that broke off names its cause; only a complete one ran out of range
+        why = f"the trace broke off before the load turned: {curve.message}" if not curve.complete else \
+            "the load still falls at the end of the traced range"
+        return sol, f"failed: {why}"
     return sol, ""
 
 
