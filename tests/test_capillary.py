@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from capbem.series import equilibria as analytic
-from capbem.equilibrium.continuation import trace
+from capbem.equilibrium.continuation import find_pulloff, trace
 from capbem.equilibrium.loadroots import equilibria_at_load
 from capbem.errors import NoEquilibrium
 from capbem.model.problem import Effects, Numerics, Problem
@@ -445,3 +445,27 @@ def test_a_kelvin_gap_far_below_the_contact_height_solves_without_the_outer_defo
     delta = math.sqrt(1.0 + h_k / sol.a ** 2) - 1.0
     assert abs((sol.b / sol.a - 1.0) / delta - 1.0) < 1e-6
     assert abs(sol.q / problem.value - 1.0) < 1e-6
+
+
+def test_a_load_on_a_sphere_finds_its_contact_past_a_quarter_of_the_radius():
+    # reference: Segedin (1957), the exact rigid sphere R on a half-space (E* = 1/pi, tests/test_dry.py):
+    # at a = 0.6 R the dry load is Q; a meniscus with K = 1e-6 at P0 = 1e-3 adds F_a ~ 1e-4 (0.4 % of Q),
+    # so the root lies just above a = 0.3. Before, the bracketing curve stopped at its first range (0.223)
+    # because one more extension by 4x would have passed the sphere's end, and the load was "no equilibrium"
+    R, a = 0.5, 0.3
+    ln = math.log((R + a) / (R - a))
+    Q = ((a * a + R * R) / 2 * ln - a * R) / math.pi
+    (sol,) = equilibria_at_load(Problem(SphereProfile(R), "Q", Q, K=1e-6, P0=1e-3, numerics=Numerics(tol=1e-8)))
+    assert sol.stable and sol.q == pytest.approx(Q, rel=1e-8)
+    assert a < sol.a < a * 1.003 and 0 < sol.fa < 4e-3 * Q
+
+
+def test_a_sphere_pulloff_past_a_quarter_of_the_radius_is_a_turning_point():
+    # reference: JKR's pull-off force -(3/2) pi w R, w = 2 K (the Maugis-Dugdale limit of a large P0, here
+    # P0 = 5, on a paraboloid; the sphere and the finite P0 lower it a little: 0.927 of it). Before, the trace
+    # stopped at its first range (a = 0.141) because one more extension by 4x would have passed the sphere's
+    # end, and its last point was reported as the pull-off: 0.746 of JKR
+    curve = find_pulloff(Problem(SphereProfile(0.5), "alpha", 1.0, K=2e-3, P0=5.0, numerics=Numerics(tol=1e-8)))
+    pull = curve.pulloff
+    assert curve.complete and pull.a < curve.solutions[-1].a
+    assert 0.9 < pull.q / (-1.5 * math.pi * 2e-3) < 1.0

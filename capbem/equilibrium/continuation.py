@@ -24,6 +24,10 @@ __all__ = ["Trace", "trace", "solve_at_radius", "find_pulloff", "bracketing_curv
            "default_range", "located_extremum"]
 
 _STRIDE = 2  # a load control's bracketing curve traces every other point of its grid first
+# How far toward a bounded profile's end (a sphere's R, a table's last r) a curve is extended: the last
+# stretch is traced too (an extension by 4x that would pass the end stopped short of it, leaving a sphere's
+# curve at R/4 to R/2), and a meniscus that reaches the end there ends the curve as no equilibrium
+_REACH = 0.95
 
 
 @dataclass(frozen=True)
@@ -136,9 +140,10 @@ def trace(problem, lo=None, hi=None, points=60, stability=True, grid=None, refin
         sols.append(sol)
         prev = sol
         if i == len(alphas) and auto and len(sols) > 1 and sols[-1].q <= min(s.q for s in sols[:-1]) \
-                and extensions < 8 and 4.0 * a < problem.profile.r_max:
+                and extensions < 8 and a < _REACH * problem.profile.r_max:
             # the load still falls at the end of the range: go on to the turning point
-            alphas += _strided(list(np.geomspace(a, 4.0 * a, max(6, points // 4) + 1)), stride)[1:]
+            top = min(4.0 * a, _REACH * problem.profile.r_max)
+            alphas += _strided(list(np.geomspace(a, top, max(6, points // 4) + 1)), stride)[1:]
             extensions += 1
     pull, vanishing = _pulloff_from(problem, sols, refine)
     return Trace(tuple(sols), pull, True, "", vanishing, pulloff_refined=refine)
@@ -304,8 +309,8 @@ def _bracketing(coarse, Q, points, stride):
     curve = trace(coarse, lo, None, points, stability=False, refine=False, stride=stride)
     hi = curve.solutions[-1].a if curve.solutions else lo
     while (curve.complete and curve.solutions and curve.solutions[-1].q < Q and hi < 1e8 * lo
-           and hi * 4.0 < coarse.profile.r_max):
-        lo2, hi = hi, hi * 4.0
+           and hi < _REACH * coarse.profile.r_max):
+        lo2, hi = hi, min(hi * 4.0, _REACH * coarse.profile.r_max)
         more = trace(coarse, lo2, hi, max(8, points // 4), stability=False, refine=False, stride=stride)
         curve = Trace(curve.solutions + more.solutions[1:], curve.pulloff, more.complete, more.message,
                       curve.pulloff_at_vanishing_contact, more.error, curve.pulloff_refined)
