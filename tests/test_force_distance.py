@@ -441,10 +441,14 @@ def test_hard_theta_near_90_degrees():
 
 
 def test_hard_spring_stiffer_than_any_slope_has_no_fold_jumps():
-    # reference: approach control (k = 1e6 >> |dq/dc|) on this curve has no fold (test above); only the
-    # liquid's appearance and disappearance remain
+    # reference: approach control (k = 1e6 >> |dq/dc|) on this curve has no fold in contact (test above); only
+    # the liquid's appearance and disappearance remain. Its one fold is the lifted bridge's end, at
+    # D_max = h_K + 4 P0^2 (closed form, as in test_hard_theta_near_90_degrees), where the retract snaps off;
+    # before session 11 the traced bridge stopped at 0.04 b_touch = 1.8e-3, short of that fold's b = 2 P0
     fd = pa.approach_retract(prob(K=K0, P0=P00), -1e-2, 1e-3, stiffness=1e6, formation="kelvin", samples=30)
-    assert fd.curve.folds == ()
+    (fold,) = fd.curve.folds
+    hK = ref.kelvin_gap(K0, 1.0, P00)
+    assert fold.branch == "bridge" and rel(fd.curve.position(fold), -(hK + 4 * P00**2)) < 1e-8
     assert all(j.kind in ("condensation", "snap-off") and j.start is None or j.start.branch == "bridge"
                for j in fd.jumps)
     assert not any(j.kind == "fold" for j in fd.jumps)
@@ -703,3 +707,34 @@ def test_simplified_contact_branch_starts_at_the_touchdown(liquid):
     assert np.all(d[-1] < 2e-6)  # measured 1.1e-6 (V) / 1.4e-7 (P0) in c, 1e-8 in q
     fd = pa.approach_retract(p, -3e-3, 0.01, 1.0, "bridge" if "V" in liquid else "kelvin", 20)
     assert not [j for j in fd.jumps if j.kind == "fold" and abs(j.start.s) < 1e-3 * td.b]
+
+
+def test_kelvin_bridge_with_a_weak_lift_condenses_at_the_kelvin_gap():
+    # P0 = 1e-5, h_K = 0.2: the lifted bridge at the Kelvin gap has b = 4 P0 = 4e-5 (capbem.reference.elastic_bridge
+    # at D = h_K, closed form for n = 1), below the 0.04 b_touch = 0.018 where the traced bridge stopped, so no
+    # state lay at -h_K: "no stable state for the liquid to form into" (11 of 37 Kelvin draws of the hunt)
+    P0 = 1e-5
+    fd = pa.approach_retract(prob(K=K0, P0=P0), -0.3, 1e-3, formation="kelvin", samples=30)
+    (j,) = [j for j in fd.jumps if j.direction == "approach"]
+    h_k = ref.kelvin_gap(K0, 1.0, P0)
+    b, p0, q = ref.elastic_bridge(h_k, K=K0, P0=P0)
+    assert j.kind == "condensation" and rel(j.position, -h_k) < 1e-14
+    assert j.end.branch == "bridge" and rel(j.end.b, b) < 1e-8 and rel(j.end.q, q) < 1e-8
+
+
+def test_kelvin_bridge_with_the_azimuthal_term_condenses_at_its_fold():
+    # With the azimuthal term h(b) = 2 K / (P0 + K/b) < h_K: no bridge reaches the Kelvin gap, and every Kelvin
+    # curve with azimuthal_curvature = true was a NoEquilibrium. The liquid condenses where the bridges begin, at
+    # the least approach of the bridge. reference: c(b) = b^2 - 4 P0 b - 2 K / (P0 + K/b) (f = r^2, U(b) = 4 b,
+    # capbem.reference.bridge's model with the azimuthal term) minimised by scipy
+    from scipy.optimize import minimize_scalar
+
+    K, P0 = 1e-4, 1e-3
+    c_of = lambda b: b * b - 4 * P0 * b - 2 * K / (P0 + K / b)
+    best = minimize_scalar(c_of, bounds=(1e-4, 0.5), method="bounded", options=dict(xatol=1e-12))
+    p = prob(K=K, P0=P0, effects=Effects(azimuthal_curvature=True))
+    fd = pa.approach_retract(p, -0.3, 0.02, formation="kelvin", samples=30)
+    (j,) = [j for j in fd.jumps if j.direction == "approach"]
+    assert j.kind == "condensation" and j.end.branch == "bridge"
+    assert rel(j.position, c_of(best.x)) < 1e-12 and rel(j.end.b, best.x) < 1e-5
+    assert any(r.direction == "retract" and r.branch == "bridge" for r in fd.rows)

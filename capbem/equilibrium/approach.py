@@ -144,8 +144,10 @@ def _bridge_points(problem, touch, samples=400):
     """Bridge points from the rupture (fixed V) or a vanishing meniscus (fixed P0) to the touch-down."""
     d_rup = rupture_distance(problem)
     b_t = touch.b
-    # dense near the touch-down, where c and q change fastest with b
+    # dense near the touch-down, where c and q change fastest with b, and on to b -> 0 (to 1e-12 b_t), where a
+    # fixed-P0 bridge starts at the Kelvin gap: the first grid alone stopped at 0.04 b_t, short of it by f(b)
     grid = b_t * (1.0 - np.geomspace(1e-7, 1.0, samples)[:-1])
+    grid = np.concatenate([grid, np.geomspace(grid[-1], 1e-12 * b_t, 80)[1:]])
     pts = []
     for b in grid:
         try:
@@ -244,8 +246,8 @@ def _refined_extremum(curve, left, mid, right, sign, of_point, of_values):
     def value(s):
         return sign * of_point(curve.point_at(s, seed))
 
-    # the minimiser only brackets the extremum for the fit, whose stencil spans +-4 FIT_STEP |s|
-    s, _ = minimise(value, left.s, right.s, xatol=FIT_STEP * max(abs(right.s), abs(left.s)))
+    # the minimiser only brackets the extremum for the fit, whose stencil spans +-4 FIT_STEP of the radius
+    s, _ = minimise(value, left.s, right.s, xatol=FIT_STEP * max(_radius(left), _radius(right)))
     return _fitted_extremum(curve, curve.point_at(s, seed), seed, of_point, of_values)
 
 
@@ -259,10 +261,15 @@ def _fitted_extremum(curve, pt, seed, of_point, of_values):
     """
     sol = pt.solution
     if pt.branch == "bridge" or not isinstance(sol, Solution) or curve.contact_at is not None:
-        s, _, _ = fitted_extremum(lambda x: (of_point(curve.point_at(x, seed)), None), pt.s, FIT_STEP * abs(pt.s))
+        s, _, _ = fitted_extremum(lambda x: (of_point(curve.point_at(x, seed)), None), pt.s, FIT_STEP * _radius(pt))
         return curve.point_at(s, seed)
     near = dict(jacobian=sol.state.jacobian, mesh=sol.mesh)
     return _point_of(located_extremum(curve.problem, of_values, pt.s, False, sol.start(), near, sol.degree))
+
+
+def _radius(pt):
+    """The scale of s at a point: its meniscus radius on the bridge (|s| = b_t - b is not, as b -> 0), a in contact."""
+    return pt.b if pt.branch == "bridge" else abs(pt.s)
 
 
 def _position(c, q, stiffness):

@@ -196,14 +196,32 @@ def _travel(curve, problem, z_lo, z_hi, formation):
         if not z_lo < z_free < z_hi:
             raise NoEquilibrium(f"the approach range [{z_lo:.6g}, {z_hi:.6g}] never reaches the position "
                                 f"{z_free:.6g} where the liquid forms")
-        rows += [PathRow(z_lo, None, "approach", True), PathRow(z_free, None, "approach", True)]
         start = _landing(curve, z_free, after=0.0 if formation == "contact" else -np.inf)
+        if start is None and formation == "kelvin":
+            z_free, start = _first_bridge(curve, pieces, z_free, z_hi)
         if start is None:
             raise NoEquilibrium(f"no stable state for the liquid to form into at {z_free:.6g}")
+        rows += [PathRow(z_lo, None, "approach", True), PathRow(z_free, None, "approach", True)]
         jumps.append(Jump("approach", z_free, None, start, formation if formation == "contact" else "condensation"))
     up, j_up = _sweep(curve, pieces, start, z_hi, "approach")
     down, j_down = _sweep(curve, pieces, up[-1].point, z_lo, "retract")
     return rows + up + down, jumps + j_up + j_down
+
+
+def _first_bridge(curve, pieces, z_kelvin, z_hi):
+    """(position, state) where the liquid condenses when no stable state exists at the Kelvin gap: the start of
+    the first stable bridge piece above it, (z_kelvin, None) if there is none below z_hi.
+
+    With the azimuthal term a bridge's gap h(b) = 2 K cos(theta) / (P0 + K/b) stays below h_K, so the bridges
+    begin at a fold above -h_K (where they first exist as the gap closes); and a bridge whose lift is weak
+    starts above -h_K by f(b) at its least traced radius. Both were a NoEquilibrium for every such curve.
+    """
+    for nodes in pieces:
+        first = nodes[0]
+        z = curve.position(first)
+        if first.branch == "bridge" and z_kelvin < z < z_hi:
+            return z, first
+    return z_kelvin, None
 
 
 def _pulloff(rows):
