@@ -16,7 +16,7 @@ from capbem.apps.cli import main
 from capbem.equilibrium import approach as ap
 from capbem.equilibrium import bridge as br
 from capbem.equilibrium import path as pa
-from capbem.equilibrium.continuation import solve_at_radius
+from capbem.equilibrium.continuation import find_pulloff, solve_at_radius
 from capbem.equilibrium.loadroots import equilibria_at_load
 from capbem.errors import NoEquilibrium
 from capbem.model.problem import Effects, Numerics, Problem
@@ -738,3 +738,13 @@ def test_kelvin_bridge_with_the_azimuthal_term_condenses_at_its_fold():
     assert j.kind == "condensation" and j.end.branch == "bridge"
     assert rel(j.position, c_of(best.x)) < 1e-12 and rel(j.end.b, best.x) < 1e-5
     assert any(r.direction == "retract" and r.branch == "bridge" for r in fd.rows)
+
+
+def test_the_pulloff_next_to_the_end_of_the_range_is_located():
+    # A retract that ends in contact just past the least load: the least row was the last, and the minimum lay
+    # between it and the row before; the pull-off was 2.0e-7 of q off (estimate 2e-13). reference: the load
+    # curve's pull-off (continuation.find_pulloff, traced in log a and located on its own); now 1.6e-15 off
+    p = prob(K=K0, V=V0, tol=1e-8)
+    ref_pull = find_pulloff(p.replace(control="alpha", value=0.01)).pulloff
+    pull = pa.approach_retract(p, ref_pull.c - 1e-3 * abs(ref_pull.c), 0.01, None, "bridge", 8).pulloff
+    assert abs(pull.q - ref_pull.q) <= pull.point.errors["q"] + ref_pull.error_estimate["q"] * abs(ref_pull.q)

@@ -231,20 +231,23 @@ def _pulloff(rows):
 
 
 def _located_pulloff(curve, rows):
-    """The least load of the retract where it lies inside a smooth stretch of one branch, else None.
+    """The least load of the retract where it lies between rows on a smooth stretch of one branch, else None.
 
-    Not at a fold, a jump, the touch-down or an end of the range, the least sampled row errs by the spacing
-    squared, beyond its estimate; the minimum of q between its neighbours is located
-    (:func:`approach.load_minimum`), so that the pull-off does not depend on the number of points.
+    Not at a fold or a jump, the least sampled row errs by the spacing squared, beyond its estimate; the
+    minimum of q between its neighbours (or, at an end of the range, between it and its one neighbour) is
+    located (:func:`approach.load_minimum`), so that the pull-off does not depend on the number of points.
     """
     back = [r for r in rows if r.direction == "retract" and r.point is not None]
-    i = min(range(len(back)), key=lambda k: back[k].q) if back else 0
-    if not 0 < i < len(back) - 1:
+    if len(back) < 2:
         return None
-    left, mid, right = sorted((back[i - 1].point, back[i].point, back[i + 1].point), key=lambda p: p.s)
+    i = min(range(len(back)), key=lambda k: back[k].q)
+    near = back[max(i - 1, 0):i + 2]
+    mid = back[i].point
+    left, right = min((r.point for r in near), key=lambda p: p.s), max((r.point for r in near), key=lambda p: p.s)
+    # one branch; the touch-down (s = 0) may end the bracket, where both branches meet
+    same_branch = left.s >= 0 or right.s <= 0
     folds = {id(f) for f in curve.folds} | {id(curve.touch)}
-    same_branch = left.branch == mid.branch == right.branch and (left.s > 0 or right.s < 0)
-    if id(mid) in folds or not same_branch or len({back[k].position for k in (i - 1, i, i + 1)}) < 3:
+    if id(mid) in folds or not same_branch or len({r.position for r in near}) < len(near):
         return None
     try:
         pt = load_minimum(curve, left, mid, right)
