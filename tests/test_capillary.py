@@ -469,3 +469,17 @@ def test_a_sphere_pulloff_past_a_quarter_of_the_radius_is_a_turning_point():
     pull = curve.pulloff
     assert curve.complete and pull.a < curve.solutions[-1].a
     assert 0.9 < pull.q / (-1.5 * math.pi * 2e-3) < 1.0
+
+
+def test_a_pulloff_at_vanishing_contact_is_the_limit_of_the_rigid_sphere():
+    # reference: the rigid sphere, -4 pi R K cos(theta) (Israelachvili, eq. 17.22; R = 1/2 for f = r**2), which
+    # a stiff tip (the hunt's 1 um tip on E = 540 GPa, hexadecane at 99.5 % RH) meets to 1e-7 as a -> 0.
+    # Before, the pull-off was the load at the smallest traced radius (1e-3 b0), whose contact still
+    # carried its Hertz load: 0.58 % above the limit, with an estimate of 2e-13
+    K, P0, cos = 6.718681523263164e-09, 2.410656630628116e-08, 0.5
+    curve = find_pulloff(Problem(PowerProfile(1), "alpha", 1.0, K=K, P0=P0, cos_theta=cos,
+                                 numerics=Numerics(tol=1e-10)))
+    pull, rigid = curve.pulloff, -4 * math.pi * 0.5 * K * cos
+    assert curve.pulloff_at_vanishing_contact and pull.a < 1e-3 * curve.solutions[0].a
+    assert pull.q == pytest.approx(rigid, rel=1e-6)
+    assert abs(pull.q - rigid) > 1e-9 * abs(rigid)  # elastic: not the rigid value itself

@@ -161,7 +161,7 @@ def _pulloff(point, problem):
     curve = find_pulloff(problem)
     sol = curve.pulloff
     if curve.pulloff_at_vanishing_contact:
-        return sol, "flag: pull-off at vanishing contact (the smallest traced a; the a -> 0 limit)"
+        return sol, "flag: pull-off at vanishing contact (the a -> 0 limit)"
     if sol.a >= curve.solutions[-1].a:
         # a trace that broke off names its cause; only a complete one ran out of range
         why = f"the trace broke off before the load turned: {curve.message}" if not curve.complete else \

@@ -18,7 +18,7 @@ from capbem.calculus.roots import minimise
 from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium, PushingMeniscus
 from capbem.equilibrium.ladder import QUANTITIES, initial_state, level_estimates, solve_at
 from capbem.equilibrium.rootsolve import located_estimates
-from capbem.model.meniscus import pushing_onset
+from capbem.model.meniscus import pushing_onset, start as meniscus_start
 
 __all__ = ["Trace", "trace", "solve_at_radius", "find_pulloff", "bracketing_curve", "refine_pulloff",
            "default_range", "located_extremum"]
@@ -28,6 +28,8 @@ _STRIDE = 2  # a load control's bracketing curve traces every other point of its
 # stretch is traced too (an extension by 4x that would pass the end stopped short of it, leaving a sphere's
 # curve at R/4 to R/2), and a meniscus that reaches the end there ends the curve as no equilibrium
 _REACH = 0.95
+# A pull-off at vanishing contact is the a -> 0 limit: a is divided by this until q settles (at most _SHRINKS times)
+_SHRINK, _SHRINKS = 4.0, 12
 
 
 @dataclass(frozen=True)
@@ -112,6 +114,7 @@ def trace(problem, lo=None, hi=None, points=60, stability=True, grid=None, refin
     every stride-th point of the grid and of its extensions (and their last).
     """
     auto = grid is None and hi is None
+    lo_default = grid is None and lo is None  # a range of the caller's own says where the pull-off is sought
     if grid is not None:
         lo, hi = float(np.min(grid)), float(np.max(grid))
     elif lo is None or hi is None:
@@ -146,7 +149,34 @@ def trace(problem, lo=None, hi=None, points=60, stability=True, grid=None, refin
             alphas += _strided(list(np.geomspace(a, top, max(6, points // 4) + 1)), stride)[1:]
             extensions += 1
     pull, vanishing = _pulloff_from(problem, sols, refine)
+    if vanishing and lo_default and refine:
+        pull = _vanishing_limit(problem, pull)
     return Trace(tuple(sols), pull, True, "", vanishing, pulloff_refined=refine)
+
+
+def _vanishing_limit(problem, sol):
+    """The pull-off at vanishing contact, the a -> 0 limit of q: solves at a / 4, a / 16, ... until q settles.
+
+    The smallest traced radius (1e-3 b0) still carries the contact's own load, which falls as a**(2n+1)
+    (Hertz: (4/3) E* a**3 / R): 0.6 % of the pull-off of a stiff 1 um tip in a 1 um meniscus, far above tol.
+    The last change of q, twice, is added to its estimate; a solve that fails, or a load that rises again,
+    ends the walk at the lowest load found.
+    """
+    iq, stable = QUANTITIES.index("q"), sol.stable
+    tol, change = problem.numerics.tol, math.inf
+    for _ in range(_SHRINKS):
+        try:
+            nxt = solve_at_radius(problem, sol.a / _SHRINK, meniscus_start(sol.a / _SHRINK, sol.b, sol.p0))
+        except CapbemError:
+            break
+        if nxt.q > sol.q:
+            break
+        change, sol = sol.q - nxt.q, nxt
+        if change <= tol * sol.error_scales()[iq]:
+            break
+    est = dict(sol.error_estimate)
+    est["q"] = max(est["q"], 2.0 * change / sol.error_scales()[iq]) if math.isfinite(change) else est["q"]
+    return dataclasses.replace(sol, stable=stable, error_estimate=est)
 
 
 def _strided(alphas, stride):
