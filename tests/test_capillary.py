@@ -483,3 +483,18 @@ def test_a_pulloff_at_vanishing_contact_is_the_limit_of_the_rigid_sphere():
     assert curve.pulloff_at_vanishing_contact and pull.a < 1e-3 * curve.solutions[0].a
     assert pull.q == pytest.approx(rigid, rel=1e-6)
     assert abs(pull.q - rigid) > 1e-9 * abs(rigid)  # elastic: not the rigid value itself
+
+
+def test_a_linear_contact_radius_grid_on_a_small_sphere_traces_past_its_first_step():
+    # the hunt's 7 nm sphere (glycerol, 60 deg, 7.6 % RH) on a linear grid from a/8 to 4a of its pull-off: the
+    # first step multiplies a by 2.35, and a start that kept b/a - 1 = 58 put b at 0.51, past the sphere's
+    # end (0.5): the trace stopped at its second point as no equilibrium, and its first point was reported as
+    # the pull-off (1.1 % short). Reference: the same pull-off on find_pulloff's geometric grid
+    prob = Problem(SphereProfile(0.5), "alpha", 1.0, K=0.00039976846860414713, P0=0.0075091524834671455,
+                   cos_theta=0.5, numerics=Numerics(tol=1e-10))
+    pull = find_pulloff(prob).pulloff
+    a = 0.029419985733716642
+    curve = trace(prob, grid=np.linspace(a / 8, 4 * a, 24))
+    assert curve.complete and len(curve.solutions) == 24
+    assert curve.pulloff.q == pytest.approx(pull.q, rel=1e-9)
+    assert curve.pulloff.a == pytest.approx(pull.a, rel=1e-6)

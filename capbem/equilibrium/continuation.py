@@ -75,7 +75,7 @@ def predicted_start(sols, a):
     solution alone; from one solution, its own start.
     """
     if len(sols) < 2 or not sols[-1].problem.effects.meniscus:
-        return sols[-1].start() if sols else None
+        return _kept_start(sols[-1], a) if sols else None
     s0, s1 = sols[-2], sols[-1]
     x0, x1 = s0.start(), s1.start()
     if not (s0.a > 0 and s1.a > s0.a and min(x0[1:] + x1[1:]) > 0):
@@ -83,6 +83,15 @@ def predicted_start(sols, a):
     t = math.log(a / s1.a) / math.log(s1.a / s0.a)
     delta, p0 = (math.exp(math.log(v1) + t * (math.log(v1) - math.log(v0))) for v0, v1 in zip(x0[1:], x1[1:]))
     return a, delta, p0
+
+
+def _kept_start(sol, a):
+    """The start at a from one solution: its meniscus radius b and p0 kept, not its b/a - 1, which a step
+    in a would scale with a (a linear grid's first step from a small contact, x2.3, put b past a small
+    sphere's end, and the trace stopped there as no equilibrium)."""
+    if sol.problem.effects.meniscus and sol.b > a:
+        return meniscus_start(a, sol.b, sol.p0)
+    return sol.start()
 
 
 def default_range(problem):
