@@ -748,3 +748,21 @@ def test_the_pulloff_next_to_the_end_of_the_range_is_located():
     ref_pull = find_pulloff(p.replace(control="alpha", value=0.01)).pulloff
     pull = pa.approach_retract(p, ref_pull.c - 1e-3 * abs(ref_pull.c), 0.01, None, "bridge", 8).pulloff
     assert abs(pull.q - ref_pull.q) <= pull.point.errors["q"] + ref_pull.error_estimate["q"] * abs(ref_pull.q)
+
+
+def test_kelvin_with_no_stable_bridge_condenses_at_the_contact_fold():
+    # theta = 88.5 deg with the azimuthal term: every bridge is unstable (Z falls along it through the touch-down
+    # to a fold in contact), so the first stable state on approach is that fold, and the liquid condenses into it
+    # (it was "no stable state for the liquid to form into at -h_K"). reference: the least approach of the
+    # contact branch, scipy's bounded minimiser on solve_at_radius (another path: no fold fit); c is flat there,
+    # so the two agree to rounding in c (measured 2e-16) and to 1e-9 in a
+    from scipy.optimize import minimize_scalar
+
+    p = prob(K=0.02, P0=0.02, cos_theta=math.cos(math.radians(88.5)), tol=1e-8,
+             effects=Effects(azimuthal_curvature=True))
+    fd = pa.approach_retract(p, -0.2, 0.01, None, "kelvin", 30)
+    (j,) = [j for j in fd.jumps if j.direction == "approach"]
+    best = minimize_scalar(lambda a: solve_at_radius(p, a).c, bounds=(1e-3, 0.2), method="bounded",
+                           options=dict(xatol=1e-10))
+    assert j.kind == "condensation" and j.end.branch == "contact"
+    assert rel(j.position, best.fun) < 1e-12 and rel(j.end.a, best.x) < 1e-7

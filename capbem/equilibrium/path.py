@@ -198,7 +198,7 @@ def _travel(curve, problem, z_lo, z_hi, formation):
                                 f"{z_free:.6g} where the liquid forms")
         start = _landing(curve, z_free, after=0.0 if formation == "contact" else -np.inf)
         if start is None and formation == "kelvin":
-            z_free, start = _first_bridge(curve, pieces, z_free, z_hi)
+            z_free, start = _first_stable(curve, pieces, z_free, z_hi)
         if start is None:
             raise NoEquilibrium(f"no stable state for the liquid to form into at {z_free:.6g}")
         rows += [PathRow(z_lo, None, "approach", True), PathRow(z_free, None, "approach", True)]
@@ -208,19 +208,18 @@ def _travel(curve, problem, z_lo, z_hi, formation):
     return rows + up + down, jumps + j_up + j_down
 
 
-def _first_bridge(curve, pieces, z_kelvin, z_hi):
+def _first_stable(curve, pieces, z_kelvin, z_hi):
     """(position, state) where the liquid condenses when no stable state exists at the Kelvin gap: the start of
-    the first stable bridge piece above it, (z_kelvin, None) if there is none below z_hi.
+    the first stable piece above it, (z_kelvin, None) if there is none below z_hi.
 
-    With the azimuthal term a bridge's gap h(b) = 2 K cos(theta) / (P0 + K/b) stays below h_K, so the bridges
-    begin at a fold above -h_K (where they first exist as the gap closes); and a bridge whose lift is weak
-    starts above -h_K by f(b) at its least traced radius. Both were a NoEquilibrium for every such curve.
+    With the azimuthal term a bridge's gap h(b) = 2 K cos(theta) / (P0 + K/b) stays below h_K, so the states
+    begin at a fold above -h_K (of the bridge, or where no bridge is stable, of the contact branch); and a
+    bridge whose lift is weak starts above -h_K by f(b) at its least traced radius. Both were a NoEquilibrium.
     """
     for nodes in pieces:
-        first = nodes[0]
-        z = curve.position(first)
-        if first.branch == "bridge" and z_kelvin < z < z_hi:
-            return z, first
+        z = curve.position(nodes[0])
+        if z_kelvin < z < z_hi:
+            return z, nodes[0]
     return z_kelvin, None
 
 
