@@ -766,3 +766,18 @@ def test_kelvin_with_no_stable_bridge_condenses_at_the_contact_fold():
                            options=dict(xatol=1e-10))
     assert j.kind == "condensation" and j.end.branch == "contact"
     assert rel(j.position, best.fun) < 1e-12 and rel(j.end.a, best.x) < 1e-7
+
+
+def test_a_corner_of_z_at_the_touchdown_is_its_fold():
+    # Z(s) has a corner at the touch-down (linear in b on the bridge, a^2 in contact). Here the bridge falls to
+    # it and the contact rises from it: the fold is the touch-down itself, where the fit across the corner found
+    # no extremum (ConvergenceError, 2 of 160 hunt draws). reference: the touch-down of the simplified bridge
+    # with the azimuthal term, closed form: (P0 + K/b) f(b) = 2 K cos(theta) with f = b^2 (h(0) = 0),
+    # c = -2 pi P0 b (the whole lift)
+    K, P0, ct = 1e-6, 0.03, math.cos(math.radians(75))
+    p = prob(K=K, P0=P0, cos_theta=ct, tol=1e-8, effects=Effects(outer_deformation=False, azimuthal_curvature=True))
+    b = (-K + math.sqrt(K * K + 8 * P0 * K * ct)) / (2 * P0)
+    fd = pa.approach_retract(p, -1e-4, 1e-3, None, "kelvin", 30)
+    (fold,) = fd.curve.folds
+    assert fold.s == 0.0 and rel(fold.b, b) < 1e-12 and rel(fd.curve.position(fold), -2 * math.pi * P0 * b) < 1e-12
+    assert len([n for n in fd.curve.nodes() if n.s == 0.0]) == 1

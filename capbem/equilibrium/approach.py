@@ -116,8 +116,10 @@ class ApproachCurve:
         return pt.position(self.stiffness)
 
     def nodes(self):
-        """Points and folds together, ascending in s: the ends of the monotone pieces of Z."""
-        return sorted(self.points + self.folds, key=lambda p: p.s)
+        """Points and folds together, ascending in s: the ends of the monotone pieces of Z (a point that is
+        also a fold, the touch-down at a corner of Z, once)."""
+        folds = {id(f) for f in self.folds}
+        return sorted([p for p in self.points if id(p) not in folds] + list(self.folds), key=lambda p: p.s)
 
     def point_at(self, s, seed=None):
         """A fresh solve at the curve parameter s."""
@@ -283,8 +285,29 @@ def _folds(curve, pts):
     folds = []
     for i in range(1, len(pts) - 1):
         if (z[i] - z[i - 1]) * (z[i + 1] - z[i]) < 0:
-            folds.append(_fold(curve, pts[i - 1], pts[i], pts[i + 1], maximum=z[i] > z[i - 1]))
+            at_touch = pts[i].s == 0.0
+            fold = (_touch_fold if at_touch else _fold)(curve, pts[i - 1], pts[i], pts[i + 1], maximum=z[i] > z[i - 1])
+            folds.append(fold)
     return tuple(folds)
+
+
+def _touch_fold(curve, left, touch, right, maximum):
+    """The extremum of Z bracketed by the touch-down's neighbours: on the bridge, in contact, or the touch-down.
+
+    Z(s) has a corner at s = 0: on the bridge it moves linearly in b, in contact as a**2 (the rise f(a) of the
+    contact disk). Where both sides move away from the touch-down's Z in the extremum's direction the
+    touch-down itself is the extremum; a fit across the corner found none ("no extremum within 4 steps").
+    """
+    sign = -1.0 if maximum else 1.0
+    value = lambda pt: sign * curve.position(pt)
+    v_t = value(touch)
+    inner_bridge = curve.point_at(-1e-3 * abs(left.s))
+    inner_contact = curve.point_at(1e-3 * right.s, right.solution if right.branch == "contact" else None)
+    if value(inner_bridge) < v_t:
+        return _fold(curve, left, inner_bridge, touch, maximum)
+    if value(inner_contact) < v_t:
+        return _fold(curve, touch, inner_contact, right, maximum)
+    return touch
 
 
 def trace_approach(problem, z_hi, stiffness=None, samples=60, contact_at=None):
