@@ -498,3 +498,16 @@ def test_a_linear_contact_radius_grid_on_a_small_sphere_traces_past_its_first_st
     assert curve.complete and len(curve.solutions) == 24
     assert curve.pulloff.q == pytest.approx(pull.q, rel=1e-9)
     assert curve.pulloff.a == pytest.approx(pull.a, rel=1e-6)
+
+
+def test_a_load_below_the_first_traced_contact_of_a_wide_kelvin_meniscus_is_found():
+    # a 20 nm tip in water at 99.99999 % RH (h_K = 2.6e5 L): the bracketing curve began at 1e-3 b0 = 0.51 L,
+    # whose contact already carries +1.9e-6 N, and Q = 0 was 'beyond pull-off' with a compressive pull-off.
+    # Reference: DMT (Derjaguin-Muller-Toporov), the Hertz load 8 a**3 / (3 pi) of f = r**2 at E* = 1/pi
+    # balancing the rigid sphere's adhesion 2 pi K: a = (3 pi**2 K / 4)**(1/3)
+    K = 1.675901550757658e-4
+    (sol,) = equilibria_at_load(Problem(PowerProfile(1), "Q", 0.0, K=K, P0=1.2772822172765326e-09,
+                                        numerics=Numerics(tol=1e-8)))
+    assert sol.stable and sol.a == pytest.approx((3 * math.pi ** 2 * K / 4) ** (1 / 3), rel=1e-3)
+    pull = find_pulloff(Problem(PowerProfile(1), "alpha", 1.0, K=K, P0=1.2772822172765326e-09)).pulloff
+    assert pull.q == pytest.approx(-2 * math.pi * K, rel=1e-6)  # the rigid sphere, 4 pi R K with R = 1/2

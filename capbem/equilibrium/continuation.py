@@ -345,7 +345,8 @@ def bracketing_curve(problem, points=24, retrace=True):
 def _bracketing(coarse, Q, points, stride):
     """The bracketing curve of :func:`bracketing_curve` on every stride-th point of its grid."""
     lo = default_range(coarse)[0]
-    curve = trace(coarse, lo, None, points, stability=False, refine=False, stride=stride)
+    curve = _toward_vanishing(coarse, trace(coarse, lo, None, points, stability=False, refine=False,
+                                            stride=stride), Q, stride)
     hi = curve.solutions[-1].a if curve.solutions else lo
     while (curve.complete and curve.solutions and curve.solutions[-1].q < Q and hi < 1e8 * lo
            and hi < _REACH * coarse.profile.r_max):
@@ -353,6 +354,26 @@ def _bracketing(coarse, Q, points, stride):
         more = trace(coarse, lo2, hi, max(8, points // 4), stability=False, refine=False, stride=stride)
         curve = Trace(curve.solutions + more.solutions[1:], curve.pulloff, more.complete, more.message,
                       curve.pulloff_at_vanishing_contact, more.error, curve.pulloff_refined)
+    return curve
+
+
+def _toward_vanishing(coarse, curve, Q, stride):
+    """``curve`` extended below its first radius while its load still falls toward a -> 0 and lies above Q.
+
+    Its first radius, 1e-3 b0, is not small where b0 is large (at 99.9999 % RH on a 20 nm tip b0 = 162 L:
+    the contact there carries +4.4e-8 N), and a load between q there and the a -> 0 limit was 'beyond
+    pull-off'. Each extension spans a factor 64 below, where the contact's load is 64**3 times smaller.
+    """
+    for _ in range(_SHRINKS // 3):
+        sols = curve.solutions
+        if not (curve.complete and curve.pulloff_at_vanishing_contact and len(sols) > 1 and Q < sols[0].q):
+            break
+        less = trace(coarse, sols[0].a / _SHRINK ** 3, sols[0].a, 8, stability=False, refine=False, stride=stride)
+        if not less.complete:
+            break
+        sols = less.solutions[:-1] + sols
+        pull, vanishing = _pulloff_from(coarse, sols, refine=False)
+        curve = dataclasses.replace(curve, solutions=sols, pulloff=pull, pulloff_at_vanishing_contact=vanishing)
     return curve
 
 
