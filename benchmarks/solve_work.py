@@ -11,11 +11,19 @@ of the meniscus equations (``newton.Evaluator._affine``, by degree), the operato
 evaluations of the simplified starts (the rigid volume or Laplace pressure inside
 ``meniscus.simplified_geometry``). These counts, unlike times, do not depend on the machine's speed.
 Prints a Markdown table.
+
+A second table (``--kernels``, about a minute more) gives the share of each work's time spent inside
+the compiled kernels: every numba dispatcher of capbem.bem called from Python, timed around the call
+(dispatch included), over ``--repeat`` runs of the work. The rest is Python around them: the share is
+the most that compiling that Python could save, a ratio that moves less with the machine's speed than
+the times do.
 """
 
+import argparse
 import collections
 import os
 import sys
+import time
 
 sys.path.insert(0, os.path.dirname(__file__))
 
@@ -81,7 +89,61 @@ def _by_degree(counter):
     return ", ".join(f"{d}: {n}" for d, n in sorted(counter.items()))
 
 
+KERNEL_CASES = (("one solve at tol 1e-6, operators fresh", lambda: cases._solve_radius(1e-6, fresh=True)),
+                ("the same, operators cached", lambda: cases._solve_radius(1e-6, fresh=False)),
+                ("the same at tol 1e-3, operators fresh", lambda: cases._solve_radius(1e-3, fresh=True)),
+                ("the same at tol 1e-10, operators fresh", lambda: cases._solve_radius(1e-10, fresh=True))) + CASES[1:]
+
+
+def _dispatchers():
+    """(module, name, dispatcher) of every numba dispatcher that capbem.bem's modules hold."""
+    from numba.core.registry import CPUDispatcher
+
+    from capbem.bem import basis, elliptic, kernels, linalg
+
+    return [(m, name, f) for m in (basis, elliptic, kernels, linalg, operator) for name, f in vars(m).items()
+            if isinstance(f, CPUDispatcher)]
+
+
+def kernel_share(fn, repeat):
+    """(median seconds of fn, median seconds inside compiled kernels) over ``repeat`` runs."""
+    inside = [0.0]
+
+    def timed(f):
+        def call(*args, **kwargs):
+            t = time.perf_counter()
+            try:
+                return f(*args, **kwargs)
+            finally:
+                inside[0] += time.perf_counter() - t
+        return call
+
+    held = _dispatchers()
+    totals, kernels = [], []
+    for m, name, f in held:
+        setattr(m, name, timed(f))
+    try:
+        for _ in range(repeat):
+            inside[0] = 0.0
+            t = time.perf_counter()
+            fn()
+            totals.append(time.perf_counter() - t)
+            kernels.append(inside[0])
+    finally:
+        for m, name, f in held:
+            setattr(m, name, f)
+    order = sorted(range(repeat), key=totals.__getitem__)
+    mid = order[repeat // 2]  # the median run, and its own kernel time
+    return totals[mid], kernels[mid]
+
+
 def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--kernels", action="store_true", help="also the share of the time inside compiled kernels")
+    ap.add_argument("--repeat", type=int, default=101, help="runs of each work for --kernels (the median)")
+    args = ap.parse_args()
+    if args.repeat < 1:
+        ap.error(f"--repeat must be at least 1, got {args.repeat}")
     for _, fn in CASES:
         fn()  # compile and warm the caches the counts do not measure (the quadrature rules)
     print("| work | evaluations (by degree) | operators assembled (by degree) | Newton solves | "
@@ -91,6 +153,15 @@ def main():
         evals, assemblies, solves, rigid = counted(fn)
         print(f"| {name} | {sum(evals.values())} ({_by_degree(evals)}) | {sum(assemblies.values())} "
               f"({_by_degree(assemblies)}) | {solves} | {rigid} |")
+    if not args.kernels:
+        return
+    print()
+    print(f"| work | time (median of {args.repeat}) | inside compiled kernels | share |")
+    print("|---|---|---|---|")
+    for name, fn in KERNEL_CASES:
+        fn()
+        total, inside = kernel_share(fn, args.repeat if "curve" not in name else max(3, args.repeat // 20))
+        print(f"| {name} | {1e3 * total:.3g} ms | {1e3 * inside:.3g} ms | {100 * inside / total:.0f} % |")
 
 
 if __name__ == "__main__":
