@@ -781,3 +781,25 @@ def test_a_corner_of_z_at_the_touchdown_is_its_fold():
     (fold,) = fd.curve.folds
     assert fold.s == 0.0 and rel(fold.b, b) < 1e-12 and rel(fd.curve.position(fold), -2 * math.pi * P0 * b) < 1e-12
     assert len([n for n in fd.curve.nodes() if n.s == 0.0]) == 1
+
+
+def test_no_fold_from_rounding_at_the_far_end_of_a_kelvin_bridge(tmp_path):
+    # A 5-row table tip (hunt draw seed 2 #159): traced on to 1e-12 b_touch (the commit before), the bridge's Z
+    # moved by less than its rounding at b ~ 1e-14, and that wiggle was taken for a fold whose fit failed
+    # (ConvergenceError). Now traced to 1e-9 b_touch, with wiggles within the bridge's errors ignored.
+    # reference: h_K = 2 K cos(theta) / P0 (capbem.reference.kelvin_gap) for the condensation
+    from capbem.api.run import sweep
+    from capbem.scene.scene import Scene
+
+    r = np.linspace(0.0, 4.034656440326889, 5)  # as the draw's file: r^2 + r^4/2
+    f = r**2 + 0.5 * r**4
+    (tmp_path / "tip.csv").write_text("r,f\n" + "".join(f"{float(x)!r},{float(y)!r}\n" for x, y in zip(r, f)))
+    K, P0, angle = 2.987914963048999e-08, 0.0017416826282300327, 37.30442924589861
+    scene = Scene.from_dict({"units": "paper", "punch": {"profile": "table", "file": str(tmp_path / "tip.csv")},
+                             "liquid": {"K": K, "P0": P0, "contact_angle": angle}, "numerics": {"tol": 1e-6},
+                             "sweep": {"C": [-4.001472097803221e-05, 8.972219528680439e-05], "points": 2,
+                                       "formation": "kelvin"}})
+    fd = sweep(scene).curve
+    (j,) = [j for j in fd.jumps if j.direction == "approach"]
+    assert j.kind == "condensation" and rel(j.position, -ref.kelvin_gap(K, math.cos(math.radians(angle)), P0)) < 1e-12
+    assert not [f for f in fd.curve.folds if f.branch == "bridge" and f.b < 1e-3 * fd.curve.touch.b]

@@ -146,10 +146,10 @@ def _bridge_points(problem, touch, samples=400):
     """Bridge points from the rupture (fixed V) or a vanishing meniscus (fixed P0) to the touch-down."""
     d_rup = rupture_distance(problem)
     b_t = touch.b
-    # dense near the touch-down, where c and q change fastest with b, and on to b -> 0 (to 1e-12 b_t), where a
+    # dense near the touch-down, where c and q change fastest with b, and on to b -> 0 (to 1e-9 b_t), where a
     # fixed-P0 bridge starts at the Kelvin gap: the first grid alone stopped at 0.04 b_t, short of it by f(b)
     grid = b_t * (1.0 - np.geomspace(1e-7, 1.0, samples)[:-1])
-    grid = np.concatenate([grid, np.geomspace(grid[-1], 1e-12 * b_t, 80)[1:]])
+    grid = np.concatenate([grid, np.geomspace(grid[-1], 1e-9 * b_t, 60)[1:]])
     pts = []
     for b in grid:
         try:
@@ -284,11 +284,24 @@ def _folds(curve, pts):
     z = np.array([curve.position(p) for p in pts])
     folds = []
     for i in range(1, len(pts) - 1):
-        if (z[i] - z[i - 1]) * (z[i + 1] - z[i]) < 0:
+        if (z[i] - z[i - 1]) * (z[i + 1] - z[i]) < 0 and not _rounding_wiggle(curve, pts[i - 1:i + 2], z[i - 1:i + 2]):
             at_touch = pts[i].s == 0.0
             fold = (_touch_fold if at_touch else _fold)(curve, pts[i - 1], pts[i], pts[i + 1], maximum=z[i] > z[i - 1])
             folds.append(fold)
     return tuple(folds)
+
+
+def _rounding_wiggle(curve, three, z):
+    """Whether an extremum of Z among three bridge points is rounding: a step within their errors.
+
+    The bridge is explicit, its errors its rounding (bridge_errors); toward b -> 0 (to 1e-9 b_t) Z moves by
+    less, and its wiggles are no folds. Contact points are left to the fit, which measures its own noise.
+    """
+    if any(p.branch != "bridge" or p.s == 0.0 for p in three):
+        return False
+    k = curve.stiffness
+    err = [p.errors["c"] + (p.errors["q"] / k if k else 0.0) for p in three]
+    return min(abs(z[1] - z[0]) - err[0] - err[1], abs(z[2] - z[1]) - err[1] - err[2]) <= 0.0
 
 
 def _touch_fold(curve, left, touch, right, maximum):
