@@ -803,3 +803,21 @@ def test_no_fold_from_rounding_at_the_far_end_of_a_kelvin_bridge(tmp_path):
     (j,) = [j for j in fd.jumps if j.direction == "approach"]
     assert j.kind == "condensation" and rel(j.position, -ref.kelvin_gap(K, math.cos(math.radians(angle)), P0)) < 1e-12
     assert not [f for f in fd.curve.folds if f.branch == "bridge" and f.b < 1e-3 * fd.curve.touch.b]
+
+
+@pytest.mark.parametrize("formation, stiffness", [("contact", None), ("kelvin", 1e-3), ("bridge", None)])
+def test_a_jump_is_two_rows_at_the_same_position(formation, stiffness):
+    # docs/force_distance.md: "a jump is two rows at the same position", and the first row is at the start of the
+    # range. The landing state's row carried its own Z, a root of Z at the jump's position to the root's tolerance:
+    # 5e-18 off at a contact formation at c = 0 (a step back on the approach), 8e-8 of the start in the hunt
+    liquid = dict(P0=P00) if formation == "kelvin" else dict(V=V0)
+    lo = -3e-2 if formation != "bridge" else -1e-4
+    fd = pa.approach_retract(prob(K=K0, **liquid), lo, 1e-3, stiffness=stiffness, formation=formation, samples=30)
+    assert fd.rows[0].position == lo and fd.rows[-1].position == lo
+    for j in fd.jumps:
+        if j.end is not None:
+            (row,) = [r for r in fd.rows if r.point is j.end and r.direction == j.direction]
+            assert row.position == j.position
+    for direction, sign in (("approach", 1.0), ("retract", -1.0)):
+        z = np.array([r.position for r in fd.rows if r.direction == direction])
+        assert np.all(sign * np.diff(z) >= 0.0)

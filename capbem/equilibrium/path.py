@@ -120,17 +120,21 @@ def _piece_of(pieces, pt):
     raise NoEquilibrium(f"the state at s = {pt.s:.6g} lies on no stable piece of the curve")
 
 
-def _sweep(curve, pieces, start, z_end, direction):
-    """Rows and jumps from the stable state ``start`` while Z runs to z_end (up or down)."""
+def _sweep(curve, pieces, start, z_start, z_end, direction):
+    """Rows and jumps from the stable state ``start``, entered at the control z_start, while Z runs to z_end.
+
+    A state entered at a control (the range's start, a jump's landing) is a root of Z there: its row carries
+    that control, so that a jump is two rows at exactly the same position.
+    """
     up = direction == "approach"
-    rows, jumps, pt = [], [], start
+    rows, jumps, pt, z_at = [], [], start, z_start
     while pt is not None:
         nodes = pieces[_piece_of(pieces, pt)]
         lo, hi = nodes[0], nodes[-1]
         inner = list(nodes[1:-1])
         path = [p for p in inner if (p.s > pt.s if up else p.s < pt.s)]
         path = path if up else path[::-1]
-        rows.append(PathRow(curve.position(pt), pt, direction, True))
+        rows.append(PathRow(z_at, pt, direction, True))
         end = hi if up else lo
         for p in path + [end]:
             z = curve.position(p)
@@ -149,7 +153,7 @@ def _sweep(curve, pieces, start, z_end, direction):
             rows.append(PathRow(z_fold, None, direction, True))
             rows.append(PathRow(z_end, None, direction, True))
             return rows, jumps
-        pt = nxt
+        pt, z_at = nxt, z_fold
     return rows, jumps
 
 
@@ -203,8 +207,8 @@ def _travel(curve, problem, z_lo, z_hi, formation):
             raise NoEquilibrium(f"no stable state for the liquid to form into at {z_free:.6g}")
         rows += [PathRow(z_lo, None, "approach", True), PathRow(z_free, None, "approach", True)]
         jumps.append(Jump("approach", z_free, None, start, formation if formation == "contact" else "condensation"))
-    up, j_up = _sweep(curve, pieces, start, z_hi, "approach")
-    down, j_down = _sweep(curve, pieces, up[-1].point, z_lo, "retract")
+    up, j_up = _sweep(curve, pieces, start, z_lo if z_free is None else z_free, z_hi, "approach")
+    down, j_down = _sweep(curve, pieces, up[-1].point, up[-1].position, z_lo, "retract")
     return rows + up + down, jumps + j_up + j_down
 
 
