@@ -119,6 +119,27 @@ def test_a_pulloff_row_whose_trace_broke_off_names_the_cause():
         assert "did not reach tol = 1e-10" in r["status"]
 
 
+def test_a_vanishing_pulloff_on_a_trace_that_broke_off_later_is_the_limit_and_says_so(tmp_path):
+    # the hunt's tabulated 4.3 um sphere (41 rows to 0.9 R) on E = 80 GPa at 99.98 % RH: the meniscus (b = 0.98
+    # of the table) reaches the table's end as a grows, so the trace toward larger a breaks off, after its
+    # minimum at its first point. Before, that point's load was the pull-off with status "ok" (0.47 % short
+    # of the limit, estimate 2e-13). Reference: the rigid sphere cap at the Kelvin pressure, p0 pi (2 R h_K -
+    # h_K**2), which the stiff contact meets as a -> 0
+    R = 3.897346567327981e-06 / 0.9
+    r = [0.9 * R * i / 40 for i in range(41)]
+    (tmp_path / "tip.csv").write_text("r,f\n" + "".join(f"{x!r},{R - math.sqrt(R * R - x * x)!r}\n" for x in r))
+    liquid = {"surface_tension": 0.09062234296212276, "contact_angle": 83.9125161300136,
+              "relative_humidity": 0.999795655229506, "temperature": 360.6827144044961, "molar_volume": 7.3e-05}
+    d = {"units": "si", "punch": {"profile": "table", "file": str(tmp_path / "tip.csv")},
+         "solid": {"E": 79926232915.6183, "nu": 0.5}, "liquid": liquid, "numerics": {"tol": 1e-4},
+         "sweep": {"quantity": "temperature", "range": [360.6827144044961, 361.0], "points": 2}}
+    row = rows(sweep(capbem.Scene.from_dict(d)))[0]
+    p0 = 8.314462618 * liquid["temperature"] / liquid["molar_volume"] * math.log(1 / liquid["relative_humidity"])
+    h = 2 * liquid["surface_tension"] * math.cos(math.radians(liquid["contact_angle"])) / p0
+    assert row["status"] == "flag: pull-off at vanishing contact (the a -> 0 limit)"
+    assert row["pulloff"] == pytest.approx(-math.pi * p0 * (2 * R * h - h * h), rel=1e-4)
+
+
 def count_simplified(monkeypatch):
     from capbem.equilibrium import ladder
 

@@ -148,7 +148,7 @@ def trace(problem, lo=None, hi=None, points=60, stability=True, grid=None, refin
                                   jacobian=prev and prev.state.jacobian, polish=False,
                                   first_degree=prev and prev.degree)
         except CapbemError as exc:
-            return _broken(problem, sols, a, exc)
+            return _broken(problem, sols, a, exc, lo_default and refine)
         sols.append(sol)
         prev = sol
         if i == len(alphas) and auto and len(sols) > 1 and sols[-1].q <= min(s.q for s in sols[:-1]) \
@@ -178,10 +178,12 @@ def _vanishing_limit(problem, sol):
             nxt = solve_at_radius(problem, sol.a / _SHRINK, meniscus_start(sol.a / _SHRINK, sol.b, sol.p0))
         except CapbemError:
             break
-        if nxt.q > sol.q:
+        if nxt.q > sol.q:  # settled where the rise lies within the two solves' own errors
+            if nxt.q - sol.q <= (nxt.error_estimate["q"] + sol.error_estimate["q"]) * sol.error_scales()[iq]:
+                change = nxt.q - sol.q
             break
         change, sol = sol.q - nxt.q, nxt
-        if change <= tol * sol.error_scales()[iq]:
+        if 2.0 * change <= tol * sol.error_scales()[iq]:  # the estimate below takes twice the change
             break
     est = dict(sol.error_estimate)
     est["q"] = max(est["q"], 2.0 * change / sol.error_scales()[iq]) if math.isfinite(change) else est["q"]
@@ -193,17 +195,20 @@ def _strided(alphas, stride):
     return alphas[::stride] + alphas[-1:] if (len(alphas) - 1) % stride else alphas[::stride]
 
 
-def _broken(problem, sols, a, exc):
-    """The part of a trace done before a point failed, with its best pull-off estimate."""
+def _broken(problem, sols, a, exc, limit=False):
+    """The part of a trace done before a point failed, with its best pull-off estimate: at vanishing contact
+    said so (and with ``limit``, the a -> 0 limit, :func:`_vanishing_limit`), as on a complete trace."""
     exc = _pushing(problem, sols, a, exc) or exc
     message = f"trace stopped at a = {a:.6g}: {exc}"
-    pull = None
+    pull, vanishing = None, False
     if sols:
         try:
-            pull = _pulloff_from(problem, sols)[0]
+            pull, vanishing = _pulloff_from(problem, sols)
         except CapbemError as inner:
             message += f"; refining its pull-off failed too: {inner}"
-    return Trace(tuple(sols), pull, False, message, error=exc)
+    if vanishing and limit:
+        pull = _vanishing_limit(problem, pull)
+    return Trace(tuple(sols), pull, False, message, vanishing, error=exc)
 
 
 def _pushing(problem, sols, a, exc):
