@@ -239,8 +239,10 @@ def test_a_load_root_search_takes_its_ends_loads_from_the_curve():
     # between a traced point and the refined pull-off solved the far end again on the near end's mesh, which
     # put it on the load's other side (no sign change, a ConvergenceError), or where that mesh does not resolve
     # it at all (a narrow meniscus at tol 1e-12). The ends' loads are the curve's. Reference: the outcome
-    # class and the load (q = Q to the root's estimate); one root, as q(a) falls monotonically there to the
-    # curve's end, where the meniscus reaches the table's last row (a contact-radius scan, ad hoc).
+    # class and the load (q = Q to the root's estimate); two roots, by a contact-radius scan at tol 1e-6
+    # (q = -0.1773 at a = 0.45, -0.2387 at 0.6, -0.1746 at 0.75, +0.075 at 0.85): the falling, unstable one
+    # below 0.45 and the rising, stable one below 0.75. Until the curve reached 0.95 of the table's end it
+    # stopped at a = 0.448 (one more 4x extension would have passed the end), and the stable root was missed.
     from capbem.model.profiles import TableProfile
 
     r = np.linspace(0.0, 0.8961262590225736, 801)
@@ -248,7 +250,8 @@ def test_a_load_root_search_takes_its_ends_loads_from_the_curve():
     problem = Problem(table, "Q", -0.17628600919503382, K=0.022677988765684155, V=1.3381603819880688e-05,
                       numerics=Numerics(tol=1e-3))
     sols = equilibria_at_load(problem)
-    assert len(sols) == 1
+    assert [s.stable for s in sols] == [False, True]
+    assert 0.32 < sols[0].a < 0.45 and 0.687 < sols[1].a < 0.75
     for s in sols:
         scale_q = s.error_scales()[QUANTITIES.index("q")]
         assert abs(s.q - problem.value) / scale_q <= s.error_estimate["q"] and max(s.error_estimate.values()) <= 1e-3
