@@ -136,8 +136,9 @@ def within_tol(old, new, tol, scale, path="", key="", pulloff=False, folds=froze
 
 
 #: Outputs added since, absent from copies stored before: a load sweep's loads beyond pull-off (session 9),
-#: whether a solution's estimate meets tol and those above it (session 11). Compared where both copies hold them.
-ADDED = {"beyond_pulloff", "tol_met", "above_tol"}
+#: whether a solution's estimate meets tol and those above it, a force curve's note on an unlocated pull-off
+#: (session 11). Compared where both copies hold them.
+ADDED = {"beyond_pulloff", "tol_met", "above_tol", "pulloff_note"}
 
 
 def _diagnostic(key):

@@ -688,6 +688,25 @@ def test_the_pulloff_inside_a_branch_is_located(samples):
     assert pull.point.errors["q"] < 1e-9 * abs(q_ref)
 
 
+def test_an_unlocated_pulloff_says_so(monkeypatch):
+    # The case above, with the location of the minimum between rows made to fail: the sampled row, 2.0e-5 of q
+    # off its Maugis-Dugdale least load (reference as above) against an estimate of 1.3e-11, stands, and the
+    # curve says so (pulloff_note) instead of passing that row off as located. Located, the note is empty.
+    from capbem.errors import ConvergenceError
+
+    p = prob(tol=1e-8, **MD_P)
+    fd = pa.approach_retract(p, -3e-3, 0.01, None, "kelvin", 8)
+    assert fd.pulloff_note == ""
+
+    def fails(*args):
+        raise ConvergenceError("no extremum within 4 steps (made to fail)")
+
+    monkeypatch.setattr(pa, "load_minimum", fails)
+    unlocated = pa.approach_retract(p, -3e-3, 0.01, None, "kelvin", 8)
+    assert "least sampled retract row" in unlocated.pulloff_note and "made to fail" in unlocated.pulloff_note
+    assert abs(unlocated.pulloff.q - fd.pulloff.q) > 1e3 * fd.pulloff.point.errors["q"]
+
+
 @pytest.mark.parametrize("liquid", [dict(V=V0), dict(P0=P00)])
 def test_simplified_contact_branch_starts_at_the_touchdown(liquid):
     # Without the outer deformation the contact branch at a -> 0+ has the approach c = -2 pi p0 b (the lift of

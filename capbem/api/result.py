@@ -222,6 +222,7 @@ class ForceCurve:
             "effects": effects_dict(self.scene.effects),
             "elapsed_s": float(self.elapsed_s),
             "pulloff": None if pull is None else self._state(pull.point, pull.position),
+            "pulloff_note": fd.pulloff_note,
             "dissipated_work": self.dissipated_work(),
             "jumps": self.jumps(),
             "thin_gap_limit": THIN_GAP_LIMIT,

@@ -75,6 +75,8 @@ def force_summary(result, path):
         p = d["pulloff"]
         lines.append(f"pull-off: q = {short_number(p['q'])} at position {short_number(p['position'])} "
                      "(the most tensile load on retract)")
+        if d["pulloff_note"]:
+            lines.append(f"note: {d['pulloff_note']}")
     lines.append(f"dissipated work (approach-retract hysteresis): {short_number(d['dissipated_work'])}")
     stretched = sum(not r["thin_gap_ok"] for r in d["curve"])
     if stretched:

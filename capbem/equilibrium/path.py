@@ -79,6 +79,9 @@ class ForceDistance:
     pulloff: object
     dissipated_work: float
     curve: object
+    # why the pull-off is the least sampled row though a smooth minimum lies near it ("" where it is located
+    # or is a fold, a jump or a range end): its error then includes the rows' spacing, beyond its estimate
+    pulloff_note: str = ""
 
 
 def _free_until(formation, problem):
@@ -179,11 +182,12 @@ def approach_retract(problem, z_lo, z_hi, stiffness=None, formation="bridge", sa
     # ends): with all of them as nodes the reversible parts of the loop integral cancel exactly
     visited = {r.point for r in rows if r.point is not None} - set(curve.points) - set(curve.folds)
     # and the located pull-off, so that it is a row of both passes
-    visited |= {pt for pt in [_located_pulloff(curve, rows)] if pt is not None}
+    located, note = _located_pulloff(curve, rows)
+    visited |= {located} if located is not None else set()
     if visited:
         curve = dataclasses.replace(curve, points=tuple(sorted(curve.points + tuple(visited), key=lambda p: p.s)))
         rows, jumps = _travel(curve, problem, z_lo, z_hi, formation)
-    return ForceDistance(tuple(rows), tuple(jumps), _pulloff(rows), _work(rows), curve)
+    return ForceDistance(tuple(rows), tuple(jumps), _pulloff(rows), _work(rows), curve, note)
 
 
 def _travel(curve, problem, z_lo, z_hi, formation):
@@ -239,10 +243,11 @@ def _located_pulloff(curve, rows):
     Not at a fold or a jump, the least sampled row errs by the spacing squared, beyond its estimate; the
     minimum of q between its neighbours (or, at an end of the range, between it and its one neighbour) is
     located (:func:`approach.load_minimum`), so that the pull-off does not depend on the number of points.
+    Returns (the located state or None, a note where locating it failed and the sampled row stands).
     """
     back = [r for r in rows if r.direction == "retract" and r.point is not None]
     if len(back) < 2:
-        return None
+        return None, ""
     i = min(range(len(back)), key=lambda k: back[k].q)
     near = back[max(i - 1, 0):i + 2]
     mid = back[i].point
@@ -251,12 +256,14 @@ def _located_pulloff(curve, rows):
     same_branch = left.s >= 0 or right.s <= 0
     folds = {id(f) for f in curve.folds} | {id(curve.touch)}
     if id(mid) in folds or not same_branch or len({r.position for r in near}) < len(near):
-        return None
+        return None, ""
     try:
         pt = load_minimum(curve, left, mid, right)
-    except CapbemError:  # the sampled minimum stands: its neighbourhood is not that of a smooth minimum
-        return None
-    return pt if pt.q < mid.q and left.s < pt.s < right.s else None
+    except CapbemError as exc:  # the sampled minimum stands, and the result says so
+        return None, (f"the pull-off is the least sampled retract row: the minimum of q between its neighbours "
+                      f"could not be located ({exc}); its error includes the spacing of the rows, beyond its "
+                      "estimate: more points narrow it")
+    return (pt, "") if pt.q < mid.q and left.s < pt.s < right.s else (None, "")
 
 
 def _work(rows):
