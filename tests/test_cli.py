@@ -354,9 +354,10 @@ def test_sweep_by_the_series_is_the_series(capsys, tmp_path, control):
 
 
 def test_a_load_sweep_that_misses_loads_says_so_and_exits_4(capsys, tmp_path):
-    # a 1 mm sphere on PDMS with 1 nL of water: the load curve is traced up to a = 0.25 L = R/2 (half
-    # the profile's r_max, continuation.default_range), whose load lies between 0.2 N and 0.4 N; the loads above it have
-    # no equilibrium on the traced curve. Until session 9 the
+    # a 1 mm sphere on PDMS with 1 nL of water: the load curve is traced up to a = 0.475 L = 0.95 R (0.95 of
+    # the profile's r_max, continuation._REACH), whose load lies between 2.5 N and 5 N; the loads above it have
+    # no equilibrium on the traced curve (until the RH hunt the curve stopped at R/2, between 0.2 N and 0.4 N,
+    # where one more 4x extension would have passed the sphere's end). Until session 9 the
     # sweep dropped them without a word and exited 0. Reference: the exit codes of docs/scene.md (4: a sweep
     # whose trace stops early, the traced part still written)
     text = """units = "si"
@@ -370,19 +371,19 @@ nu = 0.49
 surface_tension = 0.072
 volume = 1e-12
 [sweep]
-force = [-1e-4, 1.0]
+force = [-1e-4, 12.5]
 points = 6
 """
     csv = tmp_path / "c.csv"
     code, out, _ = run(capsys, "sweep", write(tmp_path, text), "-o", csv)
     assert code == 4
-    assert "incomplete: no equilibrium found at the loads 0.39994, 0.59996, 0.79998, 1 N" in out
+    assert "incomplete: no equilibrium found at the loads 4.99994, 7.49996, 9.99998, 12.5 N" in out
     data = np.genfromtxt(csv, delimiter=",", names=True)
-    assert list(data["q"]) == pytest.approx([-1e-4, 0.19992], rel=1e-12)
+    assert list(data["q"]) == pytest.approx([-1e-4, 2.49992], rel=1e-12)
     # with --json the same exit 4 says why on stderr too (it said nothing there: test_fuzz's extreme draw)
     code, out, err = run(capsys, "sweep", write(tmp_path, text), "-o", tmp_path / "j.csv", "--json")
     assert code == 4 and not json.loads(out)["complete"]
-    assert err.startswith("capbem: incomplete sweep: no equilibrium found at the loads 0.39994, 0.59996")
+    assert err.startswith("capbem: incomplete sweep: no equilibrium found at the loads 4.99994, 7.49996")
 
 
 def test_a_dry_load_sweep_names_the_loads_beyond_pulloff(capsys, tmp_path):
