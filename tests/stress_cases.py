@@ -88,12 +88,21 @@ case("AFM tip R=10 nm, water, RH 30%",
       "liquid": {"surface_tension": 0.072, "relative_humidity": 0.3, "temperature": 298.15,
                  "molar_volume": 1.8e-5},
       "load": {"force": 0.0}})
-# 1 uL does not fit under a 1 mm sphere in the small-slope model: the rigid
-# meniscus radius (4 R v / pi)^(1/4) = 1.06 mm exceeds R; a named error says so
+def _fills_the_sphere(result):
+    # 1 uL fits under the exact 1 mm sphere (pi R**3 / 3 = 1.047 uL up to r = R), not under its paraboloid
+    # ((4 R v / pi)**(1/4) = 1.06 mm > R): b = 0.994 R, where the rigid cap volume
+    # 2 pi (R b**2 / 2 + ((R**2 - b**2)**1.5 - R**3) / 3) holds the drop to the contact's share. Until the RH
+    # hunt a trace's start scaled b/a - 1 with a, put b past the sphere's end and ended as NoEquilibrium
+    R, (s,) = 1e-3, result.solutions
+    b = result.scene.scaling.from_paper("length", s.b)
+    cap = 2 * math.pi * (R * b * b / 2 + ((R * R - b * b) ** 1.5 - R ** 3) / 3)
+    return 0.98 * R < b < R and s.stable and abs(cap / 1e-9 - 1) < 0.05
+
+
 case("glass sphere R=1 mm on PDMS, 1 uL drop",
      {"punch": {"profile": "sphere", "radius": 1e-3}, "solid": {"E": 1.5e6, "nu": 0.49},
       "liquid": {"surface_tension": 0.072, "volume": 1e-9},
-      "load": {"force": 0.0}}, expect=capbem.NoEquilibrium)
+      "load": {"force": 0.0}}, _fills_the_sphere)
 case("glass sphere R=1 mm on PDMS, 1 nL drop",
      {"punch": {"profile": "sphere", "radius": 1e-3}, "solid": {"E": 1.5e6, "nu": 0.49},
       "liquid": {"surface_tension": 0.072, "volume": 1e-12},

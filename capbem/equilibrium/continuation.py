@@ -86,12 +86,13 @@ def predicted_start(sols, a):
 
 
 def _kept_start(sol, a):
-    """The start at a from one solution: its meniscus radius b and p0 kept, not its b/a - 1, which a step
-    in a would scale with a (a linear grid's first step from a small contact, x2.3, put b past a small
-    sphere's end, and the trace stopped there as no equilibrium)."""
-    if sol.problem.effects.meniscus and sol.b > a:
+    """The start at a from one solution: its own (a, b/a - 1, p0), unless b/a - 1 at the new a would put b
+    past the profile's end; then its b and p0 (a linear grid's first step from a small contact, x2.3, put b
+    past a small sphere's end, and the trace stopped there as no equilibrium)."""
+    start = sol.start()
+    if sol.problem.effects.meniscus and a * (1.0 + start[1]) >= sol.problem.profile.r_max and sol.b > a:
         return meniscus_start(a, sol.b, sol.p0)
-    return sol.start()
+    return start
 
 
 def default_range(problem):
