@@ -98,8 +98,10 @@ def _references(scene, point, problem, sign, simplified):
         elif ref == "kelvin_rigid":
             h = 2.0 * problem.K * problem.cos_theta / problem.P0
             b = _rigid_punch_radius(problem.profile, h)
-            out["kelvin_rigid"] = None if b is None else sc.from_paper("force", sign * math.pi * problem.P0 * b * b)
-            if b is None:  # the reference does not exist; the row's own value stands
+            if b is not None:
+                out["kelvin_rigid"] = sc.from_paper("force", sign * math.pi * problem.P0 * b * b)
+            else:  # the reference does not exist; the row's own value stands
+                out["kelvin_rigid"] = None
                 top = sc.from_paper("length", float(problem.profile(problem.profile.r_max)))
                 out["status_kelvin_rigid"] = (f"flag: no kelvin_rigid: h_K = {sc.from_paper('length', h):.6g} exceeds "
                                               f"the punch's height {top:.6g} at its end, so no b has f(b) = h_K")

@@ -46,8 +46,9 @@ def solution_dict(sol, scene, fields=None):
     out["stable"] = None if sol.stable is None else bool(sol.stable)
     out["error_estimate"] = {k: float(v) for k, v in sol.error_estimate.items()}
     # whether the estimate meets numerics.tol; None where tol sets no target (Solution.tol)
-    out["tol_met"] = None if sol.tol is None else not sol.above_tol()
-    out["above_tol"] = sol.above_tol()
+    above = sol.above_tol()
+    out["tol_met"] = None if sol.tol is None else not above
+    out["above_tol"] = above
     out["residuals"] = {k: float(v) for k, v in sol.residuals.items()}
     out["rings"] = int(sol.rings)
     out["degree"] = int(sol.degree)

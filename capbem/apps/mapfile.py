@@ -180,6 +180,7 @@ def collect_rows(finished, path, header, done, failed, total, chunk, on_chunk):
     """Add the ``finished`` rows to ``done`` and ``failed``, writing the file every ``chunk`` rows or 30 s."""
     progress = Progress(total, len(done))
     pending, last = 0, time.monotonic()
+    at_status = header.index("status")
     write_map(path, header, done)
     try:
         for ix, iy, row in finished:
@@ -187,7 +188,7 @@ def collect_rows(finished, path, header, done, failed, total, chunk, on_chunk):
                 raise CapbemError(f"point ({ix}, {iy}) was computed by capbem code {row[-1]!r} on a worker, but "
                                   f"this capbem's is {code_digest()!r}; install the same capbem on every worker")
             done[(ix, iy)] = row
-            status = row[header.index("status")]
+            status = row[at_status]
             if status != "ok":
                 failed[status] += 1
             progress.point(status == "ok")
