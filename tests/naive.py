@@ -117,3 +117,10 @@ def sextic_stationary(f, x0, h, side=6):
     coef = np.polyfit(ks, vals - vals[side], 6)
     roots = [r.real for r in np.roots(np.polyder(coef)) if abs(r.imag) < 1e-9 and abs(r.real) < side]
     return x0 + h * min(roots, key=abs)
+
+
+def rigid_volume(profile, a, b, breaks=()):
+    """2 pi int_a^b r (f(r) - f(a)) dr by scipy's quad, split at the profile's breakpoints, with f a
+    plain Python callable (not the compiled profile)."""
+    f_a = profile(a)
+    return 2.0 * math.pi * _quad(lambda r: r * (profile(r) - f_a), a, b, breaks)

@@ -11,6 +11,8 @@ import pytest
 from capbem.bem.mesh import RingMesh, uniform_mesh
 from capbem.bem.basis import RingBasis, disk_displacement
 
+import naive
+
 RADII = np.array([0.0, 0.25, 0.5, 0.9, 0.999, 1.0, 1.001, 1.5, 4.0])
 
 
@@ -124,6 +126,9 @@ def test_the_compiled_meniscus_evaluation_equals_its_parts(degree, delta):
         "rec_dry": (recip - op.edge_moment) @ ref.coef_dry, "rec_p": (recip - op.edge_moment) @ ref.coef_p,
         "self_work": self_work,
         "edge_p": float(disk_displacement(np.array([beta]), beta)[0] - disk_displacement(np.array([1.0]), beta)[0]),
+        # the profile's share, against its formula f = r**4 and scipy's quad of the rigid volume
+        "f_a": a ** 4, "rigid_gap": (a * beta) ** 4 - a ** 4,
+        "rigid_volume": naive.rigid_volume(lambda r: r ** 4, a, a * beta),
     }
     for name, value in expect.items():
         assert getattr(terms, name) == pytest.approx(value, rel=1e-12, abs=1e-14 * max(1.0, abs(value))), name

@@ -12,7 +12,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ._jit import JIT as _JIT, JIT_INNER as _JIT_INNER
+from capbem.calculus.jit import JIT as _JIT, JIT_INNER as _JIT_INNER
 
 _PI = math.pi
 _TINY_M1 = 1e-300

@@ -23,7 +23,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ._jit import JIT as _JIT, JIT_INNER as _JIT_INNER
+from capbem.calculus.jit import JIT as _JIT, JIT_INNER as _JIT_INNER
+from capbem.model.shape import profile_value, rigid_gap_volume
 from .elliptic import disk_integral, ellipk_parts, green
 from .linalg import lu_solve
 
@@ -395,25 +396,28 @@ def annulus_terms(mode, edges, deg, beta, gl_x, gl_w, de_x, de_w, lg_x, lg_w, et
 
 
 @njit(**_JIT)
-def meniscus_response(lu, piv, points, rhs_f, beta_p, load_moment, edge_row, edge_moment, mode, edges, deg,
-                      beta, gl_x, gl_w, de_x, de_w, lg_x, lg_w, eta):
+def meniscus_response(lu, piv, points, kind, params, t, c, breaks, a, beta_p, load_moment, edge_row, edge_moment,
+                      mode, edges, deg, beta, gl_x, gl_w, de_x, de_w, lg_x, lg_w, eta, ts_x, ts_w, pgl_x, pgl_w):
     """One meniscus evaluation on a factorised collocation system, in one call (lengths in units of a).
 
-    Solves for the dry right-hand side ``rhs_f`` and for a unit pressure on the disk of radius
-    ``beta_p`` (the annulus load per unit p0), and reduces both solutions against the beta-dependent
-    terms of :func:`annulus_terms`. Returns (sol, terms): sol (n, 2), the two solutions (pressure
-    coefficients, then c / a); terms = [load moment of each, edge-row difference of each, reciprocity
-    moment of each, 4 int_1^beta r D(r, beta) dr, 4 (D(beta, beta) - D(1, beta))]. The factor 4 of
-    the displacement (1.5) is applied here, as the Python wrappers apply it elsewhere.
+    The punch is the compiled profile (kind, params, t, c, breaks) of :mod:`capbem.model.shape` at
+    contact radius ``a``. Solves for the dry right-hand side -f(a rho_i) / a and for a unit pressure on
+    the disk of radius ``beta_p`` (the annulus load per unit p0), and reduces both solutions against
+    the beta-dependent terms of :func:`annulus_terms`. Returns (sol, terms): sol (n, 2), the two
+    solutions (pressure coefficients, then c / a); terms = [load moment of each, edge-row difference
+    of each, reciprocity moment of each, 4 int_1^beta r D(r, beta) dr, 4 (D(beta, beta) - D(1, beta)),
+    f(a), the rigid gap f(b) - f(a) and the rigid volume 2 pi int_a^b r (f - f(a)) dr at b = a beta]
+    (the last by :func:`capbem.model.shape.rigid_gap_volume` with the rules ts_* and pgl_*). The
+    factor 4 of the displacement (1.5) is applied here, as the Python wrappers apply it elsewhere.
     """
     n = points.size
     rhs = np.empty((n, 2))
     for i in range(n):
-        rhs[i, 0] = rhs_f[i]
+        rhs[i, 0] = -profile_value(kind, params, t, c, a * points[i]) / a
         rhs[i, 1] = 4.0 * disk_integral(points[i], beta_p)
     sol = lu_solve(lu, piv, rhs)
     row, recip, self_int = annulus_terms(mode, edges, deg, beta, gl_x, gl_w, de_x, de_w, lg_x, lg_w, eta)
-    terms = np.empty(8)
+    terms = np.empty(11)
     for k in range(8):
         terms[k] = 0.0
     for j in range(row.size):
@@ -425,4 +429,9 @@ def meniscus_response(lu, piv, points, rhs_f, beta_p, load_moment, edge_row, edg
             terms[4 + k] += d_rec * sol[j, k]
     terms[6] = 4.0 * self_int
     terms[7] = 4.0 * (disk_integral(beta, beta) - disk_integral(1.0, beta))
+    b = a * beta
+    f_a = profile_value(kind, params, t, c, a)
+    terms[8] = f_a
+    terms[9] = profile_value(kind, params, t, c, b) - f_a
+    terms[10] = rigid_gap_volume(kind, params, t, c, breaks, a, b, f_a, ts_x, ts_w, pgl_x, pgl_w)
     return sol, terms

@@ -8,7 +8,7 @@ it here keeps scipy.linalg out of the solve path.
 import numpy as np
 from numba import njit
 
-from ._jit import JIT as _JIT
+from capbem.calculus.jit import JIT as _JIT
 @njit(**_JIT)
 def lu_factor(A):
     """LU factorisation with partial pivoting, in LAPACK getrf's layout.

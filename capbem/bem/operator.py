@@ -22,6 +22,7 @@ import numpy as np
 from capbem.bem import kernels, linalg
 from capbem.bem.basis import _ETA, _rules, disk_displacement
 from capbem.errors import ConvergenceError
+from capbem.model.meniscus import volume_rules
 
 __all__ = ["ContactOperator", "LinearResponse", "MeniscusTerms", "contact_operator"]
 
@@ -60,7 +61,8 @@ class MeniscusTerms(NamedTuple):
     row_*: u(b) - u(a) of the contact pressure, per the dry and the unit-p0 solution; rec_*: its
     reciprocity moment against the annulus, int_1^beta r (u_beta - u_1) p dr; self_work:
     4 int_1^beta r D(r, beta) dr, the annulus' own share; edge_p: 4 (D(beta, beta) - D(1, beta)),
-    the annulus load's own u(b) - u(a).
+    the annulus load's own u(b) - u(a); f_a, rigid_gap, rigid_volume: the profile's share of h(b) and
+    of the volume (:func:`capbem.model.meniscus.rigid_volume`), computed in the same call.
     """
 
     row_dry: float
@@ -69,6 +71,9 @@ class MeniscusTerms(NamedTuple):
     rec_p: float
     self_work: float
     edge_p: float
+    f_a: float  # f(a), and the rigid gap f(b) - f(a) and volume (1.6) of capbem.model.shape, in units of L
+    rigid_gap: float
+    rigid_volume: float
 
 
 _LAPACK_FROM = 300  # unknowns from which LAPACK's blocked LU beats the numba kernel (benchmarks/cost_scaling.py)
@@ -147,7 +152,8 @@ class ContactOperator:
         """(LinearResponse, MeniscusTerms) of a meniscus to b = a beta, in one compiled call.
 
         The same response as :meth:`solve` at gamma = 1 / beta, with the b-dependent terms of
-        ``basis.annulus_terms`` reduced against it: a Newton step needs all of them at each b.
+        ``basis.annulus_terms`` reduced against it, and the rigid gap and volume of the profile: a
+        Newton step needs all of them at each b.
         """
         if not beta >= 1.0:
             raise ValueError(f"the meniscus edge must lie at or beyond the contact edge: b / a = {beta!r} < 1")
@@ -155,9 +161,10 @@ class ContactOperator:
         beta_p = 1.0 / gamma  # the disk radius of solve(), which may differ from beta in the last bit
         basis = self.basis
         lu, piv = self._lu
-        sol, t = kernels.meniscus_response(lu, piv, self.points, self._profile_rhs(profile, a), beta_p,
-                                           self.load_moment, self.edge_row, self.edge_moment, basis.mode,
-                                           self._edges, basis.degree, beta, *self._rules, _ETA)
+        code = profile.compiled
+        sol, t = kernels.meniscus_response(lu, piv, self.points, code.kind, code.params, code.t, code.c, code.breaks,
+                                           a, beta_p, self.load_moment, self.edge_row, self.edge_moment, basis.mode,
+                                           self._edges, basis.degree, beta, *self._rules, _ETA, *volume_rules())
         t = t.tolist()
         scale = 2.0 * math.pi * a * a
         resp = LinearResponse(a, gamma, sol[:-1, 0], sol[:-1, 1], a * float(sol[-1, 0]), a * float(sol[-1, 1]),

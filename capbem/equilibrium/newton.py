@@ -22,7 +22,6 @@ from typing import NamedTuple
 import numpy as np
 
 from capbem.bem.operator import contact_operator
-from capbem.calculus.quadrature import tanh_sinh
 from capbem.errors import ConvergenceError, NoEquilibrium
 from capbem.model.meniscus import gap, laplace_ratio, rigid_volume
 from capbem.equilibrium.steps import all_finite, broyden, finite, jacobian_by_differences, line_search, newton_step, norm
@@ -101,7 +100,6 @@ class Evaluator:
         self.problem = problem
         self.basis = basis
         self.op = contact_operator(basis)
-        self._rule = tanh_sinh()
         self._recent = {}
         self._f_a = (None, None)
 
@@ -141,15 +139,17 @@ class Evaluator:
             raise NoEquilibrium(
                 f"the meniscus (b = {b:.6g}) reaches the edge of the punch profile (r_max = {prof.r_max:.6g})"
             )
-        f_a = self._profile_at(a)
-        df = float(gap(prof, a, b, f_a=f_a))
-        vf = rigid_volume(prob, a, b, self._rule, f_a=f_a)
         if not prob.effects.outer_deformation:
+            f_a = self._profile_at(a)
+            df = float(gap(prof, a, b, f_a=f_a))
+            vf = rigid_volume(prob, a, b, f_a=f_a)
             # the rigid gap f(b) - f(a) and volume 2 pi int r (f - f(a)) dr are differences of terms of size
             # f(a): a narrow meniscus on a high contact (b/a - 1 = 4e-8 at f(a) = 3.6) rounds them at eps f(a)/h
             mags = ((abs(df) + 2.0 * abs(f_a), 0.0), (abs(vf) + 2.0 * math.pi * abs(f_a) * (b * b - a * a), 0.0))
             return Affine(df, 0.0, vf, 0.0, self.op.solve(prof, a, gamma), *mags)
+        # the response, the b-row terms and the rigid gap and volume in one compiled call
         resp, t = self.op.meniscus_solve(prof, a, beta)
+        f_a, df, vf = t.f_a, t.rigid_gap, t.rigid_volume
         # u(b) - u(a), each part affine in p0
         row_dry, row_p = t.row_dry, t.row_p
         du_dry = a * row_dry

@@ -5,6 +5,7 @@ With the rigid gap h = f(r) - f(a) they give the paper's simplified approach
 from it. A start is the tuple (a, delta, p0) with b = a (1 + delta).
 """
 
+from functools import lru_cache
 import math
 
 import numpy as np
@@ -12,10 +13,9 @@ import numpy as np
 from capbem.calculus.quadrature import gauss_legendre, tanh_sinh
 from capbem.calculus.roots import find_root
 from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium
+from capbem.model.shape import PIECE_POINTS, rigid_gap_volume
 
-_PIECE_POINTS = 8  # Gauss-Legendre points per piece of a piecewise profile
-
-__all__ = ["gap", "laplace_ratio", "laplace_pressure", "laplace_gap", "kelvin_gap", "rigid_volume",
+__all__ = ["gap", "volume_rules", "laplace_ratio", "laplace_pressure", "laplace_gap", "kelvin_gap", "rigid_volume",
            "rigid_laplace_pressure", "rigid_meniscus_radius", "pushing_onset", "simplified_geometry",
            "simplified_contact_radius", "start"]
 
@@ -56,34 +56,24 @@ def kelvin_gap(problem):
     return 2.0 * problem.K * problem.cos_theta / problem.P0
 
 
-def rigid_volume(problem, a, b, rule=None, f_a=None):
+def rigid_volume(problem, a, b, f_a=None):
     """Meniscus volume 2 pi int_a^b r (f(r) - f(a)) dr with the rigid gap (1.6).
 
-    By tanh-sinh (``rule``), or, where the profile has breakpoints in (a, b), by
-    Gauss-Legendre on each of its pieces (:func:`_piecewise_volume`). ``f_a`` as in :func:`gap`.
+    By tanh-sinh, or, where the profile has breakpoints in (a, b), by Gauss-Legendre on each of its
+    pieces (:func:`capbem.model.shape.rigid_gap_volume`, compiled; the rules of :func:`volume_rules`).
+    ``f_a`` as in :func:`gap`.
     """
     prof = problem.profile
-    knots = prof.breakpoints(a, b)
-    if knots.size:
-        return _piecewise_volume(prof, a, b, knots, f_a)
-    x, w = rule or tanh_sinh()
-    r = a + (b - a) * x
-    return 2.0 * math.pi * ((b - a) * float(np.dot(w * r, gap(prof, a, r, f_a=f_a))))
+    code = prof.compiled
+    f_a = float(prof(a)) if f_a is None else f_a
+    return rigid_gap_volume(code.kind, code.params, code.t, code.c, code.breaks, a, b, f_a, *volume_rules())
 
 
-def _piecewise_volume(profile, a, b, knots, f_a=None):
-    """2 pi int_a^b r (f(r) - f(a)) dr, Gauss-Legendre on each piece between ``knots``.
-
-    A rule across a knot converges only algebraically (tanh-sinh with step 1/12
-    is off by 2e-6 over the 54 knots of the AFM tip of examples/); on a piece of
-    a cubic spline the integrand is a polynomial of degree 4, which _PIECE_POINTS
-    integrate exactly, and an analytic piece to rounding unless it is wide.
-    """
-    edges = np.concatenate([[a], knots, [b]])
-    x, w = gauss_legendre(_PIECE_POINTS)
-    width = np.diff(edges)[:, None]
-    r = edges[:-1, None] + width * x[None, :]
-    return 2.0 * math.pi * float(np.sum(width * w[None, :] * r * gap(profile, a, r, f_a=f_a)))
+@lru_cache(maxsize=None)
+def volume_rules():
+    """(tanh-sinh nodes, weights, Gauss-Legendre nodes, weights): the rules of every rigid-gap volume
+    (:func:`rigid_volume`, and the compiled meniscus evaluation of capbem.bem)."""
+    return (*tanh_sinh(), *gauss_legendre(PIECE_POINTS))
 
 
 def rigid_laplace_pressure(problem, a, b):
@@ -135,7 +125,6 @@ def simplified_geometry(problem, a):
 
 def rigid_meniscus_radius(problem, a):
     """The meniscus radius b at contact radius a with the rigid gap: from the volume, or from P0 by (1.2)."""
-    rule = tanh_sinh()
     rmax = problem.profile.r_max
 
     # the narrowest menisci of the bracket (b within 1e-14 of a) can round the rigid gap f(b) - f(a) to 0 or
@@ -150,7 +139,7 @@ def rigid_meniscus_radius(problem, a):
             return _log(max(laplace_pressure(problem, b, h) / problem.P0, 0.0)) if h > 0 else math.inf
     else:
         def g(log_delta):
-            return _log(max(rigid_volume(problem, a, a * (1.0 + math.exp(log_delta)), rule), 0.0) / problem.V)
+            return _log(max(rigid_volume(problem, a, a * (1.0 + math.exp(log_delta))), 0.0) / problem.V)
 
     g = _checked(g, f"the rigid-gap meniscus at a = {a:.6g}")
     with np.errstate(all="ignore"):

@@ -11,11 +11,13 @@ is one analytic piece: the solver puts ring edges and quadrature panels there.
 """
 
 from dataclasses import dataclass, field
+from functools import cached_property
 import math
 
 import numpy as np
 
 from capbem.calculus.roots import find_root
+from capbem.model.shape import compiled_powers, compiled_sphere, compiled_spline, compiled_values
 
 __all__ = [
     "PowerProfile",
@@ -51,8 +53,13 @@ class PowerProfile(_Analytic):
         if not (self.A > 0 and math.isfinite(self.A)):
             raise ValueError(f"power profile needs A > 0, got A={self.A}")
 
+    @cached_property
+    def compiled(self):
+        """f as plain arrays, for the compiled evaluations (:mod:`capbem.model.shape`)."""
+        return compiled_powers(((self.A, 2.0 * self.n),))
+
     def __call__(self, r):
-        return self.A * np.power(r, 2.0 * self.n)
+        return compiled_values(self.compiled, r)
 
     def derivative(self, r):
         return 2.0 * self.n * self.A * np.power(r, 2.0 * self.n - 1.0)
@@ -89,8 +96,11 @@ class SphereProfile(_Analytic):
         R = self.radius
         if np.any(r > R):
             raise ValueError(f"radius {float(np.max(r)):.6g} lies beyond the sphere (R = {R:.6g})")
-        # r**2 / (R + sqrt(R**2 - r**2)) avoids the cancellation of R - sqrt(...)
-        return r * r / (R + np.sqrt((R - r) * (R + r)))
+        return compiled_values(self.compiled, r)
+
+    @cached_property
+    def compiled(self):
+        return compiled_sphere(self.radius)
 
     def derivative(self, r):
         r = np.asarray(r, dtype=float)
@@ -130,9 +140,12 @@ class PolynomialProfile(_Analytic):
             raise ValueError("the lowest-power coefficient must be positive (f must rise from r = 0)")
         object.__setattr__(self, "terms", terms)
 
+    @cached_property
+    def compiled(self):
+        return compiled_powers(self.terms)
+
     def __call__(self, r):
-        r = np.asarray(r, dtype=float)
-        return sum(c * np.power(r, p) for c, p in self.terms)
+        return compiled_values(self.compiled, r)
 
     def derivative(self, r):
         r = np.asarray(r, dtype=float)
@@ -320,7 +333,13 @@ class TableProfile:
         r = np.asarray(r, dtype=float)
         if np.any(r > self.r_max * (1 + 1e-12)):
             raise ValueError(f"radius {float(np.max(r)):.6g} lies beyond the profile table (r_max={self.r_max:.6g})")
-        return self._spline(r)
+        return compiled_values(self.compiled, r)
+
+    @cached_property
+    def compiled(self):
+        """The spline as plain arrays (:mod:`capbem.model.shape`, which evaluates it by de Boor's algorithm;
+        scipy's own evaluation serves only the fit's checks, before there is a profile)."""
+        return compiled_spline(self._spline.t, self._spline.c, self._spline.k, self._knots)
 
     def derivative(self, r):
         return self._spline.derivative()(np.asarray(r, dtype=float))

@@ -1,9 +1,10 @@
-"""The one set of numba options that every kernel of capbem.bem is compiled with.
+"""The one set of numba options that every kernel of capbem is compiled with (capbem.bem, and the
+compiled profiles and rigid gap of capbem.model).
 
 cache: compiled code is kept beside the sources, so a new process loads it
 instead of compiling. numba keys a cached kernel on its own file only: after
-an edit to a callee in another file (elliptic.py under kernels.py), delete
-capbem/bem/__pycache__/*.nbi and *.nbc, or the old callee stays compiled in.
+an edit to a callee in another file (elliptic.py or model/shape.py under kernels.py), delete
+the *.nbi and *.nbc files under capbem/, or the old callee stays compiled in.
 nogil: kernels may run on threads. error_model numpy: a division by zero gives
 inf/nan as in numpy instead of raising, so that the Python wrappers, which
 validate input, decide what an invalid value means.
