@@ -106,7 +106,12 @@ def _evaluation():
     sol = _solve_radius(1e-6, fresh=False)
     ev = Evaluator(sol.problem, sol.state.operator.basis)
     a, delta = sol.a, sol.b / sol.a - 1.0
-    return lambda: [ev._affine(a, delta) for _ in range(100)]
+
+    def fresh():
+        ev._recent.clear()  # the Evaluator keeps its last evaluations: each call must compute one
+        return ev.affine(a, delta)
+
+    return lambda: [fresh() for _ in range(100)]
 
 
 def _load_control():

@@ -6,14 +6,14 @@ Plain script (not part of CI, a few seconds):
 
 For the cases of ``benchmarks/accuracy_vs_time.py`` (one solve at tol 1e-6, a load control, a
 100-point curve; n = 2, K = V = 1e-4) it counts, from empty operator caches, the affine evaluations
-of the meniscus equations (``newton.Evaluator._affine``, by degree), the operators assembled
+of the meniscus equations (the contact responses that ``newton_kernel.newton_run`` reports, by degree), the operators assembled
 (``ContactOperator`` built, by degree), the Newton solves (``newton.solve_state``) and the rigid-gap
 evaluations of the simplified starts (the rigid volume or Laplace pressure inside
 ``meniscus.simplified_geometry``). These counts, unlike times, do not depend on the machine's speed.
 Prints a Markdown table.
 
 A second table (``--kernels``, about a minute more) gives the share of each work's time spent inside
-the compiled kernels: every numba dispatcher of capbem.bem called from Python, timed around the call
+the compiled kernels: every numba dispatcher called from Python, timed around the call
 (dispatch included), over ``--repeat`` runs of the work. The rest is Python around them: the share is
 the most that compiling that Python could save, a ratio that moves less with the machine's speed than
 the times do.
@@ -30,7 +30,7 @@ sys.path.insert(0, os.path.dirname(__file__))
 import accuracy_vs_time as cases  # noqa: E402
 
 from capbem.bem import operator  # noqa: E402
-from capbem.equilibrium import ladder, newton  # noqa: E402
+from capbem.equilibrium import ladder, newton_kernel  # noqa: E402
 from capbem.model import meniscus  # noqa: E402
 
 CASES = (("one solve at tol 1e-6 (alpha = 0.13)", lambda: cases._solve_radius(1e-6, fresh=True)),
@@ -42,13 +42,14 @@ def counted(fn):
     """(evaluations by degree, assemblies by degree, Newton solves, rigid-gap evaluations of the starts) of
     one call of fn."""
     evals, assemblies, solves, rigid = collections.Counter(), collections.Counter(), [0], [0]
-    affine, build, solve_state = newton.Evaluator._affine, operator.ContactOperator.__init__, ladder.solve_state
+    run, build, solve_state = newton_kernel.newton_run, operator.ContactOperator.__init__, ladder.solve_state
     start, volume, pressure = meniscus.simplified_geometry, meniscus.rigid_volume, meniscus.rigid_laplace_pressure
     inside = [False]
 
-    def counting_affine(self, a, delta):
-        evals[self.basis.degree] += 1
-        return affine(self, a, delta)
+    def counting_run(op, *args):
+        out = run(op, *args)
+        evals[op[8]] += out[8]  # op[8]: the degree; out[8]: the evaluations the kernel made
+        return out
 
     def counting_build(self, basis):
         assemblies[basis.degree] += 1
@@ -71,7 +72,7 @@ def counted(fn):
             return f(*args, **kwargs)
         return g
 
-    newton.Evaluator._affine, operator.ContactOperator.__init__ = counting_affine, counting_build
+    newton_kernel.newton_run, operator.ContactOperator.__init__ = counting_run, counting_build
     ladder.solve_state = counting_solve
     meniscus.simplified_geometry = counting_start
     meniscus.rigid_volume, meniscus.rigid_laplace_pressure = counted_rigid(volume), counted_rigid(pressure)
@@ -79,7 +80,7 @@ def counted(fn):
         cases._fresh_operators()
         fn()
     finally:
-        newton.Evaluator._affine, operator.ContactOperator.__init__ = affine, build
+        newton_kernel.newton_run, operator.ContactOperator.__init__ = run, build
         ladder.solve_state = solve_state
         meniscus.simplified_geometry, meniscus.rigid_volume, meniscus.rigid_laplace_pressure = start, volume, pressure
     return evals, assemblies, solves[0], rigid[0]
@@ -96,13 +97,16 @@ KERNEL_CASES = (("one solve at tol 1e-6, operators fresh", lambda: cases._solve_
 
 
 def _dispatchers():
-    """(module, name, dispatcher) of every numba dispatcher that capbem.bem's modules hold."""
+    """(module, name, dispatcher) of every numba dispatcher that the modules calling kernels hold (a name
+    imported into a module is its own entry: the call looks it up there)."""
     from numba.core.registry import CPUDispatcher
 
     from capbem.bem import basis, elliptic, kernels, linalg
+    from capbem.equilibrium import steps
+    from capbem.model import shape
 
-    return [(m, name, f) for m in (basis, elliptic, kernels, linalg, operator) for name, f in vars(m).items()
-            if isinstance(f, CPUDispatcher)]
+    modules = (basis, elliptic, kernels, linalg, operator, shape, meniscus, newton_kernel, steps)
+    return [(m, name, f) for m in modules for name, f in vars(m).items() if isinstance(f, CPUDispatcher)]
 
 
 def kernel_share(fn, repeat):

@@ -87,15 +87,27 @@ def test_hertz_convergence_with_unweighted_rings(degree, power, slope_lo, slope_
     assert errs[-1] < ceiling
 
 
+def _response(basis, a, gamma):
+    """The compiled evaluation's LinearResponse on ``basis`` at contact radius a, meniscus to a / gamma
+    (None: dry), with the punch r**4 (newton.Evaluator, which runs capbem.bem.kernels.contact_response)."""
+    from capbem.equilibrium.newton import Evaluator
+    from capbem.model.problem import Effects, Problem
+    from capbem.model.profiles import PowerProfile
+
+    effects = Effects(meniscus=gamma is not None)
+    prob = Problem(PowerProfile(2), "alpha", a, K=1e-4, V=None if gamma is None else 1e-4, effects=effects)
+    return Evaluator(prob, basis).affine(a, 0.0 if gamma is None else 1.0 / gamma - 1.0)
+
+
 def test_the_cached_check_rows_equal_the_displacement_anywhere():
     # the residual check's rows (midpoints, contact edge) are built once per mesh; they must give what
     # ContactOperator.displacement gives at the same radii, with a meniscus and without
     from capbem.bem.operator import contact_operator
-    from capbem.model.profiles import PowerProfile
 
-    op = contact_operator(RingBasis(graded_mesh(4, 2.0), 3, weighted=True))
+    basis = RingBasis(graded_mesh(4, 2.0), 3, weighted=True)
+    op = contact_operator(basis)
     for gamma in (None, 0.6):
-        resp = op.solve(PowerProfile(2), 0.13, gamma)
+        resp = _response(basis, 0.13, gamma).response
         for _ in range(2):  # the second call takes the stored matrix
             u = op.midpoint_displacement(resp, 2e-3)
             assert np.allclose(u, op.displacement(resp, 2e-3, 0.13 * op.midpoints), rtol=1e-14, atol=0)
@@ -104,31 +116,41 @@ def test_the_cached_check_rows_equal_the_displacement_anywhere():
 
 @pytest.mark.parametrize("degree,delta", [(2, 0.3), (6, 1e-2), (12, 1e-4)])
 def test_the_compiled_meniscus_evaluation_equals_its_parts(degree, delta):
-    # reference: the separately tested pieces, composed in Python: solve() for the response,
-    # basis.annulus_terms for the b-row, the reciprocity moment and the annulus self-work, and
-    # disk_displacement for the annulus load's own u(b) - u(a)
+    # reference: the separately tested pieces, composed in numpy: the collocation system [M | -1] solved by
+    # LAPACK for the punch r**4 and the unit annulus load (disk_displacement), its load moments;
+    # basis.annulus_terms for the b-row, the reciprocity moment and the annulus self-work; the gap at b
+    # and the volume by reciprocity from them (Affine's formulas), and scipy's quad for the rigid volume
     from capbem.bem.mesh import contact_mesh
     from capbem.bem.operator import contact_operator
-    from capbem.model.profiles import PowerProfile
 
-    op = contact_operator(RingBasis(contact_mesh(None, delta, origin_layers=0), degree, weighted=True))
-    prof, a, beta = PowerProfile(2), 0.2, 1.0 + delta
-    resp, terms = op.meniscus_solve(prof, a, beta)
-    ref = op.solve(prof, a, 1.0 / beta)
+    basis = RingBasis(contact_mesh(None, delta, origin_layers=0), degree, weighted=True)
+    op = contact_operator(basis)
+    a, beta = 0.2, 1.0 + delta
+    b = a * beta
+    aff = _response(basis, a, 1.0 / beta)
+    resp = aff.response
+    A = np.column_stack([basis.displacement_matrix(op.points), -np.ones(op.points.size)])
+    sol = np.linalg.solve(A, np.column_stack([-(a * op.points) ** 4 / a, disk_displacement(op.points, beta)]))
+    ref = {"coef_dry": sol[:-1, 0], "coef_p": sol[:-1, 1], "c_dry": a * sol[-1, 0], "c_p": a * sol[-1, 1],
+           "q_dry": 2 * np.pi * a * a * op.load_moment @ sol[:-1, 0],
+           "q_p": 2 * np.pi * a * a * op.load_moment @ sol[:-1, 1] - np.pi * b * b}
+    # two LU factorisations (numba's and LAPACK's) agree to the conditioning of the system times eps
+    noise = 10 * np.linalg.cond(A) * np.finfo(float).eps
     for name in ("coef_dry", "coef_p"):
-        value, expected = getattr(resp, name), getattr(ref, name)
-        np.testing.assert_allclose(value, expected, rtol=0, atol=1e-13 * np.max(np.abs(expected)))
+        np.testing.assert_allclose(getattr(resp, name), ref[name], rtol=0, atol=noise * np.max(np.abs(ref[name])))
     for name in ("c_dry", "c_p", "q_dry", "q_p"):
-        assert getattr(resp, name) == pytest.approx(getattr(ref, name), rel=1e-13, abs=1e-300)
-    row, recip, self_work = op.basis.annulus_terms(beta)
+        assert getattr(resp, name) == pytest.approx(ref[name], rel=max(noise, 1e-13), abs=1e-300), name
+    row, recip, self_work = basis.annulus_terms(beta)
+    edge_p = float(disk_displacement(np.array([beta]), beta)[0] - disk_displacement(np.array([1.0]), beta)[0])
+    f_a = a ** 4
+    ua_dry, ua_p = ref["c_dry"] - f_a, ref["c_p"]
+    ring = 0.5 * (b * b - a * a)
+    rigid = naive.rigid_volume(lambda r: r ** 4, a, b)
     expect = {
-        "row_dry": (row - op.edge_row) @ ref.coef_dry, "row_p": (row - op.edge_row) @ ref.coef_p,
-        "rec_dry": (recip - op.edge_moment) @ ref.coef_dry, "rec_p": (recip - op.edge_moment) @ ref.coef_p,
-        "self_work": self_work,
-        "edge_p": float(disk_displacement(np.array([beta]), beta)[0] - disk_displacement(np.array([1.0]), beta)[0]),
-        # the profile's share, against its formula f = r**4 and scipy's quad of the rigid volume
-        "f_a": a ** 4, "rigid_gap": (a * beta) ** 4 - a ** 4,
-        "rigid_volume": naive.rigid_volume(lambda r: r ** 4, a, a * beta),
+        "h0": b ** 4 - f_a + a * (row - op.edge_row) @ sol[:-1, 0],
+        "h1": a * ((row - op.edge_row) @ sol[:-1, 1] - edge_p),
+        "v0": rigid + 2 * np.pi * (a ** 3 * (recip - op.edge_moment) @ sol[:-1, 0] - ua_dry * ring),
+        "v1": 2 * np.pi * (a ** 3 * ((recip - op.edge_moment) @ sol[:-1, 1] - self_work) - ua_p * ring),
     }
     for name, value in expect.items():
-        assert getattr(terms, name) == pytest.approx(value, rel=1e-12, abs=1e-14 * max(1.0, abs(value))), name
+        assert getattr(aff, name) == pytest.approx(value, rel=max(noise, 1e-12), abs=1e-14 * max(1.0, abs(value))), name

@@ -89,10 +89,10 @@ entries = st.floats(min_value=-1e3, max_value=1e3, allow_nan=False)
 @settings(max_examples=200, deadline=None, derandomize=True)
 @given(st.sampled_from([2, 3]), st.lists(entries, min_size=12, max_size=12))
 def test_newtons_step_solve_agrees_with_lapack(n, values):
-    # steps.gauss_solve (partial pivoting; the 2 x 2 system written out) against numpy's LAPACK gesv, to
+    # steps.gauss_solve (partial pivoting, compiled with the Newton loop) against numpy's LAPACK gesv, to
     # the rounding that the conditioning allows; None where the matrix is singular in floating point, or a
     # non-finite y where a subnormal pivot overflows it (hypothesis found [[2, 1.1e-308, 0], [0, 0, 1],
-    # [1, 0, 0]] -> [inf, -inf, 0]): steps.newton_step rejects both alike, and both only for cond >= 1e12
+    # [1, 0, 0]] -> [inf, -inf, 0]): the Newton step rejects both alike, and both only for cond >= 1e12
     import numpy as np
 
     from capbem.equilibrium.steps import all_finite, gauss_solve

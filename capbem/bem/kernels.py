@@ -376,7 +376,7 @@ def annulus_terms(mode, edges, deg, beta, gl_x, gl_w, de_x, de_w, lg_x, lg_w, et
     (:func:`annulus_self_integral`). A Newton step needs all three at each new b;
     one call saves the per-call overhead and the beta-independent load moments.
 
-    Inlined into :func:`meniscus_response`, its only caller in a solve: numba would otherwise build,
+    Inlined into :func:`contact_response`, its only caller: numba would otherwise build,
     optimise and code-generate a library of its own holding every element integral once more, about
     7 % of the first call (docs/performance.md, session 10).
     """
@@ -395,43 +395,52 @@ def annulus_terms(mode, edges, deg, beta, gl_x, gl_w, de_x, de_w, lg_x, lg_w, et
     return row, recip[:, 1].copy(), annulus_self_integral(beta, de_x, de_w)
 
 
-@njit(**_JIT)
-def meniscus_response(lu, piv, points, kind, params, t, c, breaks, a, beta_p, load_moment, edge_row, edge_moment,
-                      mode, edges, deg, beta, gl_x, gl_w, de_x, de_w, lg_x, lg_w, eta, ts_x, ts_w, pgl_x, pgl_w):
-    """One meniscus evaluation on a factorised collocation system, in one call (lengths in units of a).
+DRY, RIGID_GAP, DEFORMED_GAP = 0, 1, 2  # the responses of :func:`contact_response`
+
+
+@njit(**_JIT_INNER)
+def contact_response(which, lu, piv, points, kind, params, t, c, breaks, a, beta_p, load_moment, edge_row,
+                     edge_moment, mode, edges, deg, beta, gl_x, gl_w, de_x, de_w, lg_x, lg_w, eta, ts_x, ts_w,
+                     pgl_x, pgl_w):
+    """The contact response of one evaluation on a factorised collocation system (lengths in units of a).
 
     The punch is the compiled profile (kind, params, t, c, breaks) of :mod:`capbem.model.shape` at
-    contact radius ``a``. Solves for the dry right-hand side -f(a rho_i) / a and for a unit pressure on
-    the disk of radius ``beta_p`` (the annulus load per unit p0), and reduces both solutions against
-    the beta-dependent terms of :func:`annulus_terms`. Returns (sol, terms): sol (n, 2), the two
-    solutions (pressure coefficients, then c / a); terms = [load moment of each, edge-row difference
-    of each, reciprocity moment of each, 4 int_1^beta r D(r, beta) dr, 4 (D(beta, beta) - D(1, beta)),
-    f(a), the rigid gap f(b) - f(a) and the rigid volume 2 pi int_a^b r (f - f(a)) dr at b = a beta]
-    (the last by :func:`capbem.model.shape.rigid_gap_volume` with the rules ts_* and pgl_*). The
-    factor 4 of the displacement (1.5) is applied here, as the Python wrappers apply it elsewhere.
+    contact radius ``a``. Solves for the dry right-hand side -f(a rho_i) / a and, unless ``which`` is
+    DRY, for a unit pressure on the disk of radius ``beta_p`` (the annulus load per unit p0). Returns
+    (sol, terms): sol (n, 2), the two solutions (pressure coefficients, then c / a; the second 0 when
+    DRY); terms = [load moment of each, then for DEFORMED_GAP the reductions against the
+    beta-dependent terms of :func:`annulus_terms`: edge-row difference of each, reciprocity moment of
+    each, 4 int_1^beta r D(r, beta) dr, 4 (D(beta, beta) - D(1, beta)) (0 otherwise), then f(a), the
+    rigid gap f(b) - f(a) and the rigid volume 2 pi int_a^b r (f - f(a)) dr at b = a beta (0 when
+    DRY), by :func:`capbem.model.shape.rigid_gap_volume` with the rules ts_* and pgl_*]. The factor
+    4 of the displacement (1.5) is applied here, as the Python wrappers apply it elsewhere.
     """
     n = points.size
     rhs = np.empty((n, 2))
     for i in range(n):
         rhs[i, 0] = -profile_value(kind, params, t, c, a * points[i]) / a
-        rhs[i, 1] = 4.0 * disk_integral(points[i], beta_p)
+        rhs[i, 1] = 0.0 if which == DRY else 4.0 * disk_integral(points[i], beta_p)
     sol = lu_solve(lu, piv, rhs)
-    row, recip, self_int = annulus_terms(mode, edges, deg, beta, gl_x, gl_w, de_x, de_w, lg_x, lg_w, eta)
-    terms = np.empty(11)
-    for k in range(8):
-        terms[k] = 0.0
-    for j in range(row.size):
-        d_row = 4.0 * row[j] - edge_row[j]
-        d_rec = 4.0 * recip[j] - edge_moment[j]
+    terms = np.zeros(11)
+    m = load_moment.size
+    for j in range(m):
         for k in range(2):
             terms[k] += load_moment[j] * sol[j, k]
-            terms[2 + k] += d_row * sol[j, k]
-            terms[4 + k] += d_rec * sol[j, k]
-    terms[6] = 4.0 * self_int
-    terms[7] = 4.0 * (disk_integral(beta, beta) - disk_integral(1.0, beta))
-    b = a * beta
     f_a = profile_value(kind, params, t, c, a)
     terms[8] = f_a
+    if which == DRY:
+        return sol, terms
+    if which == DEFORMED_GAP:
+        row, recip, self_int = annulus_terms(mode, edges, deg, beta, gl_x, gl_w, de_x, de_w, lg_x, lg_w, eta)
+        for j in range(row.size):
+            d_row = 4.0 * row[j] - edge_row[j]
+            d_rec = 4.0 * recip[j] - edge_moment[j]
+            for k in range(2):
+                terms[2 + k] += d_row * sol[j, k]
+                terms[4 + k] += d_rec * sol[j, k]
+        terms[6] = 4.0 * self_int
+        terms[7] = 4.0 * (disk_integral(beta, beta) - disk_integral(1.0, beta))
+    b = a * beta
     terms[9] = profile_value(kind, params, t, c, b) - f_a
     terms[10] = rigid_gap_volume(kind, params, t, c, breaks, a, b, f_a, ts_x, ts_w, pgl_x, pgl_w)
     return sol, terms

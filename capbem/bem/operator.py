@@ -10,7 +10,10 @@ Collocation: u(r_i) = c - f(r_i) at the Gauss points of every ring and at the
 contact edge rho = 1; p1 = sqrt(1 - rho**2) * (piecewise Legendre) makes the
 smoothness condition (1.4) hold exactly, and the extra point fixes c.
 The response is linear in p0, so each solve returns the dry part and the
-part per unit p0, and everything downstream is affine in p0.
+part per unit p0, and everything downstream is affine in p0. The solves run in
+the compiled evaluation (:func:`capbem.bem.kernels.contact_response`, inside
+the Newton kernel of capbem.equilibrium), on the arrays of :meth:`ContactOperator.kernel_arrays`;
+this class factorises the system once and reads the fields of a response.
 """
 
 from functools import lru_cache
@@ -19,12 +22,12 @@ from typing import NamedTuple
 
 import numpy as np
 
-from capbem.bem import kernels, linalg
+from capbem.bem import linalg
 from capbem.bem.basis import _ETA, _rules, disk_displacement
 from capbem.errors import ConvergenceError
 from capbem.model.meniscus import volume_rules
 
-__all__ = ["ContactOperator", "LinearResponse", "MeniscusTerms", "contact_operator"]
+__all__ = ["ContactOperator", "LinearResponse", "contact_operator"]
 
 
 class LinearResponse(NamedTuple):
@@ -53,27 +56,6 @@ class LinearResponse(NamedTuple):
 
     def q(self, p0):
         return self.q_dry + p0 * self.q_p
-
-
-class MeniscusTerms(NamedTuple):
-    """The b-dependent displacements of one meniscus evaluation, each affine in p0 (units of a).
-
-    row_*: u(b) - u(a) of the contact pressure, per the dry and the unit-p0 solution; rec_*: its
-    reciprocity moment against the annulus, int_1^beta r (u_beta - u_1) p dr; self_work:
-    4 int_1^beta r D(r, beta) dr, the annulus' own share; edge_p: 4 (D(beta, beta) - D(1, beta)),
-    the annulus load's own u(b) - u(a); f_a, rigid_gap, rigid_volume: the profile's share of h(b) and
-    of the volume (:func:`capbem.model.meniscus.rigid_volume`), computed in the same call.
-    """
-
-    row_dry: float
-    row_p: float
-    rec_dry: float
-    rec_p: float
-    self_work: float
-    edge_p: float
-    f_a: float  # f(a), and the rigid gap f(b) - f(a) and volume (1.6) of capbem.model.shape, in units of L
-    rigid_gap: float
-    rigid_volume: float
 
 
 _LAPACK_FROM = 300  # unknowns from which LAPACK's blocked LU beats the numba kernel (benchmarks/cost_scaling.py)
@@ -124,61 +106,20 @@ class ContactOperator:
         self._midpoint_matrix = None  # built by the first residual check on this mesh
         self._edges = basis.mesh.array()
         self._rules = _rules(basis.degree)
-        self._rhs = (None, None, None)  # (profile, a, rhs): the solves at one contact radius share it
+        self._kernel_arrays = None
 
-    def _solve(self, rhs):
-        lu, piv = self._lu
-        return linalg.lu_solve(lu, piv, np.ascontiguousarray(rhs))
-
-    def solve(self, profile, a, gamma=None):
-        """Contact response at radius a with a meniscus to b = a/gamma (None: dry)."""
-        rhs_f = self._profile_rhs(profile, a)
-        if gamma is None:
-            sol = self._solve(rhs_f[:, None])[:, 0]
-            zero = np.zeros_like(sol[:-1])
-            q = 2.0 * math.pi * a * a * float(self.load_moment @ sol[:-1])
-            return LinearResponse(a, 0.0, sol[:-1], zero, a * sol[-1], 0.0, q, 0.0)
-        beta = 1.0 / gamma
-        rhs_p = disk_displacement(self.points, beta)
-        sol = self._solve(np.column_stack([rhs_f, rhs_p]))
-        m = self.load_moment
-        q_dry = 2.0 * math.pi * a * a * float(m @ sol[:-1, 0])
-        q_p = 2.0 * math.pi * a * a * float(m @ sol[:-1, 1]) - math.pi * (a * beta) ** 2
-        return LinearResponse(
-            a, gamma, sol[:-1, 0], sol[:-1, 1], a * sol[-1, 0], a * sol[-1, 1], q_dry, q_p
-        )
-
-    def meniscus_solve(self, profile, a, beta):
-        """(LinearResponse, MeniscusTerms) of a meniscus to b = a beta, in one compiled call.
-
-        The same response as :meth:`solve` at gamma = 1 / beta, with the b-dependent terms of
-        ``basis.annulus_terms`` reduced against it, and the rigid gap and volume of the profile: a
-        Newton step needs all of them at each b.
-        """
-        if not beta >= 1.0:
-            raise ValueError(f"the meniscus edge must lie at or beyond the contact edge: b / a = {beta!r} < 1")
-        gamma = 1.0 / beta
-        beta_p = 1.0 / gamma  # the disk radius of solve(), which may differ from beta in the last bit
-        basis = self.basis
-        lu, piv = self._lu
-        code = profile.compiled
-        sol, t = kernels.meniscus_response(lu, piv, self.points, code.kind, code.params, code.t, code.c, code.breaks,
-                                           a, beta_p, self.load_moment, self.edge_row, self.edge_moment, basis.mode,
-                                           self._edges, basis.degree, beta, *self._rules, _ETA, *volume_rules())
-        t = t.tolist()
-        scale = 2.0 * math.pi * a * a
-        resp = LinearResponse(a, gamma, sol[:-1, 0], sol[:-1, 1], a * float(sol[-1, 0]), a * float(sol[-1, 1]),
-                              scale * t[0], scale * t[1] - math.pi * (a * beta_p) ** 2)
-        return resp, MeniscusTerms(*t[2:])
-
-    def _profile_rhs(self, profile, a):
-        """-f(a rho_i) / a at the collocation points: kept for the last (profile, a), which a solve at
-        fixed contact radius asks for at every Newton step."""
-        prof, a_kept, rhs = self._rhs
-        if prof is not profile or a_kept != a:
-            rhs = -np.asarray(profile(a * self.points), dtype=float) / a
-            self._rhs = (profile, a, rhs)
-        return rhs
+    def kernel_arrays(self):
+        """(operator, rules): what a compiled evaluation of this mesh needs, as the tuples that
+        :func:`capbem.bem.kernels.contact_response` takes them: (lu, piv, collocation points, load moments,
+        edge row, edge moments, basis mode, ring edges, degree) and (the six element rules, the near-field
+        threshold, the rigid volume's four rules, :func:`capbem.model.meniscus.volume_rules`)."""
+        if self._kernel_arrays is None:
+            basis = self.basis
+            lu, piv = self._lu
+            op = (lu, piv, self.points, self.load_moment, self.edge_row, self.edge_moment, basis.mode, self._edges,
+                  basis.degree)
+            self._kernel_arrays = (op, (*self._rules, _ETA, *volume_rules()))
+        return self._kernel_arrays
 
     def pressure(self, response, p0, r):
         """Total pressure p(r) on [0, a] (p1 - p0), in units of p*."""

@@ -1,7 +1,7 @@
 """Nonlinear equilibria: Newton on (a, b, p0), the degree ladder, stability, continuation, force-distance.
 
 Owns the residuals of (1.2), (1.6), (1.7) on one discretisation and their
-damped Newton loop (``newton``, with its step on plain floats in ``steps``), the ladder of rising degree with its error
+damped Newton loop (``newton``, compiled with its evaluations in ``newton_kernel``; ``steps`` the small solve on plain floats), the ladder of rising degree with its error
 estimate and the ``Solution`` it returns (``ladder``), the independent residual
 re-check (``residuals``), dq/da and its sign (``stability``), load curves and the
 pull-off (``continuation``), all roots at a load (``loadroots``), the final solve at a root

@@ -13,6 +13,9 @@ of (a, delta or gamma, p0, V, Q); Newton runs on the rest, in logarithms so
 that a, b - a and p0 stay positive. At fixed (a, b) every quantity is affine
 in p0, which gives the p0 column of the Jacobian exactly; the a and b columns
 are forward differences. The step is damped by backtracking on the residual.
+The loop and its evaluations run compiled (:mod:`capbem.equilibrium.newton_kernel`);
+this module validates the start, and turns the kernel's status into a State or
+a named error.
 """
 
 from dataclasses import dataclass, field
@@ -21,10 +24,11 @@ from typing import NamedTuple
 
 import numpy as np
 
-from capbem.bem.operator import contact_operator
+from capbem.bem.kernels import DEFORMED_GAP, DRY, RIGID_GAP
+from capbem.bem.operator import LinearResponse, contact_operator
 from capbem.errors import ConvergenceError, NoEquilibrium
-from capbem.model.meniscus import gap, laplace_ratio, rigid_volume
-from capbem.equilibrium.steps import all_finite, broyden, finite, jacobian_by_differences, line_search, newton_step, norm
+from capbem.equilibrium import newton_kernel as kernel
+from capbem.equilibrium.steps import all_finite
 
 __all__ = ["Affine", "State", "Evaluator", "solve_state"]
 
@@ -34,7 +38,10 @@ _RECENT = 4  # affine evaluations an Evaluator keeps
 class Affine(NamedTuple):
     """Gap at b, meniscus volume and load at fixed (a, delta): X = X0 + p0 X1.
 
-    A named tuple (immutable, and cheaper to build than a frozen dataclass: one per evaluation)."""
+    A named tuple (immutable, and cheaper to build than a frozen dataclass: one per evaluation).
+    ``data`` holds the same numbers as the kernel's array (:data:`newton_kernel.AFFINE_SIZE`),
+    with h_mag and v_mag, the magnitudes of the terms of h(b) and of V, whose sum over their
+    values is the conditioning of the residuals of (1.2) and (1.6)."""
 
     h0: float
     h1: float
@@ -43,17 +50,7 @@ class Affine(NamedTuple):
     response: object
     h_mag: tuple = (0.0, 0.0)
     v_mag: tuple = (0.0, 0.0)
-
-    def conditioning(self, p0):
-        """Sum of the magnitudes of the terms of h(b) and of V over their values.
-
-        Rounding in the residuals of (1.2) and (1.6) is eps times these.
-        """
-        h = abs(self.h0 + p0 * self.h1)
-        v = abs(self.v0 + p0 * self.v1)
-        kh = (self.h_mag[0] + p0 * self.h_mag[1]) / h if h > 0 else 1.0
-        kv = (self.v_mag[0] + p0 * self.v_mag[1]) / v if v > 0 else 1.0
-        return max(1.0, kh, kv)
+    data: object = None
 
 
 @dataclass(frozen=True)
@@ -93,6 +90,9 @@ class State:
         return self.q_dry - self.q
 
 
+_CONTROLS = {"alpha": kernel.ALPHA, "gamma": kernel.GAMMA, "Q": kernel.LOAD}
+
+
 class Evaluator:
     """Residuals of (1.2), (1.6), (1.7) on one ring basis, with its factorised operator."""
 
@@ -101,7 +101,17 @@ class Evaluator:
         self.basis = basis
         self.op = contact_operator(basis)
         self._recent = {}
-        self._f_a = (None, None)
+        self.evaluations = 0  # of the meniscus equations, in the kernel and from Python (benchmarks count them)
+        eff = problem.effects
+        which = DRY if not eff.meniscus else (DEFORMED_GAP if eff.outer_deformation else RIGID_GAP)
+        nan = math.nan
+        prob = np.array([problem.K, problem.cos_theta, nan if problem.V is None else problem.V,
+                         nan if problem.P0 is None else problem.P0,
+                         problem.value if problem.control == "Q" else 0.0, problem.profile.r_max], dtype=float)
+        flags = np.array([which, bool(eff.azimuthal_curvature), _CONTROLS.get(problem.control, kernel.ALPHA),
+                          problem.V is not None, problem.P0 is not None], dtype=np.int64)
+        code = problem.profile.compiled
+        self._kernel = (*self.op.kernel_arrays(), (code.kind, code.params, code.t, code.c, code.breaks), prob, flags)
 
     def affine(self, a, delta):
         """Gap at b and meniscus volume at (a, b = a (1 + delta)), affine in p0.
@@ -112,83 +122,51 @@ class Evaluator:
         key = (a, delta)
         aff = self._recent.get(key)
         if aff is None:
-            aff = self._affine(a, delta)
-            if len(self._recent) >= _RECENT:
-                del self._recent[next(iter(self._recent))]
-            self._recent[key] = aff
+            out = kernel.newton_run(*self._kernel, np.array([a, delta, 0.0]), _NO_FREE, _NO_X, 0.0, -1, 0.0, _NO_J,
+                                    _NO_X)
+            self.evaluations += out[8]
+            _raise_at_edge(self.problem, out[0], out[1])
+            aff = self._keep(a, delta, out[6], out[7])
         return aff
 
-    def _profile_at(self, a):
-        """f(a), kept for the last a: a solve at fixed contact radius asks for it at every step."""
-        if self._f_a[0] != a:
-            self._f_a = (a, float(self.problem.profile(a)))
-        return self._f_a[1]
-
-    def _affine(self, a, delta):
-        prob = self.problem
-        prof = prob.profile
-        if a >= prof.r_max:
-            raise NoEquilibrium(f"the contact radius {a:.6g} reaches the edge of the punch profile "
-                                f"(r_max = {prof.r_max:.6g})")
-        if not prob.effects.meniscus:
-            return Affine(0.0, 0.0, 0.0, 0.0, self.op.solve(prof, a))
-        gamma = 1.0 / (1.0 + delta)
-        beta = 1.0 + delta
-        b = a * beta
-        if b >= prof.r_max:
-            raise NoEquilibrium(
-                f"the meniscus (b = {b:.6g}) reaches the edge of the punch profile (r_max = {prof.r_max:.6g})"
-            )
-        if not prob.effects.outer_deformation:
-            f_a = self._profile_at(a)
-            df = float(gap(prof, a, b, f_a=f_a))
-            vf = rigid_volume(prob, a, b, f_a=f_a)
-            # the rigid gap f(b) - f(a) and volume 2 pi int r (f - f(a)) dr are differences of terms of size
-            # f(a): a narrow meniscus on a high contact (b/a - 1 = 4e-8 at f(a) = 3.6) rounds them at eps f(a)/h
-            mags = ((abs(df) + 2.0 * abs(f_a), 0.0), (abs(vf) + 2.0 * math.pi * abs(f_a) * (b * b - a * a), 0.0))
-            return Affine(df, 0.0, vf, 0.0, self.op.solve(prof, a, gamma), *mags)
-        # the response, the b-row terms and the rigid gap and volume in one compiled call
-        resp, t = self.op.meniscus_solve(prof, a, beta)
-        f_a, df, vf = t.f_a, t.rigid_gap, t.rigid_volume
-        # u(b) - u(a), each part affine in p0
-        row_dry, row_p = t.row_dry, t.row_p
-        du_dry = a * row_dry
-        du_p = a * (row_p - t.edge_p)
-        # int_a^b r (u - u(a)) dr by reciprocity; u(a) = c - f(a) from the edge collocation
-        rec_dry, rec_p, S = t.rec_dry, t.rec_p, t.self_work
-        ua_dry = resp.c_dry - f_a
-        ua_p = resp.c_p
-        ring = 0.5 * (b * b - a * a)
-        iu_dry = a ** 3 * rec_dry - ua_dry * ring
-        iu_p = a ** 3 * (rec_p - S) - ua_p * ring
-        # magnitudes of the terms, for the rounding floor of the residuals
-        h_mag = (abs(df) + a * abs(row_dry) + abs(ua_dry), abs(du_p) + abs(ua_p))
-        t_dry = a ** 3 * abs(rec_dry) + abs(ua_dry * ring)
-        t_p = a ** 3 * (abs(rec_p) + abs(S)) + abs(ua_p * ring)
-        v_mag = (abs(vf) + 2.0 * math.pi * t_dry, 2.0 * math.pi * t_p)
-        return Affine(df + du_dry, du_p, vf + 2.0 * math.pi * iu_dry, 2.0 * math.pi * iu_p, resp, h_mag, v_mag)
-
-    @property
-    def ratio_equations(self):
-        """How many of the residuals, first in order, are ratios minus 1 (Laplace, volume)."""
-        prob = self.problem
-        return int(prob.effects.meniscus) * (1 + int(prob.V is not None))
+    def _keep(self, a, delta, sol, data):
+        """The Affine of a kernel evaluation at (a, delta), kept among the last few."""
+        aff = _affine_of(self.problem, a, delta, sol, data)
+        if len(self._recent) >= _RECENT:
+            del self._recent[next(iter(self._recent))]
+        self._recent[(a, delta)] = aff
+        return aff
 
     def residual_list(self, a, delta, p0, aff=None):
-        """Relative residuals of the equations the control uses, as a list of floats (Newton's loop and the
-        stability slopes work on plain floats), and the affine data."""
-        prob = self.problem
+        """Relative residuals of the equations the control uses, as a list of floats (the stability
+        slopes work on plain floats), and the affine data."""
         aff = aff or self.affine(a, delta)
-        res = []
-        if prob.effects.meniscus:
-            res.append(laplace_ratio(prob, a * (1.0 + delta), p0, aff.h0 + p0 * aff.h1) - 1.0)
-            if prob.V is not None:
-                res.append((aff.v0 + p0 * aff.v1) / prob.V - 1.0)
-        if prob.control == "Q":
-            q = aff.response.q(p0)
-            scale = abs(prob.value) + abs(aff.response.q_dry) + abs(p0 * math.pi * (a * (1 + delta)) ** 2)
-            res.append((q - prob.value) / scale)
-        return res, aff
+        prob, flags = self._kernel[3], self._kernel[4]
+        return kernel.residual_values(prob, flags, a, delta, p0, aff.data).tolist(), aff
+
+
+_NO_FREE = np.zeros(0, dtype=np.int64)
+_NO_X = np.zeros(0)
+_NO_J = np.zeros((0, 0))
+
+
+def _affine_of(problem, a, delta, sol, data):
+    """The Affine (with its LinearResponse) of the kernel's evaluation (sol, data) at (a, delta)."""
+    d = data.tolist()
+    dry = not problem.effects.meniscus
+    resp = LinearResponse(a, 0.0 if dry else 1.0 / (1.0 + delta), sol[:-1, 0], sol[:-1, 1], d[8], d[9], d[10], d[11])
+    return Affine(d[0], d[1], d[2], d[3], resp, (d[4], d[5]), (d[6], d[7]), data)
+
+
+def _raise_at_edge(problem, status, vals):
+    """NoEquilibrium where the kernel's evaluation reached the edge of the punch profile."""
+    r_max = problem.profile.r_max
+    if status == kernel.CONTACT_AT_EDGE:
+        raise NoEquilibrium(f"the contact radius {vals[0]:.6g} reaches the edge of the punch profile "
+                            f"(r_max = {r_max:.6g})")
+    if status == kernel.MENISCUS_AT_EDGE:
+        raise NoEquilibrium(f"the meniscus (b = {vals[0] * (1.0 + vals[1]):.6g}) reaches the edge of the punch "
+                            f"profile (r_max = {r_max:.6g})")
 
 
 def _free_names(problem):
@@ -220,128 +198,55 @@ def _log_start(problem, names, a0, delta0, p00):
     return fixed, [math.log(start[k]) for k in names]
 
 
-def _unpacker(names, fixed):
-    """The map x (the logarithms of the free unknowns ``names``) -> (a, delta, p0), the others from ``fixed``."""
-    slots = [("a", "delta", "p0").index(n) for n in names]
-
-    def unpack(x):
-        vals = list(fixed)
-        for k, v in zip(slots, x):
-            vals[k] = math.exp(v)
-        return vals[0], vals[1], vals[2]
-
-    return unpack
-
-
-def _evaluate(evaluator, unknowns, tol, aff=None):
-    """Residuals (a list), affine data and the rounding floor of the residuals at (a, delta, p0).
-
-    Extreme inputs can overflow here; the caller (:func:`solve_state`, which silences numpy's
-    floating-point warnings for the whole loop) tests the result for finiteness and turns a
-    non-finite one into a named error.
-    """
-    a, d, p0 = unknowns
-    r, aff = evaluator.residual_list(a, d, p0, aff)
-    # Newton runs on the logarithms of the ratios of (1.2) and (1.6), which are
-    # nearly linear in the log-unknowns far from the solution (log p0 enters
-    # Laplace's law exactly linearly); a ratio at or below 0 is no state
-    for k in range(evaluator.ratio_equations):
-        r[k] = math.log1p(r[k]) if r[k] > -1.0 else math.inf
-    # rounding in the residuals scales with the cancellation in h(b) and V
-    floor = tol * aff.conditioning(p0)
-    return r, aff, floor
-
-
 def solve_state(problem, evaluator, a0, delta0, p00, tol=1e-13, max_iter=60, jacobian=None, xtol=0.0):
     """Damped Newton from (a0, delta0, p00) on the free unknowns of ``problem``.
 
     It stops where the residuals reach ``tol`` times their rounding floor, or, with ``xtol`` > 0,
     where the next step would move no log-unknown by more than ``xtol``: the iterate then lies
-    about that step from the root (relative), the step being -J^-1 r.
+    about that step from the root (relative), the step being -J^-1 r. A Jacobian from a nearby
+    solve (the previous degree) starts the chord iteration.
 
     Returns a :class:`State`; raises ConvergenceError (with the residual
     history and the last iterate) or NoEquilibrium.
     """
-    # one errstate for the loop (entering one costs as much as a tenth of an evaluation)
-    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        return _newton(problem, evaluator, a0, delta0, p00, tol, max_iter, jacobian, xtol)
-
-
-def _newton(problem, evaluator, a0, delta0, p00, tol, max_iter, jacobian, xtol):
-    """The loop of :func:`solve_state`, with numpy's floating-point warnings off."""
     names = _free_names(problem)
     fixed, x = _log_start(problem, names, a0, delta0, p00)
-    unpack = _unpacker(names, fixed)
-    history = []
-
-    def evaluate(xv, aff=None, unknowns=None):
-        try:
-            return _evaluate(evaluator, unknowns or unpack(xv), tol, aff)
-        except ArithmeticError:  # Python floats overflow with an exception rather than to inf
-            return [math.inf] * len(names), aff, math.inf
-
-    def failure(message):
-        a, d, p0 = unpack(x)
+    free = np.array([("a", "delta", "p0").index(n) for n in names], dtype=np.int64)
+    J0 = _NO_J if jacobian is None else np.ascontiguousarray(jacobian, dtype=float)
+    # a solve continued from a state on the same evaluator finds the state's evaluation kept (State.start)
+    kept = evaluator._recent.get((fixed[0], fixed[1]))
+    status, vals, it, step_left, hist, J, sol, data, count = kernel.newton_run(
+        *evaluator._kernel, np.array(fixed, dtype=float), free, np.array(x, dtype=float), float(tol), int(max_iter),
+        float(xtol), J0, _NO_X if kept is None else kept.data)
+    evaluator.evaluations += count
+    _raise_at_edge(problem, status, vals)
+    a, d, p0 = vals.tolist()
+    history = [tuple(row) for row in hist.tolist()]
+    if status != kernel.OK:
         last = {"a": a, "b": a * (1 + d), "p0": p0}
-        return ConvergenceError(message, history, {k: v for k, v in last.items() if math.isfinite(v)})
-
-    # the first evaluation at the start itself, which exp(log(.)) can miss in the last bit: a solve continued
-    # from a state on the same evaluator then finds the state's evaluation kept
-    r, aff, floor = evaluate(x, unknowns=tuple(fixed))
-    if not finite(r, floor):
-        raise failure("the residuals at the start are not finite: the liquid or the load is beyond what "
-                      "double precision resolves")
-    history.append(tuple(map(float, r)))
-    it = 0
-    step_left = 0.0
-    # a Jacobian from a nearby solve (the previous degree) starts the chord iteration
-    J = jacobian.tolist() if jacobian is not None and np.shape(jacobian) == (len(r), len(names)) else None
-    last_J = J
-    while names and max(map(abs, r)) > floor:
-        if it >= max_iter:
-            raise failure(f"Newton did not converge in {max_iter} iterations; try more rings, "
-                          "a continuation start from a nearby state, or the contact-radius control")
-        it += 1
-        fresh = J is None
-        if fresh:
-            J = jacobian_by_differences(evaluate, x, r, aff, names, aff.conditioning(unpack(x)[2]))
-        step = newton_step(J, r)
-        if step is None:
-            raise failure("singular Newton Jacobian")
-        size = max(map(abs, step))
-        if size <= xtol:
-            it -= 1  # no step taken: the iterate is within xtol of the root
-            last_J = J
-            step_left = size
-            break
-        norm0 = norm(r)
-        ok, xn, rn, affn, floor_n = line_search(evaluate, x, step, norm0)
-        if not ok and not fresh:
-            J = None  # a stale Jacobian misled the step: retry with a fresh one
-            continue
-        if not ok:
-            if norm0 < 1e3 * floor:
-                break  # stalled at the rounding floor of the residuals
-            raise failure("Newton line search failed; the state may be beyond a turning point: "
-                          "trace the curve with sweep or solve at a given contact radius")
-        last_J = J
-        if norm(rn) > 0.1 * norm0:
-            J = None  # slow contraction: refresh the Jacobian
-        else:
-            J = broyden(J, [u - v for u, v in zip(xn, x)], [u - v for u, v in zip(rn, r)])
-        x, r, aff, floor = xn, rn, affn, floor_n
-        history.append(tuple(map(float, r)))
-    state = _state(problem, evaluator, unpack(x), aff, it, history,
-                   None if last_J is None else np.array(last_J, dtype=float), step_left)
+        raise ConvergenceError(_FAILURES[status].format(max_iter=max_iter), history,
+                               {k: v for k, v in last.items() if math.isfinite(v)})
+    aff = kept if sol.shape[0] == 0 else evaluator._keep(a, d, sol, data)
+    state = _state(problem, evaluator, (a, d, p0), aff, it, history, J if J.size else None, step_left)
     if state is None:
-        raise failure("the converged state is not finite: the liquid or the load is beyond what "
-                      "double precision resolves")
+        raise ConvergenceError("the converged state is not finite: the liquid or the load is beyond what "
+                               "double precision resolves", history, {"a": a, "b": a * (1 + d), "p0": p0})
     return state
 
 
+_FAILURES = {
+    kernel.MAX_ITER: "Newton did not converge in {max_iter} iterations; try more rings, a continuation start from a "
+                     "nearby state, or the contact-radius control",
+    kernel.SINGULAR: "singular Newton Jacobian",
+    kernel.LINE_SEARCH: "Newton line search failed; the state may be beyond a turning point: trace the curve with "
+                        "sweep or solve at a given contact radius",
+    kernel.START_NOT_FINITE: "the residuals at the start are not finite: the liquid or the load is beyond what "
+                             "double precision resolves",
+}
+
+
 def _state(problem, evaluator, unknowns, aff, iterations, history, jacobian, step_left=0.0):
-    """The State at converged unknowns; None when one of its values overflows (called inside
-    :func:`solve_state`'s errstate)."""
+    """The State at converged unknowns; None when one of its values overflows."""
     a, d, p0 = unknowns
     resp = aff.response
     c, q, volume, h_b = resp.c(p0), resp.q(p0), aff.v0 + p0 * aff.v1, aff.h0 + p0 * aff.h1

@@ -13,7 +13,7 @@ import numpy as np
 from capbem.calculus.quadrature import gauss_legendre, tanh_sinh
 from capbem.calculus.roots import find_root
 from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium
-from capbem.model.shape import PIECE_POINTS, rigid_gap_volume
+from capbem.model.shape import PIECE_POINTS, laplace_ratio_value, rigid_gap_volume
 
 __all__ = ["gap", "volume_rules", "laplace_ratio", "laplace_pressure", "laplace_gap", "kelvin_gap", "rigid_volume",
            "rigid_laplace_pressure", "rigid_meniscus_radius", "pushing_onset", "simplified_geometry",
@@ -36,7 +36,7 @@ def _azimuthal(problem, b):
 
 def laplace_ratio(problem, b, p0, h_b):
     """(p0 [+ K/b]) h(b) / (2 K cos theta): 1 where Laplace's law (1.2) holds."""
-    return (p0 + _azimuthal(problem, b)) * h_b / (2.0 * problem.K * problem.cos_theta)
+    return laplace_ratio_value(p0 + _azimuthal(problem, b), float(h_b), float(problem.K), float(problem.cos_theta))
 
 
 def laplace_pressure(problem, b, h_b):

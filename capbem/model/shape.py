@@ -5,7 +5,8 @@ closed forms are a sum of powers c_k r**p_k (the paper's punch A r**(2n) is one 
 sphere; a table is its cubic B-spline, evaluated by de Boor's algorithm (de Boor, A Practical
 Guide to Splines, 1978, ch. X). Every evaluation of f, from Python (the profiles' ``__call__``)
 or from a kernel of capbem.bem (one meniscus evaluation in one compiled call), runs
-:func:`profile_value`, and every rigid-gap volume :func:`rigid_gap_volume`.
+:func:`profile_value`, and every rigid-gap volume :func:`rigid_gap_volume`. Laplace's law (1.2) is
+here too (:func:`laplace_ratio_value`), for the compiled Newton loop and for Python alike.
 """
 
 import math
@@ -17,7 +18,8 @@ from numba import njit
 from capbem.calculus.jit import JIT as _JIT
 
 __all__ = ["CompiledProfile", "POWERS", "SPHERE", "SPLINE", "PIECE_POINTS", "compiled_powers", "compiled_sphere",
-           "compiled_spline", "compiled_values", "profile_values", "profile_value", "rigid_gap_volume"]
+           "compiled_spline", "compiled_values", "profile_values", "profile_value", "rigid_gap_volume",
+           "laplace_ratio_value"]
 
 POWERS, SPHERE, SPLINE = 0, 1, 2
 PIECE_POINTS = 8  # Gauss-Legendre points per piece of a piecewise profile
@@ -143,3 +145,9 @@ def rigid_gap_volume(kind, params, t, c, breaks, a, b, f_a, ts_x, ts_w, gl_x, gl
             s += width * gl_w[q] * r * (profile_value(kind, params, t, c, r) - f_a)
         lo = hi
     return 2.0 * math.pi * s
+
+
+@njit(**_JIT)
+def laplace_ratio_value(pressure, h_b, K, cos_theta):
+    """pressure h(b) / (2 K cos(theta)): 1 where Laplace's law (1.2) holds; ``pressure`` is p0 [+ K/b]."""
+    return pressure * h_b / (2.0 * K * cos_theta)
