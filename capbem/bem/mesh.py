@@ -19,6 +19,7 @@ weighted basis (see :mod:`capbem.bem.basis`), so it needs no grading.
 """
 
 from dataclasses import dataclass
+from functools import lru_cache
 import math
 
 import numpy as np
@@ -102,7 +103,15 @@ def contact_mesh(rings=None, delta=None, ratio=0.35, origin_layers=0, breakpoint
     breakpoints : sequence of float
         Radii in (0, 1) where the profile is not analytic; each becomes an edge
         (:func:`_with_breakpoints`), so that ``rings`` is then a lower bound.
+
+    Meshes are immutable and kept (an LRU cache): the solves of a curve, a search or a map grade to
+    the same few binned deltas, and building one costs a tenth of a cached solve.
     """
+    return _contact_mesh(rings, delta, ratio, origin_layers, tuple(map(float, breakpoints)))
+
+
+@lru_cache(maxsize=512)
+def _contact_mesh(rings, delta, ratio, origin_layers, breakpoints):
     inner = [0.0]
     if origin_layers > 0:
         inner = [0.0] + [ratio ** k * 0.5 for k in range(origin_layers, 0, -1)]

@@ -95,12 +95,13 @@ def _residuals(problem, state):
     out["contact"] = float(np.max(np.abs(u - target)) / max(abs(state.c), np.max(np.abs(target)), 1e-300))
     out["edge"] = float(abs(op.pressure(resp, p0, np.array([a]))[0] + p0) / max(p0, abs(resp.q_dry) / (a * a), 1e-300))
     x, w = tanh_sinh(1.0 / 6.0, 3.2)
-    # ring by ring: the expansion is discontinuous across ring edges
+    # ring by ring (a row each, in one evaluation): the expansion is discontinuous across ring edges
     edges = a * op.basis.mesh.array()
+    widths = np.diff(edges)
+    r = edges[:-1, None] + widths[:, None] * x
     q_contact = 0.0
-    for lo, hi in zip(edges[:-1], edges[1:]):
-        r = lo + (hi - lo) * x
-        q_contact += 2 * math.pi * (hi - lo) * float(np.sum(w * r * op.pressure(resp, p0, r)))
+    for width, ring in zip(widths.tolist(), np.sum(w * r * op.pressure(resp, p0, r), axis=1).tolist()):
+        q_contact += 2 * math.pi * width * ring
     q = q_contact - p0 * math.pi * (b * b - a * a) if problem.effects.meniscus else q_contact
     out["load"] = float(abs(q - state.q) / max(abs(state.q), abs(state.q_dry), 1e-300))
     if problem.effects.meniscus:
