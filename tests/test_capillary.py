@@ -409,6 +409,42 @@ def test_a_load_curve_into_a_pushing_meniscus_stops_naming_it_where_it_begins():
         equilibria_at_load(between, curve=coarse)
 
 
+def test_a_load_curve_into_a_pushing_meniscus_on_the_deformed_gap_names_it_where_it_begins():
+    # the same hunt's liquid with the outer deformation on (the default) still stopped with Newton's "the state
+    # may be beyond a turning point" at a = 0.789, the last point (a = 0.683) at p0 = 1.7e-5.
+    # Reference: the limit of the traced p0(a) -> 0: tolerance-driven solves at fixed a on their own meshes
+    # (Newton on log p0, not the onset's search at p0 = 0), a cubic through four of them 1e-3 a to 4e-3 a
+    # below the onset, its root. Both sides meet tol in a: the onset by its degree ladder; the reference's
+    # p0 within tol relative (2.7e-6 to 1.1e-5, moving the root by < 3e-11 / (dp0/da = 4e-3)) and its
+    # extrapolation, O(h^4) over h = 4e-3 a (3e-10 at tol 1e-4 and 1e-7). So they agree within 2 tol.
+    from capbem.equilibrium.continuation import solve_at_radius
+    from capbem.errors import PushingMeniscus
+    from capbem.model.meniscus import pushing_onset
+
+    tol = 1e-6
+    prob = Problem(PowerProfile(5.997), "Q", 0.2202, effects=Effects(azimuthal_curvature=True),
+                   numerics=Numerics(tol=tol), K=8.434e-4, V=2.124e-4, cos_theta=0.002828)
+    assert prob.effects.outer_deformation
+    curve = trace(prob.replace(control="alpha", value=0.1), stability=False)
+    err, last = curve.error, curve.solutions[-1]
+    assert not curve.complete and isinstance(err, PushingMeniscus), curve.message
+    assert "deformed" in curve.message and "turning point" not in curve.message
+    stop = float(curve.message.split("stopped at a = ")[1].split(":")[0])
+    assert last.a < err.radius < stop and last.p0 > 0
+    # the rigid gap's onset lies before the last point, which still pulls: it does not decide the deformed gap
+    assert pushing_onset(prob, 0.1, last.a) < last.a
+    radii = [err.radius * (1.0 - k * 1e-3) for k in (1, 2, 3, 4)]
+    p0 = [solve_at_radius(prob, a, last.start()).p0 for a in radii]
+    assert all(p > 0 for p in p0)
+    roots = np.roots(np.polyfit(radii, p0, 3))
+    limit = [r.real for r in roots if abs(r.imag) < 1e-12 and abs(r.real - err.radius) < 1e-2 * err.radius]
+    assert len(limit) == 1 and limit[0] == pytest.approx(err.radius, rel=2 * tol)
+    # at p0 = 0 the load is the dry one, which a pulling meniscus lowers: above every point traced
+    assert max(s.state.q_dry for s in curve.solutions) < err.load
+    with pytest.raises(NoEquilibrium, match="pushes instead of pulling"):
+        equilibria_at_load(prob)
+
+
 @pytest.mark.parametrize("alpha", [0.82, 0.85])
 def test_a_thin_meniscus_on_a_wide_contact_solves(alpha):
     # n = 3.72, V = 1.7e-8 on a contact of a = 0.8 (b/a - 1 = 3.5e-5; a hunt of extreme draws, under a load
