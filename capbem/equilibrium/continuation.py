@@ -17,6 +17,7 @@ from capbem.calculus.extremum import FIT_STEP, fitted_extremum
 from capbem.calculus.roots import minimise
 from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium, PushingMeniscus
 from capbem.equilibrium.ladder import QUANTITIES, initial_state, level_estimates, solve_at
+from capbem.equilibrium.pushing import deformed_onset
 from capbem.equilibrium.rootsolve import located_estimates
 from capbem.model.meniscus import pushing_onset, start as meniscus_start
 
@@ -215,16 +216,17 @@ def _broken(problem, sols, a, exc, limit=False):
 def _pushing(problem, sols, a, exc):
     """The PushingMeniscus of a curve whose point at a failed because its meniscus pushes there; else None.
 
-    Newton met p0 -> 0, where log p0 has no root, and blamed a turning point. Decided only on a rigid gap
-    (outer deformation off), where it is exact (:func:`capbem.model.meniscus.pushing_onset`); on a deformed
-    gap b depends on p0, and the rigid gap's sign does not decide the model's.
+    Newton met p0 -> 0, where log p0 has no root, and blamed a turning point. The onset is the state at
+    p0 = 0 between the last point and a: on a rigid gap :func:`capbem.model.meniscus.pushing_onset`, on a
+    deformed one :func:`capbem.equilibrium.pushing.deformed_onset` (the rigid gap's sign does not decide it: there b moves with p0).
     """
     eff = problem.effects
-    if isinstance(exc, NoEquilibrium) or not sols or not eff.meniscus or eff.outer_deformation \
-            or not eff.azimuthal_curvature or problem.V is None:
+    if isinstance(exc, NoEquilibrium) or not sols or not eff.meniscus or not eff.azimuthal_curvature \
+            or problem.V is None:
         return None
     try:
-        onset = pushing_onset(problem, sols[-1].a, a)
+        onset = deformed_onset(problem, sols[-1], a) if eff.outer_deformation else \
+            pushing_onset(problem, sols[-1].a, a)
     except CapbemError:
         return None
     if onset is None:
@@ -234,9 +236,10 @@ def _pushing(problem, sols, a, exc):
     except CapbemError:
         load = None
     at = "" if load is None else f" (Q = {load:.6g}, the dry load at p0 = 0)"
+    gap = "on the gap of the dry contact's deformed surface" if eff.outer_deformation else "on the rigid gap"
     err = PushingMeniscus(
-        f"the liquid pushes instead of pulling from a = {onset:.6g}{at} on, where the curve ends: the rigid-gap "
-        f"meniscus of V = {problem.V:.6g} reaches h(b) = 2 b cos(theta) there (cos(theta) = "
+        f"the liquid pushes instead of pulling from a = {onset:.6g}{at} on, where the curve ends: the meniscus "
+        f"of V = {problem.V:.6g} {gap} reaches h(b) = 2 b cos(theta) there (cos(theta) = "
         f"{problem.cos_theta:.6g}), its Laplace pressure p0 falls to 0, and the model needs p0 > 0 (the last "
         f"point traced, a = {sols[-1].a:.6g}, has p0 = {sols[-1].p0:.6g}, Q = {sols[-1].q:.6g}); a larger "
         "cos(theta), a smaller volume or azimuthal_curvature = false reach further", onset, load)
