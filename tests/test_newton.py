@@ -1,0 +1,68 @@
+"""The compiled Newton loop (equilibrium/newton_kernel.py) through newton.solve_state: its stops map to the
+named errors with the residual history and the last iterate, and its converged state satisfies the
+equations it was asked to solve, checked outside the kernel."""
+
+import math
+
+import pytest
+
+from capbem.bem.basis import RingBasis
+from capbem.bem.mesh import contact_mesh
+from capbem.equilibrium.ladder import initial_state
+from capbem.equilibrium.newton import Evaluator, solve_state
+from capbem.errors import ConvergenceError, NoEquilibrium
+from capbem.model.problem import Effects, Problem
+from capbem.model.profiles import PowerProfile, SphereProfile
+
+import naive
+
+
+def _evaluator(prob, delta=0.35, degree=4):
+    return Evaluator(prob, RingBasis(contact_mesh(None, delta), degree, weighted=True))
+
+
+def test_an_iteration_cap_raises_with_the_history_and_the_last_iterate():
+    # the benchmark solve takes 4 iterations from the simplified start (its history has 5 rows): a cap of 1 stops
+    # it after one step, with the start's and that step's residuals
+    prob = Problem(PowerProfile(2), "alpha", 0.13, K=1e-4, V=1e-4)
+    ev = _evaluator(prob)
+    full = solve_state(prob, ev, *initial_state(prob, 0.13))
+    assert full.iterations >= 2
+    with pytest.raises(ConvergenceError, match="did not converge in 1 iterations") as info:
+        solve_state(prob, ev, *initial_state(prob, 0.13), max_iter=1)
+    exc = info.value
+    assert len(exc.history) == 2 and exc.history[0] == full.history[0]
+    assert set(exc.last) == {"a", "b", "p0"} and exc.last["a"] == 0.13
+
+
+def test_a_start_whose_residuals_overflow_is_named():
+    # p0 = 1e300 makes the Laplace ratio p0 h(b) / (2 K cos theta) overflow to inf: no state to start from
+    prob = Problem(PowerProfile(2), "alpha", 0.13, K=1e-4, V=1e-4)
+    a, d, _ = initial_state(prob, 0.13)
+    with pytest.raises(ConvergenceError, match="residuals at the start are not finite"):
+        solve_state(prob, _evaluator(prob), a, d, 1e300)
+
+
+def test_a_meniscus_beyond_the_sphere_is_no_equilibrium():
+    # b = a (1 + delta) = 0.2 * 6 = 1.2 lies beyond the sphere's radius 1: the kernel's edge status
+    prob = Problem(SphereProfile(1.0), "alpha", 0.2, K=1e-3, V=1e-3)
+    with pytest.raises(NoEquilibrium, match=r"the meniscus \(b = 1\.2\) reaches the edge of the punch profile"):
+        solve_state(prob, _evaluator(prob), 0.2, 5.0, 1.0)
+
+
+@pytest.mark.parametrize("effects", [Effects(), Effects(outer_deformation=False), Effects(azimuthal_curvature=True)])
+def test_the_converged_state_satisfies_laplace_and_the_volume(effects):
+    # reference: Laplace's law (1.2) written out here, (p0 [+ K/b]) h(b) = 2 K cos(theta), on the state's own
+    # h(b), and the volume: the state's (the kernel's reciprocity sum) to the rounding floor, and, on the
+    # rigid gap, scipy's quad of 2 pi r (r**4 - a**4) and the gap b**4 - a**4; the load q = q_dry + p0 q_p
+    # of the response the state carries
+    prob = Problem(PowerProfile(2), "alpha", 0.13, K=1e-4, V=1e-4, effects=effects)
+    st = solve_state(prob, _evaluator(prob), *initial_state(prob, 0.13))
+    pressure = st.p0 + (1e-4 / st.b if effects.azimuthal_curvature else 0.0)
+    assert pressure * st.h_b / (2 * 1e-4) == pytest.approx(1.0, abs=1e-11)
+    assert st.volume == pytest.approx(1e-4, rel=1e-11)
+    if not effects.outer_deformation:
+        assert naive.rigid_volume(lambda r: r ** 4, st.a, st.b) == pytest.approx(1e-4, rel=1e-11)
+        assert st.h_b == pytest.approx(st.b ** 4 - st.a ** 4, rel=1e-13)
+    assert st.q == pytest.approx(st.response.q_dry + st.p0 * st.response.q_p, rel=1e-14)
+    assert math.isfinite(st.c)  # on the rigid gap the simplified start is the state itself: 0 iterations
