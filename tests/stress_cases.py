@@ -67,8 +67,15 @@ def _nearly_rigid(result):
 for K in (1e-9, 1e-7, 1e-5, 1e-3, 1e-2, 1e-1):
     case(f"stiffness K={K:g}, Q=0", paper(K=K, load={"Q": 0.0}), _nearly_rigid if K <= 1e-7 else None,
          slow=K >= 1e-2)
+# V = 1e-9 at Q = 0 (b/a - 1 = 2e-4) sits at the rounding floor of its volume: the reciprocity volume's terms
+# cancel 1.5e4:1 and amplify the LU's rounding of c_p (2e-11 per ulp of b) to ~5e-9 in the volume residual
+# (docs/performance.md, session 12). At tol 1e-8, whether the estimate (twice the re-check's spread) falls under
+# tol was the luck of where Newton stopped: 1.6e-9 before session 12's compiled Newton, 1.3e-8 after, for
+# answers 3.6e-9 apart in p0. It is asked at a tol it resolves.
 for V in (1e-9, 1e-7, 1e-5, 1e-3, 1e-1, 1.0):
-    case(f"volume V={V:g}, Q=0", paper(V=V, load={"Q": 0.0}), slow=V in (1e-9, 1.0))
+    tol = 1e-7 if V == 1e-9 else 1e-8
+    case(f"volume V={V:g}, Q=0" + (f", tol {tol:g}" if tol != 1e-8 else ""), paper(V=V, load={"Q": 0.0}, tol=tol),
+         slow=V in (1e-9, 1.0))
 for factor in (100.0, 10.0, 1.0, 0.0, -0.5, -0.999999):
     # loads as multiples of |pull-off| = 5.2139e-4 (n = 1, K = V = 1e-4, series)
     case(f"load Q={factor:g}|pull-off|", paper(load={"Q": factor * 5.2139450e-4}))
