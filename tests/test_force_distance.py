@@ -840,3 +840,82 @@ def test_a_jump_is_two_rows_at_the_same_position(formation, stiffness):
     for direction, sign in (("approach", 1.0), ("retract", -1.0)):
         z = np.array([r.position for r in fd.rows if r.direction == direction])
         assert np.all(sign * np.diff(z) >= 0.0)
+
+
+# ------------------------------------------------------------------ 13. whether a row meets tol (session 12)
+
+
+def _row_meets_tol(row, tol):
+    """A row's estimate against tol, read off the state itself: a contact row's solve's relative estimate (a
+    located pull-off's includes its location), a bridge row's absolute rounding (CurvePoint.errors, bounded
+    against 50-digit decimals above) over each magnitude, the free punch exact (q = 0, c = position)."""
+    pt = row.point
+    if pt is None:
+        return True
+    if pt.branch == "contact":
+        return max(pt.solution.error_estimate.values()) <= tol
+    return all(pt.errors[k] / abs(getattr(pt, k)) <= tol for k in ("p0", "c", "q"))
+
+
+@pytest.mark.parametrize("tol, degree, above", [(1e-10, None, True), (1e-8, None, False), (1e-8, 8, None)])
+def test_force_rows_say_whether_their_estimate_meets_tol(tmp_path, capsys, tol, degree, above):
+    # examples/bridge_volume.toml. At tol 1e-10 the located pull-off (a row of both passes) has its radius
+    # resolved to 2.0e-10 only: q is flat in a there, and its fit's floor is carried into a (measured); at 1e-8
+    # every row meets tol; with a fixed degree tol sets no target (null, an empty CSV cell), as for one solve.
+    # Each row's tol_met must be the comparison of its own estimate with tol (_row_meets_tol), the CSV's column
+    # and the one note on stderr must say the same. Before, the rows carried error bars but no tol_met.
+    import csv
+    import re
+
+    from capbem.api.run import sweep
+    from capbem.scene.scene import load_scene
+
+    numerics = f"\n[numerics]\ntol = {tol!r}\n" + (f"degree = {degree}\n" if degree else "")
+    scene_file = tmp_path / "bridge.toml"
+    scene_file.write_text(open("examples/bridge_volume.toml").read() + numerics)
+    result = sweep(load_scene(scene_file))
+    d = result.to_dict()
+    rows = d["curve"]
+    direct = [_row_meets_tol(row, tol) for row in result.curve.rows]
+    if above is None:
+        assert all(r["tol_met"] is None and r["above_tol"] == {} for r in rows)
+    else:
+        assert [r["tol_met"] for r in rows] == direct
+        assert all(r["above_tol"] == {} for r in rows if r["tol_met"])
+        assert (not all(direct)) is above
+    missed = [r for r in rows if r["tol_met"] is False]
+    assert all(0 < min(r["above_tol"].values()) and r["branch"] == "contact" for r in missed)
+    assert main(["sweep", str(scene_file), "-o", str(tmp_path / "fd.csv")]) == 0
+    err = capsys.readouterr().err
+    table = list(csv.DictReader(open(tmp_path / "fd.csv")))
+    assert [r["tol_met"] for r in table] == [{None: "", True: "1", False: "0"}[r["tol_met"]] for r in rows]
+    if missed:
+        assert re.search(rf"^capbem: note: {len(missed)} of {len(rows)} rows have error estimates above tol = "
+                         rf"1e-10 \(at most a 2\.0e-10; ", err, re.M), err
+        assert err.count("capbem: note:") == 1
+    else:
+        assert err == ""
+
+
+def test_a_bridge_state_meets_tol_by_its_rounding(tmp_path, capsys):
+    # A separated bridge is explicit in b: its estimate is its rounding (bridge_errors, bounded against 50-digit
+    # decimals in test_bridge_errors_bound_the_rounding) over each magnitude, and it meets tol as a solve does.
+    # At tol 1e-8 it does; at 1e-16, below double precision's rounding of c, it does not. capbem solve at a
+    # separation says the same (tol_met was null: "no estimate").
+    p = prob(K=K0, V=V0)
+    td = br.touchdown(p, whole_lift=True)
+    st = br.bridge_at_radius(p, 0.5 * td.b, whole_lift=True)
+    errors = br.bridge_errors(p, st)
+    for tol, met in ((1e-8, True), (1e-16, False)):
+        q = p.replace(numerics=Numerics(tol=tol))
+        sol = ap.as_solution(q, ap._bridge_point(q, 0.5 * td.b, td.b), True)
+        est = {k: errors[k] / abs(v) for k, v in (("p0", st.p0), ("c", st.c), ("q", st.q))}
+        assert all(sol.error_estimate[k] == pytest.approx(v, rel=1e-12) for k, v in est.items())
+        assert sol.tol == tol and (not sol.above_tol()) is met
+        assert sol.above_tol() == {k: v for k, v in sol.error_estimate.items() if v > tol}
+    scene = tmp_path / "s.toml"
+    scene.write_text('units = "paper"\n[punch]\nprofile = "power"\nn = 1\n[liquid]\nK = 1e-6\nV = 1e-4\n'
+                     '[load]\nC = -0.001\n[numerics]\ntol = 1e-8\n')
+    assert main(["solve", str(scene), "--json"]) == 0
+    (s,) = json.loads(capsys.readouterr().out)["solutions"]
+    assert s["rings"] == 0 and s["tol_met"] is True and 0 < max(s["error_estimate"].values()) < 1e-13

@@ -175,7 +175,9 @@ class ForceCurve:
         return _finite(self.scene.scaling.from_paper(kind, x))
 
     def rows(self):
-        """The rows as dicts in the scene's units, with branch, stability, direction and validity flags."""
+        """The rows as dicts in the scene's units, with branch, stability, direction, validity flags and
+        ``tol_met`` (whether the row's estimate meets tol, ``ForceDistance.above_tol``; None where tol sets no
+        target)."""
         out = []
         for row in self.curve.rows:
             vals = {name: self._convert(kind, v) for (name, kind), v in
@@ -183,9 +185,14 @@ class ForceCurve:
             ratio = row.point.thin_gap_ratio if row.point is not None else 0.0
             vals.update(self._errors(row.point))
             vals.update(branch=row.branch, stable=row.stable, direction=row.direction,
-                        thin_gap_ratio=float(ratio), thin_gap_ok=bool(ratio <= THIN_GAP_LIMIT))
+                        thin_gap_ratio=float(ratio), thin_gap_ok=bool(ratio <= THIN_GAP_LIMIT),
+                        tol_met=None if self.curve.tol is None else not self.curve.above_tol(row))
             out.append(vals)
         return out
+
+    def _above_tol(self):
+        """Each row's relative estimates above tol (``ForceDistance.above_tol``), as the JSON's rows hold them."""
+        return [{k: _finite(v) for k, v in self.curve.above_tol(row).items()} for row in self.curve.rows]
 
     def _errors(self, pt):
         """The row's absolute error estimates of c and q (``CurvePoint.errors``): a free punch's are 0."""
@@ -227,7 +234,7 @@ class ForceCurve:
             "dissipated_work": self.dissipated_work(),
             "jumps": self.jumps(),
             "thin_gap_limit": THIN_GAP_LIMIT,
-            "curve": self.rows(),
+            "curve": [dict(r, above_tol=above) for r, above in zip(self.rows(), self._above_tol())],
             "scene": self.scene.to_dict(),
         }
 

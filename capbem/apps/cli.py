@@ -82,7 +82,9 @@ def _cmd_force_sweep(args, result):
     write_text(args.output, force_csv(result), args.force)
     if args.plot:
         _plot_or_say(lambda: plot_force_distance(result, args.plot, args.force))
-    print(json.dumps(result.to_dict(), indent=2) if args.json else force_summary(result, args.output))
+    d = result.to_dict()
+    _say_notes(tol_notes(d))
+    print(json.dumps(d, indent=2) if args.json else force_summary(result, args.output))
     return 0
 
 

@@ -15,27 +15,41 @@ def short_number(x):
     return "-" if x is None else f"{x:.10g}"
 
 
-_WHY = ("double precision does not resolve this state to tol (a load near the pull-off, where dq/da -> 0 "
-        "magnifies the load's error, or a very thin meniscus); the estimate is honest, tol is not met")
+_WHY = ("double precision does not resolve this state to tol (near a pull-off or a fold, where a flat load or "
+        "position magnifies its error in the contact radius, or a very thin meniscus); the estimate is honest, tol "
+        "is not met")
 _LISTED = 3  # a curve with more such points gets one note that counts them
 
 
-def tol_notes(d):
-    """Notes on the solutions of a Result's or a Curve's dict (``to_dict``) whose estimate is above tol.
-
-    Each names the solution, the estimates above tol and why; a curve with more than _LISTED such points
-    gets one note that counts them. Empty where every estimate meets tol (``tol_met`` not False).
-    """
-    tol = d["scene"]["numerics"]["tol"]
+def _named(d):
+    """(name, solution dict) of every solution of a Result's, a Curve's or a ForceCurve's dict."""
     if "solutions" in d:
         n = len(d["solutions"])
-        named = [(f"equilibrium {i + 1} of {n}", s) for i, s in enumerate(d["solutions"])]
-    else:
-        named = [("the pull-off", d["pulloff"])] + [(f"curve point {i + 1}", s) for i, s in enumerate(d["curve"])]
+        return [(f"equilibrium {i + 1} of {n}", s) for i, s in enumerate(d["solutions"])]
+    if "jumps" in d:  # a force-distance curve: its rows (the pull-off is one of them)
+        return [(f"row {i + 1}", s) for i, s in enumerate(d["curve"])]
+    return [("the pull-off", d["pulloff"])] + [(f"curve point {i + 1}", s) for i, s in enumerate(d["curve"])]
+
+
+def tol_notes(d):
+    """Notes on the solutions of a Result's, a Curve's or a ForceCurve's dict (``to_dict``) whose estimate is
+    above tol.
+
+    Each names the solution, the estimates above tol and why; a curve with more than _LISTED such points, and a
+    force-distance curve with any, gets one note that counts them, with the largest estimate of each quantity
+    above tol. Empty where every estimate meets tol (``tol_met`` not False).
+    """
+    tol = d["scene"]["numerics"]["tol"]
+    named = _named(d)
     missed = [(name, s) for name, s in named if s is not None and s.get("tol_met") is False]
-    if len(missed) > _LISTED:
-        return [f"{len(missed)} of {len(named)} solutions have error estimates above tol = {tol:g} (tol_met "
-                f"false in the JSON; the <column>_error columns of the CSV): {_WHY}"]
+    if missed and (len(missed) > _LISTED or "jumps" in d):
+        worst = {}
+        for _, s in missed:
+            worst.update({k: max(v, worst.get(k, 0.0)) for k, v in s["above_tol"].items()})
+        what, where = (("rows", "column tol_met = 0 in the CSV") if "jumps" in d
+                       else ("solutions", "the <column>_error columns of the CSV"))
+        return [f"{len(missed)} of {len(named)} {what} have error estimates above tol = {tol:g} (at most "
+                f"{above_tol_text(worst)}; tol_met false in the JSON; {where}): {_WHY}"]
     return [f"{name}: error estimate above tol = {tol:g} ({above_tol_text(s['above_tol'])}): {_WHY}" for name, s in missed]
 
 
@@ -51,13 +65,12 @@ def curve_csv(result):
 
 
 def force_csv(result):
-    """A ForceCurve's rows, numbers to 17 digits, booleans as 0/1."""
+    """A ForceCurve's rows, numbers to 17 digits, booleans as 0/1, an empty tol_met where tol sets no target."""
     rows = result.rows()
     names = list(rows[0].keys())
     lines = [",".join(names)]
     for r in rows:
-        lines.append(",".join(f"{v:.17g}" if isinstance(v, float) else str(int(v)) if isinstance(v, bool)
-                              else str(v) for v in r.values()))
+        lines.append(",".join(_text(v) for v in r.values()))
     return "\n".join(lines) + "\n"
 
 

@@ -26,7 +26,7 @@ import numpy as np
 from capbem.calculus.extremum import FIT_STEP, fitted_extremum
 from capbem.calculus.roots import find_root, minimise
 from capbem.errors import NoEquilibrium
-from capbem.equilibrium.bridge import bridge_at_radius, bridge_errors, touchdown
+from capbem.equilibrium.bridge import bridge_at_radius, bridge_errors, bridge_estimate, touchdown
 from capbem.equilibrium.continuation import located_extremum, solve_at_radius
 from capbem.equilibrium.rootsolve import root_solution
 from capbem.equilibrium.ladder import QUANTITIES, Solution
@@ -48,6 +48,7 @@ class CurvePoint:
     q: float
     volume: float
     h_b: float
+    # relative estimates, as a solve's: a contact point's solve's, a bridge point's its rounding (bridge_estimate)
     error_estimate: dict = field(default_factory=dict, compare=False)
     solution: object = field(default=None, repr=False, compare=False)
     # absolute error estimates (a, b, p0, c, q, ...): a contact point's at its contact radius (its relative
@@ -78,8 +79,9 @@ def rupture_distance(problem):
 
 def _bridge_point(problem, b, b_touch):
     st = bridge_at_radius(problem, b, whole_lift=True)  # without outer deformation: meets the simplified contact
-    return CurvePoint(s=b - b_touch, branch="bridge", a=0.0, b=st.b, p0=st.p0, c=st.c, q=st.q,
-                      volume=st.volume, h_b=st.h_b, error_estimate={}, solution=st, errors=bridge_errors(problem, st))
+    errors = bridge_errors(problem, st)
+    return CurvePoint(s=b - b_touch, branch="bridge", a=0.0, b=st.b, p0=st.p0, c=st.c, q=st.q, volume=st.volume,
+                      h_b=st.h_b, error_estimate=bridge_estimate(st, errors), solution=st, errors=errors)
 
 
 def _contact_point(problem, a, seed=None):
@@ -360,7 +362,7 @@ def as_solution(problem, pt, stable):
     if pt.branch == "contact":
         return root_solution(problem, pt.solution, stable, "C", problem.stiffness)
     return Solution(a=0.0, b=pt.b, p0=pt.p0, c=pt.c, q=pt.q, fa=-pt.q, volume=pt.volume, stable=stable,
-                    error_estimate={}, residuals={}, rings=0, degree=0, iterations=0, history=(),
+                    error_estimate=dict(pt.error_estimate), residuals={}, rings=0, degree=0, iterations=0, history=(),
                     state=pt.solution, problem=problem)
 
 

@@ -34,7 +34,8 @@ from capbem.calculus.roots import find_root
 from capbem.errors import NoEquilibrium
 from capbem.model.meniscus import laplace_gap, rigid_volume
 
-__all__ = ["BridgeState", "bridge_at_radius", "bridge_errors", "bridge_displacement", "touchdown", "lift_coefficients"]
+__all__ = ["BridgeState", "bridge_at_radius", "bridge_errors", "bridge_estimate", "bridge_displacement", "touchdown",
+           "lift_coefficients"]
 
 _ROUNDING = 2.0 * np.finfo(float).eps  # per unit magnitude of a term of the closed forms (bridge_errors)
 
@@ -147,6 +148,19 @@ def bridge_errors(problem, st):
         dv = 0.0
     dq = area * dp0 + _ROUNDING * abs(st.q)
     return {"a": 0.0, "b": 0.0, "p0": dp0, "c": dc, "q": dq, "fa": dq, "volume": dv}
+
+
+def bridge_estimate(st, errors):
+    """Relative error estimates of the bridge state ``st``, keyed as a solve's (a, b, p0, c, q, fa): its rounding
+    ``errors`` (:func:`bridge_errors`) over each quantity's magnitude, so that they meet tol as a solve's do.
+
+    A solve's c and q are relative to the sum of their dry and capillary parts, which cancel; a bridge has no dry
+    part, and none of its magnitudes vanishes (p0 > 0, q = -pi p0 b**2, c <= -U(0) b p0 < 0 with its axis gap
+    open), so each is its own scale. At the touch-down that is the contact branch's scale, whose dry parts
+    vanish as a -> 0. a = 0 and b are exact: 0.
+    """
+    values = {"a": 0.0, "b": st.b, "p0": st.p0, "c": st.c, "q": st.q, "fa": -st.q}
+    return {k: errors[k] / abs(v) if errors[k] else 0.0 for k, v in values.items()}
 
 
 def bridge_displacement(problem, st, r):

@@ -83,6 +83,24 @@ class ForceDistance:
     # or is a fold, a jump or a range end): its error then includes the rows' spacing, beyond its estimate
     pulloff_note: str = ""
 
+    @property
+    def tol(self):
+        """The tol every row's estimate is to meet: the problem's; None where tol sets no target (an explicit
+        degree), as for a single solve (``Solution.tol``)."""
+        num = self.curve.problem.numerics
+        return None if num.degree is not None else num.tol
+
+    def above_tol(self, row):
+        """{quantity: relative estimate} of the row's estimates above :attr:`tol`; empty where met or tol is None.
+
+        A contact row's estimates are its solve's (a fold's or the located pull-off's include the error of its
+        location), a bridge row's its rounding (``bridge.bridge_estimate``); the free punch has none (q = 0 and
+        c = position exactly). Judged against the curve's tol, not ``Solution.above_tol``: a located extremum's
+        Solution carries the fixed degree of its fit, for which tol sets no target.
+        """
+        est = row.point.error_estimate if row.point is not None else {}
+        return {} if self.tol is None else {k: float(v) for k, v in est.items() if not v <= self.tol}
+
 
 def _free_until(formation, problem):
     """The control at which liquid first acts on approach (None: from the start)."""
