@@ -857,13 +857,35 @@ def _row_meets_tol(row, tol):
     return all(pt.errors[k] / abs(getattr(pt, k)) <= tol for k in ("p0", "c", "q"))
 
 
-@pytest.mark.parametrize("tol, degree, above", [(1e-10, None, True), (1e-8, None, False), (1e-8, 8, None)])
-def test_force_rows_say_whether_their_estimate_meets_tol(tmp_path, capsys, tol, degree, above):
-    # examples/bridge_volume.toml. At tol 1e-10 the located pull-off (a row of both passes) has its radius
-    # resolved to 2.0e-10 only: q is flat in a there, and its fit's floor is carried into a (measured); at 1e-8
-    # every row meets tol; with a fixed degree tol sets no target (null, an empty CSV cell), as for one solve.
-    # Each row's tol_met must be the comparison of its own estimate with tol (_row_meets_tol), the CSV's column
-    # and the one note on stderr must say the same. Before, the rows carried error bars but no tol_met.
+# hunt draw final2 #34: a soft spring, theta = 89.4 deg with the azimuthal term, the simplified gap; the liquid
+# condenses into the contact branch's fold, whose Z is so flat that its radius is resolved to 1.6e-2 only
+# (two seeds of its fit put it 1.9e-4 apart), far above tol = 1e-6
+STEEP_FOLD = """units = "paper"
+[punch]
+profile = "power"
+n = 3.888001039579258
+[liquid]
+K = 0.007314215252416181
+P0 = 3.1529698710858716e-06
+contact_angle = 89.3825964237112
+[effects]
+outer_deformation = false
+azimuthal_curvature = true
+[sweep]
+C = [-49.99433086667477, -1.2086778724643104]
+points = 2
+formation = "kelvin"
+spring_stiffness = 2.5209660574465334e-06
+"""
+
+
+@pytest.mark.parametrize("scene, tol, degree, above", [(STEEP_FOLD, 1e-6, None, True), (None, 1e-8, None, False),
+                                                       (None, 1e-8, 8, None)])
+def test_force_rows_say_whether_their_estimate_meets_tol(tmp_path, capsys, scene, tol, degree, above):
+    # Above: the fold of STEEP_FOLD, a row of both passes; examples/bridge_volume.toml at tol 1e-8: every row
+    # meets tol; with a fixed degree tol sets no target (null, an empty CSV cell), as for one solve. Each row's
+    # tol_met must be the comparison of its own estimate with tol (_row_meets_tol), the CSV's column and the
+    # one note on stderr must say the same. Before, the rows carried error bars but no tol_met.
     import csv
     import re
 
@@ -871,8 +893,8 @@ def test_force_rows_say_whether_their_estimate_meets_tol(tmp_path, capsys, tol, 
     from capbem.scene.scene import load_scene
 
     numerics = f"\n[numerics]\ntol = {tol!r}\n" + (f"degree = {degree}\n" if degree else "")
-    scene_file = tmp_path / "bridge.toml"
-    scene_file.write_text(open("examples/bridge_volume.toml").read() + numerics)
+    scene_file = tmp_path / "scene.toml"
+    scene_file.write_text((scene or open("examples/bridge_volume.toml").read()) + numerics)
     result = sweep(load_scene(scene_file))
     d = result.to_dict()
     rows = d["curve"]
@@ -884,15 +906,16 @@ def test_force_rows_say_whether_their_estimate_meets_tol(tmp_path, capsys, tol, 
         assert all(r["above_tol"] == {} for r in rows if r["tol_met"])
         assert (not all(direct)) is above
     missed = [r for r in rows if r["tol_met"] is False]
-    assert all(0 < min(r["above_tol"].values()) and r["branch"] == "contact" for r in missed)
+    assert all(min(r["above_tol"].values()) > tol and r["branch"] == "contact" for r in missed)
     assert main(["sweep", str(scene_file), "-o", str(tmp_path / "fd.csv")]) == 0
     err = capsys.readouterr().err
     table = list(csv.DictReader(open(tmp_path / "fd.csv")))
     assert [r["tol_met"] for r in table] == [{None: "", True: "1", False: "0"}[r["tol_met"]] for r in rows]
     if missed:
+        worst = max(r["above_tol"]["a"] for r in missed)
         assert re.search(rf"^capbem: note: {len(missed)} of {len(rows)} rows have error estimates above tol = "
-                         rf"1e-10 \(at most a 2\.0e-10; ", err, re.M), err
-        assert err.count("capbem: note:") == 1
+                         rf"1e-06 \(at most a {worst:.1e}; ", err, re.M), err
+        assert err.count("capbem: note:") == 1 and worst > 1e3 * tol
     else:
         assert err == ""
 
@@ -919,3 +942,25 @@ def test_a_bridge_state_meets_tol_by_its_rounding(tmp_path, capsys):
     assert main(["solve", str(scene), "--json"]) == 0
     (s,) = json.loads(capsys.readouterr().out)["solutions"]
     assert s["rings"] == 0 and s["tol_met"] is True and 0 < max(s["error_estimate"].values()) < 1e-13
+
+
+def test_a_steep_punch_probes_its_touchdown_from_the_neighbours_meniscus():
+    # Hunt draws (5 of 360; final1 #61 here: n = 4.51, the simplified gap, water at theta = 0): the touch-down's
+    # probe at 1e-3 of the first contact radius started from that point's b/a - 1, so b was 1e3 times short of
+    # b_touch, the gap f(b) - f(a) ~ b**n 1e-27 of what Laplace's law needs, and its ratio minus 1 rounded to -1:
+    # "the residuals at the start are not finite" (ConvergenceError), though the state is there. A seed now
+    # lends its meniscus width b - a. references: the Kelvin gap h_K = 2 K cos(theta) / P0 (closed form,
+    # capbem.reference.kelvin_gap) where the liquid condenses; the probe's state against an unseeded solve at
+    # its radius (another start: the simplified geometry's), within their estimates
+    p = prob(n=4.508419104033054, K=0.002040498018453097, P0=0.20430250103709838, tol=1e-6,
+             effects=Effects(outer_deformation=False))
+    h_k = ref.kelvin_gap(p.K, p.cos_theta, p.P0)
+    fd = pa.approach_retract(p, -1.05 * h_k, -0.5 * h_k, None, "kelvin", 20)
+    (j,) = [j for j in fd.jumps if j.direction == "approach"]
+    assert j.kind == "condensation" and j.end.branch == "contact" and rel(j.position, -h_k) < 1e-12
+    first = min((pt for pt in fd.curve.points if pt.branch == "contact"), key=lambda pt: pt.a)
+    probe = fd.curve.point_at(1e-3 * first.a, first.solution)
+    fresh = solve_at_radius(p, 1e-3 * first.a)
+    for k, scale in zip(("b", "c", "q"), fresh.error_scales()[[1, 3, 4]]):
+        assert abs(getattr(probe, k) - getattr(fresh, k)) <= (probe.error_estimate[k] + fresh.error_estimate[k]) * scale
+    assert rel(probe.b, fd.curve.touch.b) < 1e-6  # b -> b_touch as a -> 0: the branches are one curve

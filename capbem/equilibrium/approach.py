@@ -30,6 +30,7 @@ from capbem.equilibrium.bridge import bridge_at_radius, bridge_errors, bridge_es
 from capbem.equilibrium.continuation import located_extremum, solve_at_radius
 from capbem.equilibrium.rootsolve import root_solution
 from capbem.equilibrium.ladder import QUANTITIES, Solution
+from capbem.model.meniscus import start as meniscus_start
 
 __all__ = ["CurvePoint", "ApproachCurve", "trace_approach", "equilibria_at_position", "equilibria_at_approach",
            "as_solution", "rupture_distance", "state_on_piece", "load_minimum"]
@@ -85,7 +86,20 @@ def _bridge_point(problem, b, b_touch):
 
 
 def _contact_point(problem, a, seed=None):
-    return _point_of(solve_at_radius(problem, a, seed.start() if seed is not None else None))
+    return _point_of(solve_at_radius(problem, a, _seed_start(seed, a) if seed is not None else None))
+
+
+def _seed_start(seed, a):
+    """The start (a, b/a - 1, p0) at contact radius a from the nearby contact state ``seed``: its meniscus
+    width b - a and its p0.
+
+    Toward the touch-down b tends to b_touch as a -> 0, while b/a - 1 grows as 1/a. The seed's own b/a - 1,
+    kept at 1e-3 of its radius (the touch-down's probe, :func:`_touch_fold`), put b 1e3 times short, where the
+    simplified gap f(b) - f(a) of a steep punch (n = 3 to 5.7) is 1e-18 to 1e-27 of what Laplace's law needs:
+    its ratio minus 1 rounds to -1, whose logarithm is no number ("the residuals at the start are not finite",
+    5 of 360 hunt draws), though the state is there. Deeper in contact the width narrows as a grows.
+    """
+    return meniscus_start(a, a + (seed.b - seed.a), seed.p0)
 
 
 def _point_of(sol):
