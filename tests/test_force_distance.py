@@ -964,3 +964,30 @@ def test_a_steep_punch_probes_its_touchdown_from_the_neighbours_meniscus():
     for k, scale in zip(("b", "c", "q"), fresh.error_scales()[[1, 3, 4]]):
         assert abs(getattr(probe, k) - getattr(fresh, k)) <= (probe.error_estimate[k] + fresh.error_estimate[k]) * scale
     assert rel(probe.b, fd.curve.touch.b) < 1e-6  # b -> b_touch as a -> 0: the branches are one curve
+
+
+def test_a_sign_change_of_z_within_the_errors_of_vanishing_contacts_is_no_fold():
+    # Hunt draw final1 #59 (60 points here): a sphere, theta = 89.9 deg, the simplified gap. At a vanishing
+    # contact Z moves by 3e-14 of itself between sampled points, each solved on its own mesh; a sign change of
+    # those steps, far within the points' errors, was taken for a fold whose fit on one mesh found none
+    # ("no extremum within 4 steps", ConvergenceError). Now it is no fold. reference: the condensation at the
+    # Kelvin gap h_K = 2 K cos(theta) / P0 (closed form, capbem.reference.kelvin_gap)
+    from capbem.api.run import sweep
+    from capbem.scene.scene import Scene
+
+    K, P0, angle = 3.477496548983267e-08, 0.5133514427195418, 89.9171197612772
+    scene = Scene.from_dict({"units": "paper", "punch": {"profile": "sphere", "radius": 0.5713486605028495},
+                             "liquid": {"K": K, "P0": P0, "contact_angle": angle},
+                             "effects": {"outer_deformation": False, "azimuthal_curvature": False},
+                             "numerics": {"tol": 1e-6}, "sweep": {"C": [-1.9598930519542865e-10, -1.9479331589023322e-10],
+                                                                  "points": 60, "formation": "kelvin"}})
+    fd = sweep(scene).curve
+    (j,) = [j for j in fd.jumps if j.direction == "approach"]
+    assert j.kind == "condensation" and rel(j.position, -ref.kelvin_gap(K, math.cos(math.radians(angle)), P0)) < 1e-12
+    contact = [p for p in fd.curve.points if p.branch == "contact"]
+    z = np.array([fd.curve.position(p) for p in contact])
+    turns = [i for i in range(1, len(z) - 1) if (z[i] - z[i - 1]) * (z[i + 1] - z[i]) < 0]
+    assert turns  # the case is what it claims: the sampled steps change sign
+    for i in turns:
+        err = [p.errors["c"] for p in contact[i - 1:i + 2]]
+        assert min(abs(z[i] - z[i - 1]) - err[0] - err[1], abs(z[i + 1] - z[i]) - err[1] - err[2]) <= 0.0

@@ -25,7 +25,7 @@ import numpy as np
 
 from capbem.calculus.extremum import FIT_STEP, fitted_extremum
 from capbem.calculus.roots import find_root, minimise
-from capbem.errors import NoEquilibrium
+from capbem.errors import ConvergenceError, NoEquilibrium
 from capbem.equilibrium.bridge import bridge_at_radius, bridge_errors, bridge_estimate, touchdown
 from capbem.equilibrium.continuation import located_extremum, solve_at_radius
 from capbem.equilibrium.rootsolve import root_solution
@@ -90,14 +90,12 @@ def _contact_point(problem, a, seed=None):
 
 
 def _seed_start(seed, a):
-    """The start (a, b/a - 1, p0) at contact radius a from the nearby contact state ``seed``: its meniscus
-    width b - a and its p0.
+    """The start (a, b/a - 1, p0) at contact radius a from the nearby contact state ``seed``: its width b - a.
 
-    Toward the touch-down b tends to b_touch as a -> 0, while b/a - 1 grows as 1/a. The seed's own b/a - 1,
-    kept at 1e-3 of its radius (the touch-down's probe, :func:`_touch_fold`), put b 1e3 times short, where the
-    simplified gap f(b) - f(a) of a steep punch (n = 3 to 5.7) is 1e-18 to 1e-27 of what Laplace's law needs:
-    its ratio minus 1 rounds to -1, whose logarithm is no number ("the residuals at the start are not finite",
-    5 of 360 hunt draws), though the state is there. Deeper in contact the width narrows as a grows.
+    Toward the touch-down b tends to b_touch while b/a - 1 grows as 1/a: the seed's b/a - 1 at 1e-3 of its
+    radius (the touch-down's probe) put b 1e3 times short, where the simplified gap of a steep punch (n = 3 to
+    5.7) is 1e-18 to 1e-27 of what Laplace's law needs; its ratio minus 1 rounded to -1, with no logarithm
+    ("the residuals at the start are not finite", 5 of 360 hunt draws). Deeper in, the width narrows.
     """
     return meniscus_start(a, a + (seed.b - seed.a), seed.p0)
 
@@ -300,21 +298,37 @@ def _folds(curve, pts):
     z = np.array([curve.position(p) for p in pts])
     folds = []
     for i in range(1, len(pts) - 1):
-        if (z[i] - z[i - 1]) * (z[i + 1] - z[i]) < 0 and not _rounding_wiggle(curve, pts[i - 1:i + 2], z[i - 1:i + 2]):
-            at_touch = pts[i].s == 0.0
-            fold = (_touch_fold if at_touch else _fold)(curve, pts[i - 1], pts[i], pts[i + 1], maximum=z[i] > z[i - 1])
-            folds.append(fold)
+        three, z3 = pts[i - 1:i + 2], z[i - 1:i + 2]
+        if (z[i] - z[i - 1]) * (z[i + 1] - z[i]) < 0 and not _rounding_wiggle(curve, three, z3):
+            fold = _sampled_fold(curve, three, z3)
+            folds += [fold] if fold is not None else []
     return tuple(folds)
+
+
+def _sampled_fold(curve, three, z):
+    """The fold bracketed by three sampled points; None where the fit finds no extremum and the steps of Z lie
+    within the points' errors: contact points on their own meshes differ by up to their estimates, and at a
+    vanishing contact Z moves by less (3e-14 of Z, hunt draw final1 #59, a ConvergenceError before)."""
+    at_touch = three[1].s == 0.0
+    try:
+        return (_touch_fold if at_touch else _fold)(curve, *three, maximum=z[1] > z[0])
+    except ConvergenceError:
+        if not _within_errors(curve, three, z):
+            raise
+        return None
 
 
 def _rounding_wiggle(curve, three, z):
     """Whether an extremum of Z among three bridge points is rounding: a step within their errors.
 
     The bridge is explicit, its errors its rounding (bridge_errors); toward b -> 0 (to 1e-9 b_t) Z moves by
-    less, and its wiggles are no folds. Contact points are left to the fit, which measures its own noise.
+    less, and its wiggles are no folds. Contact points are left to the fit first (:func:`_sampled_fold`).
     """
-    if any(p.branch != "bridge" or p.s == 0.0 for p in three):
-        return False
+    return all(p.branch == "bridge" and p.s != 0.0 for p in three) and _within_errors(curve, three, z)
+
+
+def _within_errors(curve, three, z):
+    """Whether a step of Z between the three points ``three`` (values z) lies within the points' errors."""
     k = curve.stiffness
     err = [p.errors["c"] + (p.errors["q"] / k if k else 0.0) for p in three]
     return min(abs(z[1] - z[0]) - err[0] - err[1], abs(z[2] - z[1]) - err[1] - err[2]) <= 0.0
