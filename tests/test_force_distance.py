@@ -7,6 +7,7 @@ or another control of capbem (load control) for the limits that relate them.
 
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -991,3 +992,32 @@ def test_a_sign_change_of_z_within_the_errors_of_vanishing_contacts_is_no_fold()
     for i in turns:
         err = [p.errors["c"] for p in contact[i - 1:i + 2]]
         assert min(abs(z[i] - z[i - 1]) - err[0] - err[1], abs(z[i + 1] - z[i]) - err[1] - err[2]) <= 0.0
+
+
+def test_a_bridge_extremum_below_double_precision_is_a_named_error():
+    # Hunt draw final2 #30: a Kelvin bridge on the whole-lifted surface (the simplified gap), f = A r**(2n) with
+    # 2n = 1.67, has c(b) = f(b) - 2 pi P0 b - h_K: a minimum where f'(b) = 2 pi P0 (closed form below), at
+    # 3.4e-8 of the touch-down's b and ~1e-13 of |c| below -h_K. The fit of c over +-4 x 5e-4 of b sees it
+    # flat to rounding (its radius is resolved through c to sqrt(2 eps |c| / c'') = 3.7 % only); the error said
+    # "the values there are not those of a smooth extremum". Now it names the extremum, its radius and depth.
+    from capbem.api.run import sweep
+    from capbem.errors import ConvergenceError
+    from capbem.scene.scene import Scene
+
+    n, P0 = 0.8365234906804428, 1.408904159168738e-06
+    scene = Scene.from_dict({"units": "paper", "punch": {"profile": "power", "n": n},
+                             "liquid": {"K": 2.0401756737737753e-06, "P0": P0, "contact_angle": 84.6323754662718},
+                             "effects": {"outer_deformation": False, "azimuthal_curvature": False},
+                             "numerics": {"tol": 1e-3}, "sweep": {"C": [-0.2709324430381999, 0.0006270916370853816],
+                                                                  "points": 2, "formation": "kelvin"}})
+    with pytest.raises(ConvergenceError, match=r"the separated bridge has an extremum near b = (\S+) ") as info:
+        sweep(scene)
+    A = scene.problem(control="C", value=-0.1).profile.A
+    b_star = (2 * math.pi * P0 / (2 * n * A)) ** (1 / (2 * n - 1))  # f'(b) = 2 n A b**(2n - 1) = 2 pi P0
+    b = float(re.search(r"near b = (\S+) ", str(info.value)).group(1))
+    # the minimiser's b (printed to 3 digits) lies where c is within a few roundings of |c| ~ h_K of its least
+    # value: c(b) - c(b*) without the constant h_K, which has no cancellation
+    rise = A * (b ** (2 * n) - b_star ** (2 * n)) - 2 * math.pi * P0 * (b - b_star)
+    h_k = ref.kelvin_gap(2.0401756737737753e-06, math.cos(math.radians(84.6323754662718)), P0)
+    assert 0.0 <= rise <= 8 * np.finfo(float).eps * h_k and rel(b, b_star) < 0.15
+    assert "no tol changes this" in str(info.value)

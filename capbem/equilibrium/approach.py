@@ -264,7 +264,18 @@ def _refined_extremum(curve, left, mid, right, sign, of_point, of_values):
 
     # the minimiser only brackets the extremum for the fit, whose stencil spans +-4 FIT_STEP of the radius
     s, _ = minimise(value, left.s, right.s, xatol=FIT_STEP * max(_radius(left), _radius(right)))
-    return _fitted_extremum(curve, curve.point_at(s, seed), seed, of_point, of_values)
+    pt = curve.point_at(s, seed)
+    try:
+        return _fitted_extremum(curve, pt, seed, of_point, of_values)
+    except ConvergenceError:
+        if pt.branch != "bridge":
+            raise
+        depth = max(abs(of_point(left) - of_point(pt)), abs(of_point(right) - of_point(pt))) / abs(of_point(pt))
+        raise ConvergenceError(
+            f"the separated bridge has an extremum near b = {pt.b:.3g} ({pt.b / curve.touch.b:.1e} of the "
+            f"touch-down's meniscus radius) only {depth:.1e} of its value deep: double precision cannot locate "
+            "it, as the fit of its explicit values over +-4 x 5e-4 of b sees them flat to rounding; no tol "
+            "changes this: the extremum belongs to the scene's bridge, and only a change of the scene moves it") from None
 
 
 def _fitted_extremum(curve, pt, seed, of_point, of_values):
