@@ -7,6 +7,7 @@ or another control of capbem (load control) for the limits that relate them.
 
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -840,3 +841,183 @@ def test_a_jump_is_two_rows_at_the_same_position(formation, stiffness):
     for direction, sign in (("approach", 1.0), ("retract", -1.0)):
         z = np.array([r.position for r in fd.rows if r.direction == direction])
         assert np.all(sign * np.diff(z) >= 0.0)
+
+
+# ------------------------------------------------------------------ 13. whether a row meets tol (session 12)
+
+
+def _row_meets_tol(row, tol):
+    """A row's estimate against tol, read off the state itself: a contact row's solve's relative estimate (a
+    located pull-off's includes its location), a bridge row's absolute rounding (CurvePoint.errors, bounded
+    against 50-digit decimals above) over each magnitude, the free punch exact (q = 0, c = position)."""
+    pt = row.point
+    if pt is None:
+        return True
+    if pt.branch == "contact":
+        return max(pt.solution.error_estimate.values()) <= tol
+    return all(pt.errors[k] / abs(getattr(pt, k)) <= tol for k in ("p0", "c", "q"))
+
+
+# hunt draw final2 #34: a soft spring, theta = 89.4 deg with the azimuthal term, the simplified gap; the liquid
+# condenses into the contact branch's fold, whose Z is so flat that its radius is resolved to 1.6e-2 only
+# (two seeds of its fit put it 1.9e-4 apart), far above tol = 1e-6
+STEEP_FOLD = """units = "paper"
+[punch]
+profile = "power"
+n = 3.888001039579258
+[liquid]
+K = 0.007314215252416181
+P0 = 3.1529698710858716e-06
+contact_angle = 89.3825964237112
+[effects]
+outer_deformation = false
+azimuthal_curvature = true
+[sweep]
+C = [-49.99433086667477, -1.2086778724643104]
+points = 2
+formation = "kelvin"
+spring_stiffness = 2.5209660574465334e-06
+"""
+
+
+@pytest.mark.parametrize("scene, tol, degree, above", [(STEEP_FOLD, 1e-6, None, True), (None, 1e-8, None, False),
+                                                       (None, 1e-8, 8, None)])
+def test_force_rows_say_whether_their_estimate_meets_tol(tmp_path, capsys, scene, tol, degree, above):
+    # Above: the fold of STEEP_FOLD, a row of both passes; examples/bridge_volume.toml at tol 1e-8: every row
+    # meets tol; with a fixed degree tol sets no target (null, an empty CSV cell), as for one solve. Each row's
+    # tol_met must be the comparison of its own estimate with tol (_row_meets_tol), the CSV's column and the
+    # one note on stderr must say the same. Before, the rows carried error bars but no tol_met.
+    import csv
+    import re
+
+    from capbem.api.run import sweep
+    from capbem.scene.scene import load_scene
+
+    numerics = f"\n[numerics]\ntol = {tol!r}\n" + (f"degree = {degree}\n" if degree else "")
+    scene_file = tmp_path / "scene.toml"
+    scene_file.write_text((scene or open("examples/bridge_volume.toml").read()) + numerics)
+    result = sweep(load_scene(scene_file))
+    d = result.to_dict()
+    rows = d["curve"]
+    direct = [_row_meets_tol(row, tol) for row in result.curve.rows]
+    if above is None:
+        assert all(r["tol_met"] is None and r["above_tol"] == {} for r in rows)
+    else:
+        assert [r["tol_met"] for r in rows] == direct
+        assert all(r["above_tol"] == {} for r in rows if r["tol_met"])
+        assert (not all(direct)) is above
+    missed = [r for r in rows if r["tol_met"] is False]
+    assert all(min(r["above_tol"].values()) > tol and r["branch"] == "contact" for r in missed)
+    assert main(["sweep", str(scene_file), "-o", str(tmp_path / "fd.csv")]) == 0
+    err = capsys.readouterr().err
+    table = list(csv.DictReader(open(tmp_path / "fd.csv")))
+    assert [r["tol_met"] for r in table] == [{None: "", True: "1", False: "0"}[r["tol_met"]] for r in rows]
+    if missed:
+        worst = max(r["above_tol"]["a"] for r in missed)
+        assert re.search(rf"^capbem: note: {len(missed)} of {len(rows)} rows have error estimates above tol = "
+                         rf"1e-06 \(at most a {worst:.1e}; ", err, re.M), err
+        assert err.count("capbem: note:") == 1 and worst > 1e3 * tol
+    else:
+        assert err == ""
+
+
+def test_a_bridge_state_meets_tol_by_its_rounding(tmp_path, capsys):
+    # A separated bridge is explicit in b: its estimate is its rounding (bridge_errors, bounded against 50-digit
+    # decimals in test_bridge_errors_bound_the_rounding) over each magnitude, and it meets tol as a solve does.
+    # At tol 1e-8 it does; at 1e-16, below double precision's rounding of c, it does not. capbem solve at a
+    # separation says the same (tol_met was null: "no estimate").
+    p = prob(K=K0, V=V0)
+    td = br.touchdown(p, whole_lift=True)
+    st = br.bridge_at_radius(p, 0.5 * td.b, whole_lift=True)
+    errors = br.bridge_errors(p, st)
+    for tol, met in ((1e-8, True), (1e-16, False)):
+        q = p.replace(numerics=Numerics(tol=tol))
+        sol = ap.as_solution(q, ap._bridge_point(q, 0.5 * td.b, td.b), True)
+        est = {k: errors[k] / abs(v) for k, v in (("p0", st.p0), ("c", st.c), ("q", st.q))}
+        assert all(sol.error_estimate[k] == pytest.approx(v, rel=1e-12) for k, v in est.items())
+        assert sol.tol == tol and (not sol.above_tol()) is met
+        assert sol.above_tol() == {k: v for k, v in sol.error_estimate.items() if v > tol}
+    scene = tmp_path / "s.toml"
+    scene.write_text('units = "paper"\n[punch]\nprofile = "power"\nn = 1\n[liquid]\nK = 1e-6\nV = 1e-4\n'
+                     '[load]\nC = -0.001\n[numerics]\ntol = 1e-8\n')
+    assert main(["solve", str(scene), "--json"]) == 0
+    (s,) = json.loads(capsys.readouterr().out)["solutions"]
+    assert s["rings"] == 0 and s["tol_met"] is True and 0 < max(s["error_estimate"].values()) < 1e-13
+
+
+def test_a_steep_punch_probes_its_touchdown_from_the_neighbours_meniscus():
+    # Hunt draws (5 of 360; final1 #61 here: n = 4.51, the simplified gap, water at theta = 0): the touch-down's
+    # probe at 1e-3 of the first contact radius started from that point's b/a - 1, so b was 1e3 times short of
+    # b_touch, the gap f(b) - f(a) ~ b**n 1e-27 of what Laplace's law needs, and its ratio minus 1 rounded to -1:
+    # "the residuals at the start are not finite" (ConvergenceError), though the state is there. A seed now
+    # lends its meniscus width b - a. references: the Kelvin gap h_K = 2 K cos(theta) / P0 (closed form,
+    # capbem.reference.kelvin_gap) where the liquid condenses; the probe's state against an unseeded solve at
+    # its radius (another start: the simplified geometry's), within their estimates
+    p = prob(n=4.508419104033054, K=0.002040498018453097, P0=0.20430250103709838, tol=1e-6,
+             effects=Effects(outer_deformation=False))
+    h_k = ref.kelvin_gap(p.K, p.cos_theta, p.P0)
+    fd = pa.approach_retract(p, -1.05 * h_k, -0.5 * h_k, None, "kelvin", 20)
+    (j,) = [j for j in fd.jumps if j.direction == "approach"]
+    assert j.kind == "condensation" and j.end.branch == "contact" and rel(j.position, -h_k) < 1e-12
+    first = min((pt for pt in fd.curve.points if pt.branch == "contact"), key=lambda pt: pt.a)
+    probe = fd.curve.point_at(1e-3 * first.a, first.solution)
+    fresh = solve_at_radius(p, 1e-3 * first.a)
+    for k, scale in zip(("b", "c", "q"), fresh.error_scales()[[1, 3, 4]]):
+        assert abs(getattr(probe, k) - getattr(fresh, k)) <= (probe.error_estimate[k] + fresh.error_estimate[k]) * scale
+    assert rel(probe.b, fd.curve.touch.b) < 1e-6  # b -> b_touch as a -> 0: the branches are one curve
+
+
+def test_a_sign_change_of_z_within_the_errors_of_vanishing_contacts_is_no_fold():
+    # Hunt draw final1 #59 (60 points here): a sphere, theta = 89.9 deg, the simplified gap. At a vanishing
+    # contact Z moves by 3e-14 of itself between sampled points, each solved on its own mesh; a sign change of
+    # those steps, far within the points' errors, was taken for a fold whose fit on one mesh found none
+    # ("no extremum within 4 steps", ConvergenceError). Now it is no fold. reference: the condensation at the
+    # Kelvin gap h_K = 2 K cos(theta) / P0 (closed form, capbem.reference.kelvin_gap)
+    from capbem.api.run import sweep
+    from capbem.scene.scene import Scene
+
+    K, P0, angle = 3.477496548983267e-08, 0.5133514427195418, 89.9171197612772
+    scene = Scene.from_dict({"units": "paper", "punch": {"profile": "sphere", "radius": 0.5713486605028495},
+                             "liquid": {"K": K, "P0": P0, "contact_angle": angle},
+                             "effects": {"outer_deformation": False, "azimuthal_curvature": False},
+                             "numerics": {"tol": 1e-6}, "sweep": {"C": [-1.9598930519542865e-10, -1.9479331589023322e-10],
+                                                                  "points": 60, "formation": "kelvin"}})
+    fd = sweep(scene).curve
+    (j,) = [j for j in fd.jumps if j.direction == "approach"]
+    assert j.kind == "condensation" and rel(j.position, -ref.kelvin_gap(K, math.cos(math.radians(angle)), P0)) < 1e-12
+    contact = [p for p in fd.curve.points if p.branch == "contact"]
+    z = np.array([fd.curve.position(p) for p in contact])
+    turns = [i for i in range(1, len(z) - 1) if (z[i] - z[i - 1]) * (z[i + 1] - z[i]) < 0]
+    assert turns  # the case is what it claims: the sampled steps change sign
+    for i in turns:
+        err = [p.errors["c"] for p in contact[i - 1:i + 2]]
+        assert min(abs(z[i] - z[i - 1]) - err[0] - err[1], abs(z[i + 1] - z[i]) - err[1] - err[2]) <= 0.0
+
+
+def test_a_bridge_extremum_below_double_precision_is_a_named_error():
+    # Hunt draw final2 #30: a Kelvin bridge on the whole-lifted surface (the simplified gap), f = A r**(2n) with
+    # 2n = 1.67, has c(b) = f(b) - 2 pi P0 b - h_K: a minimum where f'(b) = 2 pi P0 (closed form below), at
+    # 3.4e-8 of the touch-down's b and ~1e-13 of |c| below -h_K. The fit of c over +-4 x 5e-4 of b sees it
+    # flat to rounding (its radius is resolved through c to sqrt(2 eps |c| / c'') = 3.7 % only); the error said
+    # "the values there are not those of a smooth extremum". Now it names the extremum, its radius and depth.
+    from capbem.api.run import sweep
+    from capbem.errors import ConvergenceError
+    from capbem.scene.scene import Scene
+
+    n, P0 = 0.8365234906804428, 1.408904159168738e-06
+    scene = Scene.from_dict({"units": "paper", "punch": {"profile": "power", "n": n},
+                             "liquid": {"K": 2.0401756737737753e-06, "P0": P0, "contact_angle": 84.6323754662718},
+                             "effects": {"outer_deformation": False, "azimuthal_curvature": False},
+                             "numerics": {"tol": 1e-3}, "sweep": {"C": [-0.2709324430381999, 0.0006270916370853816],
+                                                                  "points": 2, "formation": "kelvin"}})
+    with pytest.raises(ConvergenceError, match=r"the separated bridge has an extremum near b = (\S+) ") as info:
+        sweep(scene)
+    A = scene.problem(control="C", value=-0.1).profile.A
+    b_star = (2 * math.pi * P0 / (2 * n * A)) ** (1 / (2 * n - 1))  # f'(b) = 2 n A b**(2n - 1) = 2 pi P0
+    b = float(re.search(r"near b = (\S+) ", str(info.value)).group(1))
+    # the minimiser's b (printed to 3 digits) lies where c is within a few roundings of |c| ~ h_K of its least
+    # value: c(b) - c(b*) without the constant h_K, which has no cancellation
+    rise = A * (b ** (2 * n) - b_star ** (2 * n)) - 2 * math.pi * P0 * (b - b_star)
+    h_k = ref.kelvin_gap(2.0401756737737753e-06, math.cos(math.radians(84.6323754662718)), P0)
+    assert 0.0 <= rise <= 8 * np.finfo(float).eps * h_k and rel(b, b_star) < 0.15
+    assert "no tol changes this" in str(info.value)

@@ -25,11 +25,12 @@ import numpy as np
 
 from capbem.calculus.extremum import FIT_STEP, fitted_extremum
 from capbem.calculus.roots import find_root, minimise
-from capbem.errors import NoEquilibrium
-from capbem.equilibrium.bridge import bridge_at_radius, bridge_errors, touchdown
+from capbem.errors import ConvergenceError, NoEquilibrium
+from capbem.equilibrium.bridge import bridge_at_radius, bridge_errors, bridge_estimate, touchdown
 from capbem.equilibrium.continuation import located_extremum, solve_at_radius
 from capbem.equilibrium.rootsolve import root_solution
 from capbem.equilibrium.ladder import QUANTITIES, Solution
+from capbem.model.meniscus import start as meniscus_start
 
 __all__ = ["CurvePoint", "ApproachCurve", "trace_approach", "equilibria_at_position", "equilibria_at_approach",
            "as_solution", "rupture_distance", "state_on_piece", "load_minimum"]
@@ -48,6 +49,7 @@ class CurvePoint:
     q: float
     volume: float
     h_b: float
+    # relative estimates, as a solve's: a contact point's solve's, a bridge point's its rounding (bridge_estimate)
     error_estimate: dict = field(default_factory=dict, compare=False)
     solution: object = field(default=None, repr=False, compare=False)
     # absolute error estimates (a, b, p0, c, q, ...): a contact point's at its contact radius (its relative
@@ -78,12 +80,24 @@ def rupture_distance(problem):
 
 def _bridge_point(problem, b, b_touch):
     st = bridge_at_radius(problem, b, whole_lift=True)  # without outer deformation: meets the simplified contact
-    return CurvePoint(s=b - b_touch, branch="bridge", a=0.0, b=st.b, p0=st.p0, c=st.c, q=st.q,
-                      volume=st.volume, h_b=st.h_b, error_estimate={}, solution=st, errors=bridge_errors(problem, st))
+    errors = bridge_errors(problem, st)
+    return CurvePoint(s=b - b_touch, branch="bridge", a=0.0, b=st.b, p0=st.p0, c=st.c, q=st.q, volume=st.volume,
+                      h_b=st.h_b, error_estimate=bridge_estimate(st, errors), solution=st, errors=errors)
 
 
 def _contact_point(problem, a, seed=None):
-    return _point_of(solve_at_radius(problem, a, seed.start() if seed is not None else None))
+    return _point_of(solve_at_radius(problem, a, _seed_start(seed, a) if seed is not None else None))
+
+
+def _seed_start(seed, a):
+    """The start (a, b/a - 1, p0) at contact radius a from the nearby contact state ``seed``: its width b - a.
+
+    Toward the touch-down b tends to b_touch while b/a - 1 grows as 1/a: the seed's b/a - 1 at 1e-3 of its
+    radius (the touch-down's probe) put b 1e3 times short, where the simplified gap of a steep punch (n = 3 to
+    5.7) is 1e-18 to 1e-27 of what Laplace's law needs; its ratio minus 1 rounded to -1, with no logarithm
+    ("the residuals at the start are not finite", 5 of 360 hunt draws). Deeper in, the width narrows.
+    """
+    return meniscus_start(a, a + (seed.b - seed.a), seed.p0)
 
 
 def _point_of(sol):
@@ -250,7 +264,18 @@ def _refined_extremum(curve, left, mid, right, sign, of_point, of_values):
 
     # the minimiser only brackets the extremum for the fit, whose stencil spans +-4 FIT_STEP of the radius
     s, _ = minimise(value, left.s, right.s, xatol=FIT_STEP * max(_radius(left), _radius(right)))
-    return _fitted_extremum(curve, curve.point_at(s, seed), seed, of_point, of_values)
+    pt = curve.point_at(s, seed)
+    try:
+        return _fitted_extremum(curve, pt, seed, of_point, of_values)
+    except ConvergenceError:
+        if pt.branch != "bridge":
+            raise
+        depth = max(abs(of_point(left) - of_point(pt)), abs(of_point(right) - of_point(pt))) / abs(of_point(pt))
+        raise ConvergenceError(
+            f"the separated bridge has an extremum near b = {pt.b:.3g} ({pt.b / curve.touch.b:.1e} of the "
+            f"touch-down's meniscus radius) only {depth:.1e} of its value deep: double precision cannot locate "
+            "it, as the fit of its explicit values over +-4 x 5e-4 of b sees them flat to rounding; no tol "
+            "changes this: the extremum belongs to the scene's bridge, and only a change of the scene moves it") from None
 
 
 def _fitted_extremum(curve, pt, seed, of_point, of_values):
@@ -284,21 +309,37 @@ def _folds(curve, pts):
     z = np.array([curve.position(p) for p in pts])
     folds = []
     for i in range(1, len(pts) - 1):
-        if (z[i] - z[i - 1]) * (z[i + 1] - z[i]) < 0 and not _rounding_wiggle(curve, pts[i - 1:i + 2], z[i - 1:i + 2]):
-            at_touch = pts[i].s == 0.0
-            fold = (_touch_fold if at_touch else _fold)(curve, pts[i - 1], pts[i], pts[i + 1], maximum=z[i] > z[i - 1])
-            folds.append(fold)
+        three, z3 = pts[i - 1:i + 2], z[i - 1:i + 2]
+        if (z[i] - z[i - 1]) * (z[i + 1] - z[i]) < 0 and not _rounding_wiggle(curve, three, z3):
+            fold = _sampled_fold(curve, three, z3)
+            folds += [fold] if fold is not None else []
     return tuple(folds)
+
+
+def _sampled_fold(curve, three, z):
+    """The fold bracketed by three sampled points; None where the fit finds no extremum and the steps of Z lie
+    within the points' errors: contact points on their own meshes differ by up to their estimates, and at a
+    vanishing contact Z moves by less (3e-14 of Z, hunt draw final1 #59, a ConvergenceError before)."""
+    at_touch = three[1].s == 0.0
+    try:
+        return (_touch_fold if at_touch else _fold)(curve, *three, maximum=z[1] > z[0])
+    except ConvergenceError:
+        if not _within_errors(curve, three, z):
+            raise
+        return None
 
 
 def _rounding_wiggle(curve, three, z):
     """Whether an extremum of Z among three bridge points is rounding: a step within their errors.
 
     The bridge is explicit, its errors its rounding (bridge_errors); toward b -> 0 (to 1e-9 b_t) Z moves by
-    less, and its wiggles are no folds. Contact points are left to the fit, which measures its own noise.
+    less, and its wiggles are no folds. Contact points are left to the fit first (:func:`_sampled_fold`).
     """
-    if any(p.branch != "bridge" or p.s == 0.0 for p in three):
-        return False
+    return all(p.branch == "bridge" and p.s != 0.0 for p in three) and _within_errors(curve, three, z)
+
+
+def _within_errors(curve, three, z):
+    """Whether a step of Z between the three points ``three`` (values z) lies within the points' errors."""
     k = curve.stiffness
     err = [p.errors["c"] + (p.errors["q"] / k if k else 0.0) for p in three]
     return min(abs(z[1] - z[0]) - err[0] - err[1], abs(z[2] - z[1]) - err[1] - err[2]) <= 0.0
@@ -360,7 +401,7 @@ def as_solution(problem, pt, stable):
     if pt.branch == "contact":
         return root_solution(problem, pt.solution, stable, "C", problem.stiffness)
     return Solution(a=0.0, b=pt.b, p0=pt.p0, c=pt.c, q=pt.q, fa=-pt.q, volume=pt.volume, stable=stable,
-                    error_estimate={}, residuals={}, rings=0, degree=0, iterations=0, history=(),
+                    error_estimate=dict(pt.error_estimate), residuals={}, rings=0, degree=0, iterations=0, history=(),
                     state=pt.solution, problem=problem)
 
 
