@@ -547,3 +547,18 @@ def test_a_load_below_the_first_traced_contact_of_a_wide_kelvin_meniscus_is_foun
     assert sol.stable and sol.a == pytest.approx((3 * math.pi ** 2 * K / 4) ** (1 / 3), rel=1e-3)
     pull = find_pulloff(Problem(PowerProfile(1), "alpha", 1.0, K=K, P0=1.2772822172765326e-09)).pulloff
     assert pull.q == pytest.approx(-2 * math.pi * K, rel=1e-6)  # the rigid sphere, 4 pi R K with R = 1/2
+
+
+def test_a_located_pulloff_is_judged_by_the_asked_tol():
+    """The pull-off is located at an explicit degree (continuation.located_extremum), but its Solution.tol
+    and above_tol are the caller's (docs/scene.md [numerics], tol_met): before, the explicit degree made
+    tol None and the pull-off of every load curve reported tol_met null. Reference: each estimate
+    compared with tol directly."""
+    from capbem.equilibrium.continuation import find_pulloff
+
+    prob = Problem(PowerProfile(2), "alpha", 0.13, K=1e-4, V=1e-4, numerics=Numerics(tol=1e-6))
+    curve = find_pulloff(prob)
+    assert curve.pulloff_located
+    pull = curve.pulloff
+    assert pull.tol == 1e-6
+    assert pull.above_tol() == {k: v for k, v in pull.error_estimate.items() if v > 1e-6}

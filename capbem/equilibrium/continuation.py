@@ -314,7 +314,8 @@ def located_extremum(problem, control, x0, in_log, seed, near, degree):
     answer = np.asarray(sol.levels[-1], dtype=float)
     est = dict(zip(QUANTITIES, map(float, level_estimates((finer, answer), sol.error_scales()))))
     est = located_estimates(sol, est, floor if in_log else floor / x)
-    return dataclasses.replace(sol, error_estimate=est, levels=(tuple(finer), tuple(answer)))
+    # judged by the caller's tol (Solution.tol), not the explicit degree it was located at
+    return dataclasses.replace(sol, error_estimate=est, levels=(tuple(finer), tuple(answer)), problem=problem)
 
 
 def find_pulloff(problem, lo=None, hi=None, points=40):

@@ -134,7 +134,7 @@ class Solution:
     @property
     def tol(self):
         """The tol its estimate is to meet: the problem's; None where tol sets no target, an explicit degree
-        (its estimate describes that discretisation) or no estimate (the series; a separated bridge)."""
+        (its estimate describes that discretisation) or no estimate (the series)."""
         num = self.problem.numerics if self.problem is not None else None
         return None if num is None or num.degree is not None or not self.error_estimate else num.tol
 
