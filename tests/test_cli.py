@@ -149,6 +149,42 @@ def test_a_solve_short_of_tol_says_so(capsys, tmp_path):
     assert max(s["error_estimate"].values()) <= json.loads(out)["scene"]["numerics"]["tol"]
 
 
+THIN_CONE = """\
+units = "si"
+[punch]
+profile = "power"
+n = 1
+radius = {radius!r}
+[solid]
+E = 3734242.6899866443
+nu = 0.35
+[liquid]
+surface_tension = 0.027
+contact_angle = 85.77366903176241
+relative_humidity = 0.1708698518663822
+temperature = 307.06964976568304
+molar_volume = 0.000293
+[load]
+force = 0.01797752585866952
+[numerics]
+tol = 1e-8
+"""
+
+
+def test_neighbouring_thin_menisci_short_of_tol_both_answer_with_a_note(capsys, tmp_path):
+    """Two neighbouring radii of session 11's hunt draw 1080 (a cone under hexadecane, b/a - 1 = 4e-7): the
+    first answered flagged (exit 0), the second stopped with "did not reach tol = 1e-08 by degree 28" (exit
+    4), though double precision resolves both equally (tests/test_estimates.py, neighbouring_thin_menisci:
+    F_a's true error 5e-7 against a tightly solved reference, under estimates of 2e-6 and 3e-6). Both now
+    answer with exit 0, tol_met false, every estimate above tol, and the note on stderr."""
+    for radius in (0.000737038928271727, 0.0007431630797271651):
+        scene = write(tmp_path, THIN_CONE.format(radius=radius))
+        code, out, err = run(capsys, "solve", scene, "--json")
+        (s,) = json.loads(out)["solutions"]
+        assert code == 0 and s["tol_met"] is False and "capbem: note: equilibrium 1 of 1" in err, (radius, err)
+        assert set(s["above_tol"]) == set(QUANTITIES) and all(1e-6 < v < 1e-5 for v in s["above_tol"].values())
+
+
 def test_solve_json_keys_si_power(capsys):
     """An SI power-law scene reports both blocks, related by the scales of section 2."""
     code, out, _ = run(capsys, "solve", EXAMPLES / "power_n1_radius.toml", "--json")

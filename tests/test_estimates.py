@@ -14,10 +14,13 @@ import numpy as np
 import pytest
 
 from capbem.series import equilibria as analytic
+from capbem.bem.basis import RingBasis
+from capbem.bem.mesh import contact_mesh
 from capbem.equilibrium.loadroots import equilibria_at_load
 from capbem.model.problem import Effects, Numerics, Problem
 from capbem.model.profiles import PowerProfile
 from capbem.equilibrium.ladder import QUANTITIES, initial_state, solve_at
+from capbem.equilibrium.newton import Evaluator, solve_state
 from capbem.equilibrium.rootsolve import _combined_estimates
 
 K = V = 1e-4
@@ -314,3 +317,52 @@ def test_a_root_solved_to_a_tighter_tol_is_judged_by_the_asked_one():
         assert sol.tol == 1e-8
         assert sol.above_tol() == {k: v for k, v in sol.error_estimate.items() if v > 1e-8}
     assert max(sols[1].error_estimate.values()) > 2.1e-9  # the case is what it claims: above the tightened tol
+
+
+# draw 1080 of session 11's humidity hunt: a 0.72 mm cone (E = 3.7 MPa) pressed by 18 mN under hexadecane at
+# 17 % RH, theta = 85.8 deg, swept in the cone's radius: b/a - 1 = 4.1e-7. Three neighbouring radii of the
+# sweep (its points 3, 4, 5), dimensionless: (Q, K)
+THIN_CONE = [(0.0006188477131566354, 1.3700551665519961e-06), (0.0006086903156105919, 1.3587650129219875e-06),
+             (0.0005986996355343168, 1.3475678975667169e-06)]
+
+
+def _tight_load_root(problem, sol, mesh, degree):
+    """The state at the load root near ``sol`` on ``mesh`` at ``degree``, by Newton run to 1e-16 of its
+    residuals' rounding scale (the solver stops at 1e-13 of it: 1e-6 in the Laplace ratio on this meniscus),
+    from the root of the line through q at a (1 - 1e-6), a and a (1 + 1e-6)."""
+    at = problem.replace(control="alpha", value=sol.a)
+    ev = Evaluator(at, RingBasis(mesh, degree, weighted=True))
+
+    def state(a):
+        return solve_state(at.replace(value=a), ev, a, sol.b / sol.a - 1.0, sol.p0, tol=1e-16)
+
+    states = [state(sol.a * (1.0 + f)) for f in (-1e-6, 0.0, 1e-6)]
+    slope, q0 = np.polyfit([s.a - sol.a for s in states], [s.q for s in states], 1)
+    return state(sol.a + (problem.value - q0) / slope)
+
+
+def test_neighbouring_thin_menisci_short_of_tol_all_answer_flagged_with_honest_estimates():
+    """b/a - 1 = 4e-7: h(b) is a difference of terms 1e7 times larger, so Newton stops at Laplace residuals
+    of 1e-6 and the next level, started at that root, takes no step. Each level's difference then wanders
+    around 1e-8 in F_a: at point 3 of the sweep one fell below tol = 1e-8 (answered, the re-check's spread
+    raising the estimate to 1.9e-6: flagged), at its neighbour 4 none did by degree 28 (ConvergenceError,
+    exit 4), 19 of the sweep's 50 points so. Now the ladder's end answers with the floor of what double
+    precision resolves (the re-check's spread, Newton's stopping floor: 2e-6, 3e-6) where it stands above
+    every level estimate (ladder._rounding_limited): each point is flagged. Reference:
+    the root solved again by Newton to 1e-16 of its rounding scale, at degrees 20 and 28 on the answer's mesh
+    and at degree 20 on a mesh graded by 0.2 instead of 0.35 (the three agree to 1e-10 in a): the true
+    errors (F_a 5e-7, a 9e-9) lie below the estimates (2e-6), and F_a's above tol, so the flag is due."""
+    for Q, K_ in THIN_CONE:
+        problem = Problem(PowerProfile(1), "Q", Q, K=K_, P0=1.1515919415404996, cos_theta=0.07369651730416558,
+                          numerics=Numerics(tol=1e-8))
+        (sol,) = equilibria_at_load(problem)
+        assert sol.b / sol.a - 1 < 1e-6
+        assert set(sol.above_tol()) == set(QUANTITIES)
+        scale = dict(zip(QUANTITIES, sol.error_scales()))
+        finer = contact_mesh(delta=sol.b / sol.a - 1, ratio=0.2, origin_layers=6)
+        for mesh, degree in ((sol.mesh, 20), (sol.mesh, 28), (finer, 20)):
+            ref = _tight_load_root(problem, sol, mesh, degree)
+            true = {k: abs(getattr(sol, k) - getattr(ref, k)) / scale[k] for k in QUANTITIES}
+            assert true["fa"] > 1e-8  # the case is what it claims: F_a is resolved to no better than tol
+            for name, err in true.items():
+                assert err < sol.error_estimate[name], (Q, degree, name, err, sol.error_estimate[name])

@@ -24,7 +24,7 @@ import numpy as np
 from capbem.bem.basis import RingBasis
 from capbem.bem.mesh import contact_mesh, unresolved
 from capbem.equilibrium.newton import Evaluator, solve_state
-from capbem.equilibrium.residuals import check_residuals, recheck_spread
+from capbem.equilibrium.residuals import check_residuals, floor_spread, recheck_spread
 from capbem.equilibrium.stability import curve_derivatives, is_stable
 from capbem.errors import ConvergenceError, NoEquilibrium
 from capbem.model import meniscus
@@ -36,6 +36,7 @@ QUANTITIES = ("a", "b", "p0", "c", "q", "fa")
 DEGREES = (2, 4, 6, 8, 10, 12, 14, 16, 20, 24, 28, 32)
 _SAFETY = 2.0  # a level's error is twice its difference from the next level
 _FLOOR = 2e-13  # Newton stops at relative residuals ~1e-13 (times the conditioning): the accuracy floor
+_NEWTON_TOL = 1e-13  # that relative residual: solve_state's tol, which the ladder's solves keep
 # The solve that only locates the state for its mesh stops at this relative residual floor, or where its
 # next step is below _LOCATE_STEP: the mesh is graded to the located delta binned to half octaves
 _LOCATE = 1e-7
@@ -231,9 +232,36 @@ def rechecked(problem, state, est):
     accepted the coarser root below the residuals' rounding, it is the only measure (a 1.4e-5-wide
     meniscus on a table punch: 2e-13 from the levels, 4e-7 from the re-check, 5e-7 true).
     """
+    residuals, floor = _recheck_floor(problem, state)
+    return residuals, _floored(est, floor)
+
+
+def _recheck_floor(problem, state):
+    """(residuals, twice the spread they leave in the unknowns): the re-check's floor under the estimates."""
     residuals = check_residuals(problem, state)
-    spread = recheck_spread(problem, state, residuals)
-    return residuals, {k: (max(v, _SAFETY * spread) if v > 0 else v) for k, v in est.items()}
+    return residuals, _SAFETY * recheck_spread(problem, state, residuals)
+
+
+def _floored(est, floor):
+    """``est`` with none below ``floor``; a quantity the control fixes (estimate exactly 0) stays exact."""
+    return {k: (max(v, floor) if v > 0 else v) for k, v in est.items()}
+
+
+def _rounding_limited(problem, ev, state, est):
+    """``est`` floored by what double precision resolves of ``state``, where that floor is at or above every
+    estimate of the levels; else None. The ladder's last resort, at its finest level.
+
+    The floor is twice the larger of the re-check's spread (:func:`rechecked`) and the spread of Newton's
+    own stopping floor (``residuals.floor_spread``: _NEWTON_TOL times the conditioning of h(b) and V, on
+    ``ev``), which, unlike the residuals Newton happened to stop at, moves smoothly with the state. On a
+    very thin meniscus both stand far above the level differences, which wander around the rounding of
+    h(b): below tol at one state and just above at its neighbour. The answer is then as resolved as it can
+    be, and its estimate says how far (above tol: flagged). Where a level estimate stands above the floor,
+    the discretisation has not converged, and the ladder raises.
+    """
+    newton = _NEWTON_TOL * ev.affine(state.a, state.delta).conditioning(state.p0)
+    floor = max(_recheck_floor(problem, state)[1], _SAFETY * floor_spread(state, newton))
+    return _floored(est, floor) if floor >= max(est.values()) else None
 
 
 def _estimates(problem, values, scales, step_left=0.0):
@@ -313,6 +341,9 @@ def _climb(problem, start, jacobian=None, mesh=None, polish=True, first_degree=N
             if explicit or max(est.values()) < tol:
                 return answer_ev, answer, est, total_it, tuple(pair)
         prev = (ev, state)
+    limited = _rounding_limited(problem, answer_ev, answer, est)
+    if limited is not None:
+        return answer_ev, answer, limited, total_it, tuple(pair)
     remedy = ("the mesh leaves breakpoints of the profile inside rings, so that the levels converge only "
               "algebraically: loosen tol") if not given and _erratic(problem, mesh, state.a) else \
         "loosen tol or give rings"

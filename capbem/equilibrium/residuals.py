@@ -9,7 +9,7 @@ from capbem.calculus.quadrature import tanh_sinh
 from capbem.errors import ConvergenceError
 from capbem.model.meniscus import gap, laplace_ratio, rigid_volume
 
-__all__ = ["check_residuals", "recheck_spread"]
+__all__ = ["check_residuals", "recheck_spread", "floor_spread"]
 
 
 def check_residuals(problem, state):
@@ -44,9 +44,6 @@ def recheck_spread(problem, state, residuals):
     no step and their difference is 0, while the independent re-check still sees the misfit. 0 where the
     state has no Jacobian (no free unknowns).
     """
-    J = state.jacobian
-    if J is None or np.size(J) == 0:
-        return 0.0
     r = []
     if problem.effects.meniscus:
         r.append(residuals["laplace"])
@@ -54,11 +51,26 @@ def recheck_spread(problem, state, residuals):
             r.append(residuals["volume"])
     if problem.control == "Q":
         r.append(residuals["load"])
+    return _spread(state.jacobian, r)
+
+
+def floor_spread(state, floor):
+    """The relative spread that residuals of ``floor`` in every equation leave in the unknowns, max_i sum_j
+    |J^-1_ij| floor: how far from its root Newton accepts a state, as it stops at residuals below its rounding
+    floor. Unlike the re-check's residuals (whatever Newton stopped at), a function of the state alone,
+    smooth from one state to the next. 0 where the state has no Jacobian."""
+    n = 0 if state.jacobian is None else np.shape(state.jacobian)[0]
+    return _spread(state.jacobian, [floor] * n)
+
+
+def _spread(J, r):
+    """max_i sum_j |J^-1_ij| |r_j|; 0 without a Jacobian (no free unknowns)."""
+    if J is None or np.size(J) == 0:
+        return 0.0
     J = np.asarray(J, dtype=float)
     if J.shape != (len(r), len(r)):
         raise ValueError(f"the Jacobian's shape {J.shape} does not match the {len(r)} re-checked equations")
-    spread = np.abs(np.linalg.inv(J)) @ np.abs(np.asarray(r, dtype=float))
-    return float(np.max(spread))
+    return float(np.max(np.abs(np.linalg.inv(J)) @ np.abs(np.asarray(r, dtype=float))))
 
 
 _Y_END = 1e-4  # annulus nodes at y < _Y_END (r - a < 1e-8 (b - a)) are left out (_annulus_rule)

@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from capbem.errors import ConvergenceError
-from capbem.equilibrium.ladder import QUANTITIES, derivatives_at, level_estimates, rechecked, solve_at
+from capbem.equilibrium.ladder import QUANTITIES, _floored, derivatives_at, level_estimates, rechecked, solve_at
 
 __all__ = ["root_solution", "located_estimates"]
 
@@ -37,8 +37,8 @@ def root_solution(problem, sol, stable, control="Q", stiffness=None):
     prob, full, est = _onto_target(problem, prob, full, control, stiffness)
     tol = problem.numerics.tol
     for _ in range(3):
-        if max(est.values()) <= tol or problem.numerics.degree is not None:
-            break
+        if max(est.values()) <= tol or problem.numerics.degree is not None or _rounding_floor(prob, full):
+            break  # met, or an explicit degree, or rounding limits the state at fixed a: no tighter tol helps
         # a flat curve amplifies the control's error into the radius: tighten, but not below the
         # ladder's accuracy floor (2e-13), which no solve can meet; past it the larger estimate stands
         tighter = max(prob.numerics.tol * 0.5 * tol / max(est.values()), 1e-12)
@@ -51,9 +51,18 @@ def root_solution(problem, sol, stable, control="Q", stiffness=None):
         except ConvergenceError:
             break  # the ladder cannot meet the tighter tol on this mesh (by degree 28): the larger estimate stands
     residuals, est = rechecked(prob, full.state, est)
+    est = _floored(est, _rounding_floor(prob, full))
     # the tol the estimate is to meet (Solution.tol, tol_met) is the caller's, not the tightened one it was solved to
     asked = prob.replace(numerics=dataclasses.replace(prob.numerics, tol=tol))
     return dataclasses.replace(full, stable=stable, error_estimate=est, residuals=residuals, problem=asked)
+
+
+def _rounding_floor(prob, full):
+    """What double precision resolves of the state at fixed a, where the ladder answered short of its tol
+    (``ladder._rounding_limited``: every estimate of ``full`` then stands at that floor), else 0. The
+    propagated estimates of what moves with a come from the levels, below it: the floor holds under them."""
+    floor = max(full.error_estimate.values())
+    return floor if prob.numerics.degree is None and floor >= prob.numerics.tol else 0.0
 
 
 def located_estimates(sol, est, da, known=None):
