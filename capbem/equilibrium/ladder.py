@@ -257,8 +257,11 @@ def _rounding_limited(problem, ev, state, est):
     very thin meniscus both stand far above the level differences, which wander around the rounding of
     h(b): below tol at one state and just above at its neighbour. The answer is then as resolved as it can
     be, and its estimate says how far (above tol: flagged). Where a level estimate stands above the floor,
-    the discretisation has not converged, and the ladder raises.
+    the discretisation has not converged, and the ladder raises; so it does for a tol below the accuracy
+    floor _FLOOR, which no state meets (an unreachable request, not a state short of it).
     """
+    if problem.numerics.tol < _FLOOR:
+        return None
     newton = _NEWTON_TOL * ev.affine(state.a, state.delta).conditioning(state.p0)
     floor = max(_recheck_floor(problem, state)[1], _SAFETY * floor_spread(state, newton))
     return _floored(est, floor) if floor >= max(est.values()) else None
