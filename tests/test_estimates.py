@@ -274,13 +274,17 @@ def _thin_meniscus():
 def test_a_thin_meniscus_whose_levels_agree_below_the_rounding_takes_the_rechecks_spread():
     """b/a - 1 = 1.4e-5 on an 11-row table (r**2 + r**4/2): the finer level starts at the coarser one's root,
     whose residuals already lie below their rounding floor, so it takes no step and the levels' difference
-    is 0 (estimate 2e-13). Reference: the same radius solved from one start at explicit degrees 6 ... 20,
-    whose p0 scatter by ~5e-7 (the independent measure of what double precision resolves here); the
-    residual re-check's volume misfit (6e-7) sees it too. Found by session 10's hunt (seed 3, draw 258)."""
+    is 0 (estimate 2e-13). Reference: the same radius solved at explicit degrees 6 ... 20, each from the
+    answer's start and from starts 1e-6 and 1e-4 off it, whose p0 scatter by ~5e-7 (the independent
+    measure of what double precision resolves here); the residual re-check's volume misfit (6e-7) sees it
+    too. One start alone samples the scatter too narrowly: from it the compiled Newton's solves spread by
+    8e-8 only (session 12). Found by session 10's hunt (seed 3, draw 258)."""
     prob, sol = _thin_meniscus()
     assert sol.b / sol.a - 1 < 2e-5
-    scatter = max(abs(solve_at(prob.replace(numerics=Numerics(degree=d)), sol.start()).p0 / sol.p0 - 1)
-                  for d in (6, 8, 12, 16, 20))
+    a, d0, p0 = sol.start()
+    starts = [(a, d0 * f, p0 * f) for f in (1.0, 1.0 + 1e-6, 1.0 - 1e-6, 1.0 + 1e-4)]
+    scatter = max(abs(solve_at(prob.replace(numerics=Numerics(degree=d)), s).p0 / sol.p0 - 1)
+                  for d in (6, 8, 12, 16, 20) for s in starts)
     assert scatter > 1e-8  # the case is what it claims: p0 is resolved to no better than this
     est = sol.error_estimate["p0"]
     assert scatter / 10 <= est <= 10 * scatter, (est, scatter)

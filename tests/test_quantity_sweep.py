@@ -104,10 +104,14 @@ def test_kelvin_rigid_on_a_sphere_is_its_cap_and_flags_a_gap_above_it():
     assert high["kelvin_rigid"] is None and "no kelvin_rigid: h_K = 0.000104966" in high["status"]
 
 
-def test_a_pulloff_row_whose_trace_broke_off_names_the_cause():
-    # a soft sphere (E = 1.4 MPa) under hexadecane at 2.4 % RH and tol = 1e-10: the trace toward the pull-off
-    # stops where the thin meniscus (b/a - 1 ~ 5e-5) cannot meet tol; before, the row said "the load still
-    # falls at the end of the traced range", as if a wider range would find it
+def test_a_pulloff_row_beyond_what_double_precision_resolves_is_flagged():
+    # a soft sphere (E = 1.4 MPa) under hexadecane at 2.4 % RH and tol = 1e-10. Before session 12 the trace
+    # toward the pull-off broke off where the thin meniscus (b/a - 1 ~ 2e-5) could not meet tol (exit 4 of a
+    # level), and the row named that cause; now the ladder answers such a state flagged (its estimates raised to
+    # the rounding floor), the trace reaches the pull-off, and the located pull-off is judged by this tol, so
+    # the row says its estimates are above it. Its location a is resolved only to ~1e-7 (q is flat there);
+    # an ad hoc check against a quartic fit of 21 loads solved to 1e-16 of their rounding found q 1.7e-10 and
+    # a 1e-8 off, within the estimates the row names.
     d = {"units": "si", "punch": {"profile": "sphere", "radius": 1.131690477135305e-05},
          "solid": {"E": 1425026.0861270293, "nu": 0.17},
          "liquid": {"surface_tension": 0.027, "relative_humidity": 0.02418392414768359, "temperature": 325.0,
@@ -115,8 +119,8 @@ def test_a_pulloff_row_whose_trace_broke_off_names_the_cause():
          "numerics": {"tol": 1e-10}, "sweep": {"quantity": "temperature", "range": [325.0, 400.0], "points": 2}}
     out = rows(sweep(capbem.Scene.from_dict(d)))
     for r in out:
-        assert r["status"].startswith("failed: the trace broke off before the load turned: trace stopped at a = ")
-        assert "did not reach tol = 1e-10" in r["status"]
+        assert r["status"].startswith("flag: error estimate above tol = 1e-10 (a "), r["status"]
+        assert r["pulloff"] < 0
 
 
 def test_a_vanishing_pulloff_on_a_trace_that_broke_off_later_is_the_limit_and_says_so(tmp_path):

@@ -52,6 +52,11 @@ class Affine(NamedTuple):
     v_mag: tuple = (0.0, 0.0)
     data: object = None
 
+    def conditioning(self, p0):
+        """Sum of the magnitudes of the terms of h(b) and of V over their values (at least 1): rounding in
+        the residuals of (1.2) and (1.6) is eps times it (the kernel's, which sets Newton's floor)."""
+        return kernel.conditioning(self.data, float(p0))
+
 
 @dataclass(frozen=True)
 class State:

@@ -21,8 +21,8 @@ from capbem.bem.kernels import DEFORMED_GAP, DRY, RIGID_GAP, contact_response
 from capbem.calculus.jit import JIT as _JIT, JIT_INNER as _JIT_INNER
 from capbem.model.shape import laplace_ratio_value
 
-__all__ = ["newton_run", "residual_values", "gauss_solve", "OK", "MAX_ITER", "SINGULAR", "LINE_SEARCH", "START_NOT_FINITE",
-           "CONTACT_AT_EDGE", "MENISCUS_AT_EDGE", "ALPHA", "GAMMA", "LOAD", "AFFINE_SIZE"]
+__all__ = ["newton_run", "residual_values", "gauss_solve", "conditioning", "OK", "MAX_ITER", "SINGULAR",
+           "LINE_SEARCH", "START_NOT_FINITE", "CONTACT_AT_EDGE", "MENISCUS_AT_EDGE", "ALPHA", "GAMMA", "LOAD", "AFFINE_SIZE"]
 
 OK, MAX_ITER, SINGULAR, LINE_SEARCH, START_NOT_FINITE, CONTACT_AT_EDGE, MENISCUS_AT_EDGE = range(7)
 ALPHA, GAMMA, LOAD = 0, 1, 2  # the control, flags[2]
@@ -114,8 +114,8 @@ def residual_values(prob, flags, a, d, p0, aff):
     return r
 
 
-@njit(**_JIT_INNER)
-def _conditioning(aff, p0):
+@njit(**_JIT)
+def conditioning(aff, p0):
     """Sum of the magnitudes of the terms of h(b) and of V over their values (rounding is eps times it)."""
     h = abs(aff[0] + p0 * aff[1])
     v = abs(aff[2] + p0 * aff[3])
@@ -175,7 +175,7 @@ def _evaluate(op, rules, code, prob, flags, vals, tol, aff_in):
     ratios = (1 + flags[3]) if flags[0] != DRY else 0
     for k in range(ratios):
         r[k] = math.log1p(r[k]) if r[k] > -1.0 else math.inf
-    return OK, r, tol * _conditioning(aff, p0), sol, aff
+    return OK, r, tol * conditioning(aff, p0), sol, aff
 
 
 @njit(**_JIT)
@@ -277,7 +277,7 @@ def newton_run(op, rules, code, prob, flags, fixed, free, x0, tol, max_iter, xto
         if fresh:
             J = np.empty((r.size, n))
             p0 = _unpack(x, fixed, free)[2]
-            h = min(1e-7 * math.sqrt(max(_conditioning(aff, p0), 1.0)), 1e-3)
+            h = min(1e-7 * math.sqrt(max(conditioning(aff, p0), 1.0)), 1e-3)
             for j in range(n):
                 xp = x.copy()
                 xp[j] += h
