@@ -398,7 +398,7 @@ def annulus_terms(mode, edges, deg, beta, gl_x, gl_w, de_x, de_w, lg_x, lg_w, et
 DRY, RIGID_GAP, DEFORMED_GAP = 0, 1, 2  # the responses of :func:`contact_response`
 
 
-@njit(**_JIT_INNER)
+@njit(inline="always", **_JIT_INNER)
 def contact_response(which, lu, piv, points, kind, params, t, c, breaks, a, beta_p, load_moment, edge_row,
                      edge_moment, mode, edges, deg, beta, gl_x, gl_w, de_x, de_w, lg_x, lg_w, eta, ts_x, ts_w,
                      pgl_x, pgl_w):

@@ -31,7 +31,7 @@ ALPHA, GAMMA, LOAD = 0, 1, 2  # the control, flags[2]
 AFFINE_SIZE = 12  # [h0, h1, v0, v1, h_mag0, h_mag1, v_mag0, v_mag1, c_dry, c_p, q_dry, q_p]
 
 
-@njit(**_JIT_INNER)
+@njit(inline="always", **_JIT_INNER)
 def _affine(op, rules, code, prob, flags, a, d):
     """(status, sol, aff) of one evaluation at (a, delta): the response and the gap at b and volume, each
     affine in p0 (layout AFFINE_SIZE); status CONTACT_AT_EDGE or MENISCUS_AT_EDGE where a or b reaches
@@ -125,6 +125,40 @@ def conditioning(aff, p0):
 
 
 @njit(**_JIT_INNER)
+def _max_abs(v):
+    big = 0.0
+    for x in v:
+        big = max(big, abs(x))
+    return big
+
+
+@njit(**_JIT_INNER)
+def _axpy(x, lam, step):
+    """x + lam step, as a new array."""
+    out = np.empty(x.size)
+    for k in range(x.size):
+        out[k] = x[k] + lam * step[k]
+    return out
+
+
+_START, _COLUMN, _TRIAL = 0, 1, 2  # the phases of newton_run's evaluations
+
+
+@njit(**_JIT_INNER)
+def _column_point(x, h, j, fixed, free):
+    """(a, delta, p0) at x with its j-th log-unknown moved by h: a forward difference's point."""
+    xp = x.copy()
+    xp[j] += h
+    return _unpack(xp, fixed, free)
+
+
+@njit(**_JIT_INNER)
+def _set_row(M, i, v):
+    for k in range(v.size):
+        M[i, k] = v[k]
+
+
+@njit(**_JIT_INNER)
 def _unpack(x, fixed, free):
     vals = fixed.copy()
     for k in range(free.size):
@@ -156,7 +190,7 @@ def _norm(r):
     return big * math.sqrt(s)
 
 
-@njit(**_JIT_INNER)
+@njit(inline="always", **_JIT_INNER)
 def _evaluate(op, rules, code, prob, flags, vals, tol, aff_in):
     """(status, residuals, floor, sol, aff) at vals = (a, delta, p0): Newton's residuals, with the ratios of
     (1.2) and (1.6) in logarithms (a ratio at or below 0 is no state: infinite), and their rounding floor.
@@ -213,30 +247,42 @@ def gauss_solve(J, rhs):
 @njit(**_JIT_INNER)
 def _newton_step(J, r):
     """The Newton step -J^-1 r, each log-component at most 1; (step, False) when J is singular."""
-    for v in J.ravel():
-        if not math.isfinite(v):
-            return r, False
-    step, ok = gauss_solve(J, -r)
+    for i in range(J.shape[0]):
+        for j in range(J.shape[1]):
+            if not math.isfinite(J[i, j]):
+                return r, False
+    minus_r = np.empty(r.size)
+    for k in range(r.size):
+        minus_r[k] = -r[k]
+    step, ok = gauss_solve(J, minus_r)
     if not ok or not _finite(step, 0.0):
         return r, False
-    big = np.max(np.abs(step))
+    big = _max_abs(step)
     if big > 1.0:
-        step = step / big
+        for k in range(step.size):
+            step[k] = step[k] / big
     return step, True
 
 
 @njit(**_JIT_INNER)
 def _broyden(J, dx, dr):
     """Broyden's rank-one update of J to the secant of the step taken; (J, False) where it is not finite."""
-    denom = np.sum(dx * dx)
+    denom = 0.0
+    for v in dx:
+        denom += v * v
     if not denom > 0.0:
         return J, True
-    out = J.copy()
+    out = np.empty_like(J)
+    ok = True
     for i in range(J.shape[0]):
-        miss = dr[i] - np.sum(J[i] * dx)
+        s = 0.0
+        for j in range(J.shape[1]):
+            s += J[i, j] * dx[j]
+        miss = dr[i] - s
         for j in range(J.shape[1]):
             out[i, j] = J[i, j] + miss * dx[j] / denom
-    return out, _finite(out.ravel(), 0.0)
+            ok = ok and math.isfinite(out[i, j])
+    return out, ok
 
 
 @njit(**_JIT)
@@ -251,79 +297,100 @@ def newton_run(op, rules, code, prob, flags, fixed, free, x0, tol, max_iter, xto
     evaluation at vals (sol with 0 rows where that is ``aff0``); evaluations the contact responses
     computed. With max_iter < 0, the evaluation at ``fixed`` alone.
     """
+    # One call site of the evaluation (inlined: the kernel's library holds the contact response once, one
+    # level above the element integrals), reached in three phases: the start, a Jacobian column, a trial step.
     none = np.zeros(0)
     n = free.size
-    vals = fixed.copy()
-    status, r, floor, sol, aff = _evaluate(op, rules, code, prob, flags, vals, tol, aff0)
-    empty_J = np.zeros((0, 0))
-    history = np.empty((max(max_iter, 0) + 1, r.size))
-    count = 0 if aff0.size else 1
-    if max_iter < 0 or status != OK:
-        return status, vals, 0, 0.0, history[:0], empty_J, sol, aff, count
-    if not _finite(r, floor):
-        return START_NOT_FINITE, vals, 0, 0.0, history[:0], empty_J, sol, aff, count
-    history[0] = r
-    steps = 1  # rows of history: the start, then each step taken
-    x = x0.copy()
-    it = 0
-    step_left = 0.0
-    J = J0.copy() if J0.shape == (r.size, n) else empty_J
+    m = (1 + flags[3] if flags[0] != DRY else 0) + (1 if flags[2] == LOAD else 0)  # the equations
+    count = 0
+    history = np.empty((max(max_iter, 0) + 1, m))
+    steps = 0  # rows of history: the start, then each step taken
+    J = J0.copy() if J0.shape[0] == m and J0.shape[1] == n else np.zeros((0, 0))
     last_J = J
-    while n > 0 and np.max(np.abs(r)) > floor:
-        if it >= max_iter:
-            return MAX_ITER, _unpack(x, fixed, free), it, step_left, history[:steps], last_J, sol, aff, count
-        it += 1
-        fresh = J.size == 0
-        if fresh:
-            J = np.empty((r.size, n))
-            p0 = _unpack(x, fixed, free)[2]
-            h = min(1e-7 * math.sqrt(max(conditioning(aff, p0), 1.0)), 1e-3)
-            for j in range(n):
-                xp = x.copy()
-                xp[j] += h
-                status, rp, _, sp, ap = _evaluate(op, rules, code, prob, flags, _unpack(xp, fixed, free), tol,
-                                                  aff if free[j] == 2 else none)
-                if free[j] != 2:
-                    count += 1
-                if status != OK:
-                    return status, _unpack(xp, fixed, free), it, step_left, history[:steps], last_J, sp, ap, count
-                for i in range(r.size):
-                    J[i, j] = (rp[i] - r[i]) / h
-        step, ok = _newton_step(J, r)
-        if not ok:
-            return SINGULAR, _unpack(x, fixed, free), it, step_left, history[:steps], last_J, sol, aff, count
-        size = np.max(np.abs(step))
-        if size <= xtol:
-            it -= 1  # no step taken: the iterate is within xtol of the root
-            last_J = J
-            step_left = size
-            break
-        norm0 = _norm(r)
-        lam = 1.0
-        while True:  # backtrack on the residual norm
-            xn = x + lam * step
-            status, rn, floor_n, sol_n, aff_n = _evaluate(op, rules, code, prob, flags, _unpack(xn, fixed, free),
-                                                          tol, none)
+    x = x0.copy()
+    at = fixed.copy()  # where the run stops: the iterate, or the evaluation that failed
+    it, step_left, status = 0, 0.0, OK
+    r, floor, sol, aff = np.zeros(m), 0.0, np.zeros((0, 2)), aff0
+    phase, point, given = _START, fixed.copy(), aff0
+    fresh, column, h, lam, norm0 = False, 0, 0.0, 1.0, 0.0
+    step, xn = np.zeros(n), x.copy()
+    while True:
+        e_status, e_r, e_floor, e_sol, e_aff = _evaluate(op, rules, code, prob, flags, point, tol, given)
+        if given.size == 0:
             count += 1
-            ok = status == OK and _finite(rn, floor_n) and _norm(rn) < (1 - 1e-4 * lam) * norm0
-            if ok or lam < 1e-4:
+        begin = solve = False
+        if phase == _START:
+            status, r, floor, sol, aff = e_status, e_r, e_floor, e_sol, e_aff
+            if status == OK and max_iter >= 0 and not _finite(r, floor):
+                status = START_NOT_FINITE
+            if status != OK or max_iter < 0:
                 break
-            lam *= 0.5
-        if not ok and not fresh:
-            J = empty_J  # a stale Jacobian misled the step: retry with a fresh one
-            continue
-        if not ok:
-            if norm0 < 1e3 * floor:
-                break  # stalled at the rounding floor of the residuals
-            return LINE_SEARCH, _unpack(x, fixed, free), it, step_left, history[:steps], last_J, sol, aff, count
-        last_J = J
-        if _norm(rn) > 0.1 * norm0:
-            J = empty_J  # slow contraction: refresh the Jacobian
-        else:
-            J, ok = _broyden(J, xn - x, rn - r)
+            _set_row(history, 0, r)
+            steps, begin = 1, True
+        elif phase == _COLUMN:
+            if e_status != OK:
+                status, at, sol, aff = e_status, point, e_sol, e_aff
+                break
+            for i in range(m):
+                J[i, column] = (e_r[i] - r[i]) / h
+            column += 1
+            if column < n:
+                point, given = _column_point(x, h, column, fixed, free), aff if free[column] == 2 else none
+                continue
+            solve = True
+        else:  # _TRIAL: backtrack on the residual norm
+            ok = e_status == OK and _finite(e_r, e_floor) and _norm(e_r) < (1 - 1e-4 * lam) * norm0
+            if not ok and not lam < 1e-4:
+                lam *= 0.5
+                xn = _axpy(x, lam, step)
+                point = _unpack(xn, fixed, free)
+                continue
+            if not ok and not fresh:
+                J, begin = np.zeros((0, 0)), True  # a stale Jacobian misled the step: retry with a fresh one
+            elif not ok:
+                if not norm0 < 1e3 * floor:
+                    status = LINE_SEARCH
+                break  # else stalled at the rounding floor of the residuals
+            else:
+                last_J = J
+                if _norm(e_r) > 0.1 * norm0:
+                    J = np.zeros((0, 0))  # slow contraction: refresh the Jacobian
+                else:
+                    J, ok = _broyden(J, _axpy(xn, -1.0, x), _axpy(e_r, -1.0, r))
+                    if not ok:
+                        J = np.zeros((0, 0))
+                x, r, sol, aff, floor = xn, e_r, e_sol, e_aff, e_floor
+                _set_row(history, steps, r)
+                steps, begin = steps + 1, True
+        if begin:
+            if not (n > 0 and _max_abs(r) > floor):
+                break  # converged
+            at = _unpack(x, fixed, free)
+            if it >= max_iter:
+                status = MAX_ITER
+                break
+            it += 1
+            fresh = J.size == 0
+            if fresh:  # forward differences; the p0 column reuses the evaluation (affine in p0)
+                J = np.empty((m, n))
+                h = min(1e-7 * math.sqrt(max(conditioning(aff, at[2]), 1.0)), 1e-3)
+                column, phase = 0, _COLUMN
+                point, given = _column_point(x, h, 0, fixed, free), aff if free[0] == 2 else none
+                continue
+            solve = True
+        if solve:
+            step, ok = _newton_step(J, r)
             if not ok:
-                J = empty_J
-        x, r, sol, aff, floor = xn, rn, sol_n, aff_n, floor_n
-        history[steps] = r
-        steps += 1
-    return OK, _unpack(x, fixed, free), it, step_left, history[:steps], last_J, sol, aff, count
+                status = SINGULAR
+                break
+            size = _max_abs(step)
+            if size <= xtol:
+                it -= 1  # no step taken: the iterate is within xtol of the root
+                last_J, step_left = J, size
+                break
+            norm0, lam, phase = _norm(r), 1.0, _TRIAL
+            xn = _axpy(x, 1.0, step)
+            point, given = _unpack(xn, fixed, free), none
+    if status == OK and max_iter >= 0:
+        at = _unpack(x, fixed, free)
+    return status, at, it, step_left, history[:steps], last_J, sol, aff, count
