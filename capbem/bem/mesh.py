@@ -71,12 +71,12 @@ def unresolved(edges, points):
     return pts[np.minimum(pts - lo, hi - pts) > _SNAP * (hi - lo)]
 
 
-def _with_breakpoints(edges, points):
-    """``edges`` with the unresolved ``points`` added, until none is left (at most _MAX_BREAKPOINTS of them)."""
+def _with_breakpoints(edges, points, cap):
+    """``edges`` with the unresolved ``points`` added, until none is left (at most ``cap`` of them)."""
     pts = np.unique(np.asarray(points, dtype=float))
     pts = pts[(pts > 0.0) & (pts < 1.0)]
-    if pts.size > _MAX_BREAKPOINTS:
-        pts = pts[np.round(np.linspace(0, pts.size - 1, _MAX_BREAKPOINTS)).astype(int)]
+    if pts.size > cap:
+        pts = pts[np.round(np.linspace(0, pts.size - 1, cap)).astype(int)]
     edges = np.asarray(edges, dtype=float)
     while True:
         # an edge added only narrows rings, so each pass leaves fewer points unresolved
@@ -107,11 +107,12 @@ def contact_mesh(rings=None, delta=None, ratio=0.35, origin_layers=0, breakpoint
     Meshes are immutable and kept (an LRU cache): the solves of a curve, a search or a map grade to
     the same few binned deltas, and building one costs a tenth of a cached solve.
     """
-    return _contact_mesh(rings, delta, ratio, origin_layers, tuple(map(float, breakpoints)))
+    # the cap is an argument, so that the cache is keyed on everything the mesh depends on
+    return _contact_mesh(rings, delta, ratio, origin_layers, tuple(map(float, breakpoints)), _MAX_BREAKPOINTS)
 
 
 @lru_cache(maxsize=512)
-def _contact_mesh(rings, delta, ratio, origin_layers, breakpoints):
+def _contact_mesh(rings, delta, ratio, origin_layers, breakpoints, cap):
     inner = [0.0]
     if origin_layers > 0:
         inner = [0.0] + [ratio ** k * 0.5 for k in range(origin_layers, 0, -1)]
@@ -127,7 +128,7 @@ def _contact_mesh(rings, delta, ratio, origin_layers, breakpoints):
         outer = [x for x in outer if lo + 1e-12 < x < 1.0 - 1e-15]
     edges = sorted(set(inner + outer + [1.0]))
     if len(breakpoints):
-        edges = _with_breakpoints(edges, breakpoints)
+        edges = _with_breakpoints(edges, breakpoints, cap)
     if rings is not None and len(edges) - 1 < rings:
         # split the widest rings until the requested count is reached
         edges = list(edges)
