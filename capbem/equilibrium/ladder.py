@@ -16,7 +16,6 @@ estimate left 38 quantities of 6650 random stops above tol and 174 under a
 tenth of their error; ``benchmarks/estimate_replay.py``.)
 """
 
-from dataclasses import dataclass, field
 import math
 
 import numpy as np
@@ -25,6 +24,7 @@ from capbem.bem.basis import RingBasis
 from capbem.bem.mesh import contact_mesh, unresolved
 from capbem.equilibrium.newton import Evaluator, solve_state
 from capbem.equilibrium.residuals import check_residuals, floor_spread, recheck_spread
+from capbem.equilibrium.solution import QUANTITIES, Solution, error_scales
 from capbem.equilibrium.stability import curve_derivatives, is_stable
 from capbem.errors import ConvergenceError, NoEquilibrium
 from capbem.model import meniscus
@@ -32,7 +32,6 @@ from capbem.model import meniscus
 __all__ = ["Solution", "QUANTITIES", "DEGREES", "solve_at", "initial_state", "gamma_start", "mesh_delta",
            "derivatives_at", "level_estimates", "rechecked"]
 
-QUANTITIES = ("a", "b", "p0", "c", "q", "fa")
 DEGREES = (2, 4, 6, 8, 10, 12, 14, 16, 20, 24, 28, 32)
 _SAFETY = 2.0  # a level's error is twice its difference from the next level
 _FLOOR = 2e-13  # Newton stops at relative residuals ~1e-13 (times the conditioning): the accuracy floor
@@ -47,107 +46,6 @@ _NEWTON_SHARE = 1e-4
 # state's (never coarser), and one that the nearby states of a curve, a search or a map share, with
 # their assembled operators, which depend on the mesh and the degree alone.
 _MESH_BINS = 2
-
-
-@dataclass(frozen=True)
-class Solution:
-    """One equilibrium, dimensionless (lengths in L, pressures in p*, forces in p* L**2).
-
-    error_estimate holds relative error estimates per quantity; residuals the
-    relative residuals re-evaluated on a finer set of points than the solve
-    used, keyed contact (1.3), edge (1.4), load (1.7), laplace (1.2) and
-    volume (1.6) (:func:`capbem.equilibrium.residuals.check_residuals`). The
-    fields p(r), u(r), h(r) are read through the methods below (BEM solutions
-    only: a series solution carries no operator in ``state``). ``levels`` holds
-    the ladder's values (a, b, p0, c, q, F_a) from which the estimate was taken:
-    the levels that measured this solution (the next finer one; where the levels
-    converge erratically, also the one before), then this solution's
-    (:func:`level_estimates` turns them into the estimate); empty for a
-    solution not from the ladder.
-    """
-
-    a: float
-    b: float
-    p0: float
-    c: float
-    q: float
-    fa: float
-    volume: float
-    stable: bool | None
-    error_estimate: dict
-    residuals: dict
-    rings: int
-    degree: int
-    iterations: int
-    history: tuple
-    state: object = field(repr=False, compare=False)
-    problem: object = field(default=None, repr=False, compare=False)
-    levels: tuple = field(default=(), repr=False, compare=False)
-
-    @property
-    def gamma(self):
-        return self.a / self.b if self.b > 0 else 0.0
-
-    def values(self):
-        return {k: getattr(self, k) for k in QUANTITIES}
-
-    def pressure(self, r):
-        """Total contact pressure p1 - p0 at radii r in [0, a] (units of L), in p*."""
-        st = self.state
-        return st.operator.pressure(st.response, self.p0, r)
-
-    def dry_pressure(self, r):
-        """The dry part p1_dry of the contact pressure, at the same a, at radii r in [0, a]."""
-        st = self.state
-        return st.operator.basis.pressure(st.response.coef_dry, np.asarray(r, dtype=float) / self.a)
-
-    def displacement(self, r):
-        """Surface displacement u(r) at any radii r (units of L)."""
-        st = self.state
-        return st.operator.displacement(st.response, self.p0, r)
-
-    def gap(self, r):
-        """The gap h(r) (1.1) at radii r in [a, b]: f(r) - f(a) without the outer deformation."""
-        prob = self.problem
-        if not prob.effects.outer_deformation:
-            return meniscus.gap(prob.profile, self.a, r)
-        u_a = float(self.displacement(np.array([self.a]))[0])
-        return meniscus.gap(prob.profile, self.a, r, self.displacement(r), u_a)
-
-    def start(self):
-        """The Newton start (a, delta, p0) at this solution, for a solve nearby."""
-        return meniscus.start(self.a, self.b, self.p0)
-
-    @property
-    def mesh(self):
-        """The ring mesh of the solve (BEM solutions), to share with nearby solves (:func:`solve_at`)."""
-        return self.state.operator.basis.mesh
-
-    def error_scales(self):
-        """Magnitudes of a, b, p0, c, q, F_a against which their errors are relative."""
-        return _error_scales(self.state)
-
-    def absolute_errors(self):
-        """The error estimates of a, b, p0, c, q, F_a as absolute errors (dimensionless, as the values):
-        each relative estimate times the magnitude it is relative to (:meth:`error_scales`)."""
-        return {k: float(self.error_estimate[k] * s) for k, s in zip(QUANTITIES, self.error_scales())}
-
-    @property
-    def tol(self):
-        """The tol its estimate is to meet: the problem's; None where tol sets no target, an explicit degree
-        (its estimate describes that discretisation) or no estimate (the series)."""
-        num = self.problem.numerics if self.problem is not None else None
-        return None if num is None or num.degree is not None or not self.error_estimate else num.tol
-
-    def above_tol(self):
-        """{quantity: relative estimate} of the estimates above :attr:`tol`; empty where it is met or None.
-
-        A ladder solution lands here only where double precision cannot resolve the state to tol: a load
-        near the pull-off, where dq/da -> 0 magnifies the load's error in a, or a very thin meniscus (the
-        residual re-check's spread, :func:`rechecked`). The estimate is honest there; tol is not met.
-        """
-        tol = self.tol
-        return {} if tol is None else {k: float(v) for k, v in self.error_estimate.items() if not v <= tol}
 
 
 def mesh_delta(problem, a, b):
@@ -189,25 +87,6 @@ def _levels(problem, first_degree=None):
     if first_degree in DEGREES[:-1]:
         return DEGREES[DEGREES.index(first_degree):], False
     return DEGREES, False
-
-
-def _error_scales(state):
-    """Magnitudes against which the errors are relative.
-
-    q and c are sums of a dry part and a capillary part that can cancel
-    (q crosses zero along every curve), so their errors are measured against
-    the sum of the magnitudes of the two parts.
-    """
-    r = state.response
-    p0 = state.p0
-    return np.array([
-        abs(state.a),
-        abs(state.b),
-        abs(state.p0),
-        abs(r.c_dry) + abs(p0 * r.c_p),
-        abs(r.q_dry) + abs(p0 * r.q_p),
-        abs(state.fa),
-    ])
 
 
 def level_estimates(levels, scales):
@@ -337,7 +216,7 @@ def _climb(problem, start, jacobian=None, mesh=None, polish=True, first_degree=N
                         continue
                     pair = (values[-1], values[-3], values[-2])
             with np.errstate(over="ignore", invalid="ignore"):
-                est = _estimates(problem, pair, _error_scales(answer), max(lefts[-len(pair):]))
+                est = _estimates(problem, pair, error_scales(answer), max(lefts[-len(pair):]))
             if not all(math.isfinite(e) for e in est.values()):
                 raise ConvergenceError("the error estimate is not finite: the state is beyond what double "
                                        "precision resolves", state.history)

@@ -95,8 +95,8 @@ class ForceDistance:
 
         A contact row's estimates are its solve's (a fold's or the located pull-off's include the error of its
         location), a bridge row's its rounding (``bridge.bridge_estimate``); the free punch has none (q = 0 and
-        c = position exactly). Judged against the curve's tol, not ``Solution.above_tol``: a located extremum's
-        Solution carries the fixed degree of its fit, for which tol sets no target.
+        c = position exactly). Judged against the curve's tol directly, so that bridge rows, which have no
+        Solution, are judged alike.
         """
         est = row.point.error_estimate if row.point is not None else {}
         return {} if self.tol is None else {k: float(v) for k, v in est.items() if not v <= self.tol}
