@@ -1021,3 +1021,18 @@ def test_a_bridge_extremum_below_double_precision_is_a_named_error():
     h_k = ref.kelvin_gap(2.0401756737737753e-06, math.cos(math.radians(84.6323754662718)), P0)
     assert 0.0 <= rise <= 8 * np.finfo(float).eps * h_k and rel(b, b_star) < 0.15
     assert "no tol changes this" in str(info.value)
+
+
+def test_no_state_is_written_twice_at_the_end_of_a_pass():
+    """A node of the traced curve within rounding of the range's end (9.99999999999973e-08 against 1e-7 m on the
+    AFM example's approach) got its own row beside the landing at the end: the same state twice, 2.7e-14 apart
+    (session 12). Reference: rows of one branch and direction are distinct states, so their positions differ
+    by more than Z's rounding (1e-12 relative); only a jump puts two rows, of two branches, at one position."""
+    import capbem
+    from pathlib import Path
+
+    result = capbem.sweep(str(Path(__file__).resolve().parents[1] / "examples" / "afm_force_distance.toml"))
+    rows = result.curve.rows
+    for prev, row in zip(rows, rows[1:]):
+        if prev.direction == row.direction and prev.branch == row.branch:
+            assert abs(row.position - prev.position) > 1e-12 * abs(row.position), (prev.position, row.position)

@@ -163,7 +163,7 @@ def _sweep(curve, pieces, start, z_start, z_end, direction):
                 last = _landing_on_piece(curve, nodes, z_end)
                 rows.append(PathRow(z_end, last, direction, True))
                 return rows, jumps
-            if p is not end:
+            if p is not end and not _same_position(z, z_end):  # else the landing at z_end is its row
                 rows.append(PathRow(z, p, direction, True))
         z_fold = curve.position(end)
         rows.append(PathRow(z_fold, end, direction, True))
@@ -176,6 +176,14 @@ def _sweep(curve, pieces, start, z_start, z_end, direction):
             return rows, jumps
         pt, z_at = nxt, z_fold
     return rows, jumps
+
+
+_SAME = 1e-12  # positions this close (relative) are one state to the rounding of Z (~1e-13 relative)
+
+
+def _same_position(z, target):
+    """Whether a node at z is the state at ``target`` to the rounding of Z: its row would repeat the landing's."""
+    return abs(z - target) <= _SAME * max(abs(z), abs(target))
 
 
 def _landing_on_piece(curve, nodes, target):
