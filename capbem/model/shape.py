@@ -15,7 +15,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from capbem.calculus.jit import JIT as _JIT
+from capbem.calculus.jit import JIT as _JIT, JIT_INNER as _JIT_INNER
 
 __all__ = ["CompiledProfile", "POWERS", "SPHERE", "SPLINE", "PIECE_POINTS", "compiled_powers", "compiled_sphere",
            "compiled_spline", "compiled_values", "profile_values", "profile_value", "rigid_gap_volume",
@@ -117,6 +117,20 @@ def profile_values(kind, params, t, c, r):
     return out
 
 
+@njit(**_JIT_INNER)
+def _count_below(values, x, inclusive):
+    """How many of the sorted ``values`` lie below x (at or below, with ``inclusive``): np.searchsorted's
+    'left' ('right') index, written out because numba's compiles three specialisations (2 s of a first call)."""
+    lo, hi = 0, values.size
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if values[mid] < x or (inclusive and values[mid] == x):
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
 @njit(**_JIT)
 def rigid_gap_volume(kind, params, t, c, breaks, a, b, f_a, ts_x, ts_w, gl_x, gl_w):
     """The meniscus volume 2 pi int_a^b r (f(r) - f(a)) dr with the rigid gap (1.6); f_a = f(a).
@@ -127,8 +141,8 @@ def rigid_gap_volume(kind, params, t, c, breaks, a, b, f_a, ts_x, ts_w, gl_x, gl
     examples/); on a piece of a cubic spline the integrand is a polynomial of degree 4, which
     PIECE_POINTS integrate exactly, and an analytic piece to rounding unless it is wide.
     """
-    first = np.searchsorted(breaks, a, side="right")
-    last = np.searchsorted(breaks, b, side="left")
+    first = _count_below(breaks, a, True)  # the breaks at or below a
+    last = _count_below(breaks, b, False)  # the breaks below b
     s = 0.0
     if last <= first:
         L = b - a
