@@ -62,6 +62,13 @@ class Hidden:
         region = "contact" if lo == 0.0 else "meniscus"
         return np.empty(0) if region in self.where else self.profile.breakpoints(lo, hi)
 
+    @property
+    def compiled(self):
+        """The profile's compiled form, without its breaks where the meniscus hides them: the rigid volume
+        then takes one tanh-sinh rule across the knots, as e581c85 did."""
+        code = self.profile.compiled
+        return code._replace(breaks=np.empty(0)) if "meniscus" in self.where else code
+
 
 def split(mesh, m):
     e = mesh.array()
