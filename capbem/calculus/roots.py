@@ -7,7 +7,9 @@ not import scipy at all: importing scipy.optimize costs more than most solves
 
 import math
 
-__all__ = ["find_root", "minimise"]
+from capbem.errors import CapbemError, ConvergenceError
+
+__all__ = ["find_root", "bracketed_root", "minimise"]
 
 _EPS = 2.220446049250313e-16
 
@@ -61,6 +63,17 @@ def find_root(f, a, b, xtol=1e-15, rtol=4 * _EPS, maxiter=200, fa=None, fb=None)
         b += d if abs(d) > tol else math.copysign(tol, m)
         fb = f(b)
     raise RuntimeError(f"find_root did not converge in {maxiter} iterations")
+
+
+def bracketed_root(f, a, b, what, xtol=1e-15, fa=None, fb=None):
+    """:func:`find_root`, with its own failures (no sign change, no convergence) as a ConvergenceError that
+    names ``what``; a CapbemError raised by f passes through."""
+    try:
+        return find_root(f, a, b, xtol=xtol, fa=fa, fb=fb)
+    except CapbemError:
+        raise
+    except (RuntimeError, ValueError) as exc:
+        raise ConvergenceError(f"{what}: {exc}") from None
 
 
 def minimise(f, lo, hi, xatol=1e-7, maxiter=200):

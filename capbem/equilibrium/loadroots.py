@@ -8,7 +8,7 @@ the piece); the piece's slope gives the stability flag.
 
 import math
 
-from capbem.calculus.roots import find_root
+from capbem.calculus.roots import bracketed_root
 from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium, PushingMeniscus
 from capbem.equilibrium.continuation import bracketing_curve, refine_pulloff, solve_at_radius
 from capbem.equilibrium.ladder import QUANTITIES, solve_at
@@ -190,13 +190,9 @@ def _brent_between(problem, s0, s1, Q):
     def g(log_a):
         return solve_at_radius(problem, math.exp(log_a), seed, **near).q - Q
 
-    try:
-        # the ends' loads are the curve's: the far end, solved again on the near end's mesh, may lie where that
-        # mesh does not resolve it (a narrow meniscus at tol 1e-12, 2e-3 of a wide, on a mesh graded to 1e-1)
-        la = find_root(g, math.log(s0.a), math.log(s1.a), xtol=1e-14, fa=s0.q - Q, fb=s1.q - Q)
-    except CapbemError:
-        raise
-    except (RuntimeError, ValueError) as exc:  # the solves lost the sign change of the curve, or Brent stalled
-        raise ConvergenceError(f"the equilibrium at Q = {Q:.6g} between a = {s0.a:.6g} and {s1.a:.6g}: "
-                               f"{exc}") from None
+    # the ends' loads are the curve's: the far end, solved again on the near end's mesh, may lie where that
+    # mesh does not resolve it (a narrow meniscus at tol 1e-12, 2e-3 of a wide, on a mesh graded to 1e-1);
+    # a failure means the solves lost the sign change of the curve, or Brent stalled
+    la = bracketed_root(g, math.log(s0.a), math.log(s1.a), f"the equilibrium at Q = {Q:.6g} between a = {s0.a:.6g} "
+                        f"and {s1.a:.6g}", xtol=1e-14, fa=s0.q - Q, fb=s1.q - Q)
     return solve_at_radius(problem, math.exp(la), seed, **near)

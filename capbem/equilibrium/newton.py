@@ -110,13 +110,12 @@ class Evaluator:
         eff = problem.effects
         which = DRY if not eff.meniscus else (DEFORMED_GAP if eff.outer_deformation else RIGID_GAP)
         nan = math.nan
-        prob = np.array([problem.K, problem.cos_theta, nan if problem.V is None else problem.V,
-                         nan if problem.P0 is None else problem.P0,
-                         problem.value if problem.control == "Q" else 0.0, problem.profile.r_max], dtype=float)
-        flags = np.array([which, bool(eff.azimuthal_curvature), _CONTROLS.get(problem.control, kernel.ALPHA),
-                          problem.V is not None, problem.P0 is not None], dtype=np.int64)
-        code = problem.profile.compiled
-        self._kernel = (*self.op.kernel_arrays(), (code.kind, code.params, code.t, code.c, code.breaks), prob, flags)
+        self._prob = np.array([problem.K, problem.cos_theta, nan if problem.V is None else problem.V,
+                               nan if problem.P0 is None else problem.P0,
+                               problem.value if problem.control == "Q" else 0.0, problem.profile.r_max], dtype=float)
+        self._flags = np.array([which, bool(eff.azimuthal_curvature), _CONTROLS.get(problem.control, kernel.ALPHA),
+                                problem.V is not None, problem.P0 is not None], dtype=np.int64)
+        self._kernel = (*self.op.kernel_arrays(), tuple(problem.profile.compiled), self._prob, self._flags)
 
     def affine(self, a, delta):
         """Gap at b and meniscus volume at (a, b = a (1 + delta)), affine in p0.
@@ -146,8 +145,7 @@ class Evaluator:
         """Relative residuals of the equations the control uses, as a list of floats (the stability
         slopes work on plain floats), and the affine data."""
         aff = aff or self.affine(a, delta)
-        prob, flags = self._kernel[3], self._kernel[4]
-        return kernel.residual_values(prob, flags, a, delta, p0, aff.data).tolist(), aff
+        return kernel.residual_values(self._prob, self._flags, a, delta, p0, aff.data).tolist(), aff
 
 
 _NO_FREE = np.zeros(0, dtype=np.int64)

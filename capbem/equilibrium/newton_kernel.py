@@ -91,13 +91,24 @@ def _affine(op, rules, code, prob, flags, a, d):
     return OK, sol, aff
 
 
+@njit(**_JIT_INNER)
+def _ratio_equations(flags):
+    """How many of the residuals, first in order, are ratios minus 1: Laplace (1.2) and, with V, the volume (1.6)."""
+    return (1 + flags[3]) if flags[0] != DRY else 0
+
+
+@njit(**_JIT_INNER)
+def _equations(flags):
+    """How many equations the control solves: the ratios, and the load (1.7) under the load control."""
+    return _ratio_equations(flags) + (1 if flags[2] == LOAD else 0)
+
+
 @njit(**_JIT)
 def residual_values(prob, flags, a, d, p0, aff):
     """The relative residuals of the equations the control uses, in order: Laplace (1.2) and volume
     (1.6) as ratios minus 1, the load (1.7) over its scale."""
     which, control = flags[0], flags[2]
-    count = (1 + flags[3] if which != DRY else 0) + (1 if control == LOAD else 0)
-    r = np.empty(count)
+    r = np.empty(_equations(flags))
     k = 0
     if which != DRY:
         b = a * (1.0 + d)
@@ -196,7 +207,7 @@ def _evaluate(op, rules, code, prob, flags, vals, tol, aff_in):
     (1.2) and (1.6) in logarithms (a ratio at or below 0 is no state: infinite), and their rounding floor.
     ``aff_in`` (size AFFINE_SIZE, or size 0 for none) is the evaluation at the same (a, delta)."""
     a, d, p0 = vals[0], vals[1], vals[2]
-    n_eq = (1 + flags[3] if flags[0] != DRY else 0) + (1 if flags[2] == LOAD else 0)
+    n_eq = _equations(flags)
     if not (math.isfinite(a) and math.isfinite(d) and math.isfinite(p0)):
         return OK, np.full(n_eq, math.inf), math.inf, np.zeros((op[2].size, 2)), np.zeros(AFFINE_SIZE)
     if aff_in.size:
@@ -206,8 +217,7 @@ def _evaluate(op, rules, code, prob, flags, vals, tol, aff_in):
         if status != OK:
             return status, np.full(n_eq, math.inf), math.inf, sol, aff
     r = residual_values(prob, flags, a, d, p0, aff)
-    ratios = (1 + flags[3]) if flags[0] != DRY else 0
-    for k in range(ratios):
+    for k in range(_ratio_equations(flags)):
         r[k] = math.log1p(r[k]) if r[k] > -1.0 else math.inf
     return OK, r, tol * conditioning(aff, p0), sol, aff
 
@@ -301,7 +311,7 @@ def newton_run(op, rules, code, prob, flags, fixed, free, x0, tol, max_iter, xto
     # level above the element integrals), reached in three phases: the start, a Jacobian column, a trial step.
     none = np.zeros(0)
     n = free.size
-    m = (1 + flags[3] if flags[0] != DRY else 0) + (1 if flags[2] == LOAD else 0)  # the equations
+    m = _equations(flags)
     count = 0
     history = np.empty((max(max_iter, 0) + 1, m))
     steps = 0  # rows of history: the start, then each step taken

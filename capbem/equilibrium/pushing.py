@@ -8,7 +8,7 @@ which the liquid would push; :mod:`capbem.equilibrium.continuation` reports it a
 
 import math
 
-from capbem.calculus.roots import find_root
+from capbem.calculus.roots import bracketed_root
 from capbem.errors import ConvergenceError
 from capbem.equilibrium.ladder import _evaluator, _levels, _mesh
 from capbem.model.meniscus import laplace_ratio
@@ -16,6 +16,7 @@ from capbem.model.meniscus import laplace_ratio
 __all__ = ["deformed_onset"]
 
 _WIDEN = 12  # widenings of the bracket of a meniscus radius on the dry gap (factors e**2 in b/a - 1)
+_WHAT = "the onset of a pushing meniscus"  # what a failed root search names
 
 
 def deformed_onset(problem, last, a):
@@ -59,7 +60,7 @@ def _onset_on(ev, last, a):
     f_lo, f_hi = push(lo), push(hi)
     if not f_lo < 0 <= f_hi:
         return None
-    onset = math.exp(_bracketed(push, lo, hi, f_lo, f_hi))
+    onset = math.exp(bracketed_root(push, lo, hi, _WHAT, xtol=1e-13, fa=f_lo, fb=f_hi))
     return onset, _dry_delta(ev, onset, deltas[-1])
 
 
@@ -74,7 +75,7 @@ def _dry_delta(ev, a, d0):
     f_lo, f_hi = excess(lo), excess(hi)
     for _ in range(_WIDEN):
         if f_lo <= 0 <= f_hi:
-            return math.exp(_bracketed(excess, lo, hi, f_lo, f_hi))
+            return math.exp(bracketed_root(excess, lo, hi, _WHAT, xtol=1e-13, fa=f_lo, fb=f_hi))
         if f_lo > 0:
             lo, hi, f_hi = lo - 2.0, lo, f_lo
             f_lo = excess(lo)
@@ -82,11 +83,3 @@ def _dry_delta(ev, a, d0):
             lo, hi, f_lo = hi, hi + 2.0, f_hi
             f_hi = excess(hi)
     raise ConvergenceError(f"no meniscus radius holds V = {ev.problem.V:.6g} on the dry gap at a = {a:.6g}")
-
-
-def _bracketed(f, lo, hi, f_lo, f_hi):
-    """find_root of f in [lo, hi] to 1e-13, with Brent's own failure a ConvergenceError."""
-    try:
-        return find_root(f, lo, hi, xtol=1e-13, fa=f_lo, fb=f_hi)
-    except RuntimeError as exc:
-        raise ConvergenceError(f"the onset of a pushing meniscus: {exc}") from None

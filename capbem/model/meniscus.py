@@ -11,8 +11,8 @@ import math
 import numpy as np
 
 from capbem.calculus.quadrature import gauss_legendre, tanh_sinh
-from capbem.calculus.roots import find_root
-from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium
+from capbem.calculus.roots import bracketed_root
+from capbem.errors import ConvergenceError, NoEquilibrium
 from capbem.model.shape import PIECE_POINTS, laplace_ratio_value, rigid_gap_volume
 
 __all__ = ["gap", "volume_rules", "laplace_ratio", "laplace_pressure", "laplace_gap", "kelvin_gap", "rigid_volume",
@@ -64,9 +64,8 @@ def rigid_volume(problem, a, b, f_a=None):
     ``f_a`` as in :func:`gap`.
     """
     prof = problem.profile
-    code = prof.compiled
     f_a = float(prof(a)) if f_a is None else f_a
-    return rigid_gap_volume(code.kind, code.params, code.t, code.c, code.breaks, a, b, f_a, *volume_rules())
+    return rigid_gap_volume(*prof.compiled, a, b, f_a, *volume_rules())
 
 
 @lru_cache(maxsize=None)
@@ -84,16 +83,6 @@ def rigid_laplace_pressure(problem, a, b):
 def start(a, b, p0):
     """The Newton start (a, delta, p0) of a state with contact radius a and meniscus radius b."""
     return a, b / a - 1.0 if b > a else 0.0, p0
-
-
-def _root(f, lo, hi, xtol, what, f_lo=None, f_hi=None):
-    """find_root, with its own failures (no sign change, no convergence) as a ConvergenceError."""
-    try:
-        return find_root(f, lo, hi, xtol=xtol, fa=f_lo, fb=f_hi)
-    except CapbemError:
-        raise
-    except (RuntimeError, ValueError) as exc:
-        raise ConvergenceError(f"{what}: {exc}") from None
 
 
 def _checked(f, what):
@@ -178,8 +167,8 @@ def pushing_onset(problem, lo, hi):
     p_lo, p_hi = p0(x_lo), p0(x_hi)
     if not (p_lo > 0 and p_hi <= 0):
         return None
-    return math.exp(_root(p0, x_lo, x_hi, 1e-12, f"the onset of a pushing meniscus in a = [{lo:.6g}, {hi:.6g}]",
-                          p_lo, p_hi))
+    return math.exp(bracketed_root(p0, x_lo, x_hi, f"the onset of a pushing meniscus in a = [{lo:.6g}, {hi:.6g}]",
+                                   xtol=1e-12, fa=p_lo, fb=p_hi))
 
 
 _LOG_DELTA_LO = math.log(1e-14)  # b = a (1 + 1e-14): the narrowest meniscus the bracket starts from
@@ -207,7 +196,8 @@ def _bracketed_log_delta(g, a, rmax):
             )
         hi = min(hi + math.log(16.0), cap)
         g_hi = g(hi)
-    return _root(g, lo, hi, _LOG_DELTA_TOL, f"the rigid-gap meniscus radius at a = {a:.6g}", g_lo, g_hi)
+    return bracketed_root(g, lo, hi, f"the rigid-gap meniscus radius at a = {a:.6g}", xtol=_LOG_DELTA_TOL,
+                          fa=g_lo, fb=g_hi)
 
 
 def simplified_contact_radius(problem, g):
@@ -228,6 +218,7 @@ def simplified_contact_radius(problem, g):
         r_lo, r_hi = resid(lo), resid(hi)
         if r_lo * r_hi > 0:
             raise NoEquilibrium(f"no contact radius fits gamma = {g} with the rigid gap")
-        a = math.exp(_root(resid, lo, hi, 1e-14, f"the rigid-gap contact radius at gamma = {g}", r_lo, r_hi))
+        a = math.exp(bracketed_root(resid, lo, hi, f"the rigid-gap contact radius at gamma = {g}", xtol=1e-14,
+                                    fa=r_lo, fb=r_hi))
     p0 = problem.P0 if problem.P0 is not None else _pulling(problem, a, a / g)
     return a, p0
