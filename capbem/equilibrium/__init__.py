@@ -7,7 +7,8 @@ re-check (``residuals``), dq/da and its sign (``stability``), load curves and th
 pull-off (``continuation``), all roots at a load (``loadroots``), the final solve at a root
 of a control with its error carried into the radius (``rootsolve``), the
 separated liquid bridge (``bridge``), the bridge and contact branches as one
-force-approach curve with approach and spring controls (``approach``) and the
+force-approach curve with approach and spring controls (``approach``), its folds and
+extrema located between points (``folds``) and the
 approach-retract path with its jumps (``path``). It may import ``capbem.bem``, ``capbem.model``,
 ``capbem.calculus`` and ``capbem.errors``, never ``capbem.series`` or
 ``capbem.reference``: the BEM answer must stay independent of what it is

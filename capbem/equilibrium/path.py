@@ -29,7 +29,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from capbem.errors import CapbemError, NoEquilibrium
-from capbem.equilibrium.approach import equilibria_at_position, load_minimum, trace_approach
+from capbem.equilibrium.approach import equilibria_at_position, trace_approach
+from capbem.equilibrium.folds import load_minimum
 from capbem.model.meniscus import kelvin_gap
 
 __all__ = ["PathRow", "Jump", "ForceDistance", "approach_retract", "FORMATIONS"]
@@ -268,7 +269,7 @@ def _located_pulloff(curve, rows):
 
     Not at a fold or a jump, the least sampled row errs by the spacing squared, beyond its estimate; the
     minimum of q between its neighbours (or, at an end of the range, between it and its one neighbour) is
-    located (:func:`approach.load_minimum`), so that the pull-off does not depend on the number of points.
+    located (:func:`folds.load_minimum`), so that the pull-off does not depend on the number of points.
     Returns (the located state or None, a note where locating it failed and the sampled row stands).
     """
     back = [r for r in rows if r.direction == "retract" and r.point is not None]
