@@ -47,6 +47,22 @@ def test_the_table_spline_matches_scipy_including_its_end_pieces():
     np.testing.assert_array_equal(prof(x[:5]), _compiled(prof, x[:5]))
 
 
+@pytest.mark.parametrize("profile", [
+    PowerProfile(1.37, 2.5),
+    SphereProfile(1.0),
+    TableProfile(tuple(np.linspace(0.0, 1.0, 21)), tuple(np.linspace(0.0, 1.0, 21) ** 2)),
+])
+def test_a_scalar_radius_gives_the_bits_of_the_array_path(profile):
+    # reference: the array evaluation of the same compiled profile; a scalar takes the one-call path, which
+    # must not change a bit, and returns a numpy float, whose division by 0 gives inf as numpy's does
+    r = np.array([0.0, 1e-300, 0.3, 0.7, 0.95])
+    for x, want in zip(r, _compiled(profile, r)):
+        for arg in (float(x), np.float64(x), np.array(x)):
+            got = profile(arg)
+            assert isinstance(got, np.float64) and got.tobytes() == want.tobytes()
+    assert profile(1) == profile(1.0)
+
+
 def test_a_spline_of_another_degree_is_refused():
     with pytest.raises(ValueError, match="cubic, got degree 2"):
         shape.compiled_spline(np.zeros(8), np.zeros(5), 2, np.empty(0))

@@ -65,6 +65,8 @@ def compiled_spline(t, c, k, breaks):
 def compiled_values(profile, r):
     """f(r) of a :class:`CompiledProfile` at radii r (any shape), as numpy evaluates a formula: a float for
     a scalar r, an array of r's shape otherwise."""
+    if isinstance(r, (float, int)):  # a scalar: one compiled call, without the array round trip
+        return np.float64(profile_value(profile.kind, profile.params, profile.t, profile.c, float(r)))
     r = np.asarray(r, dtype=float)
     out = profile_values(profile.kind, profile.params, profile.t, profile.c, np.ascontiguousarray(r.ravel()))
     return out[0] if r.ndim == 0 else out.reshape(r.shape)
