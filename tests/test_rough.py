@@ -94,6 +94,20 @@ def test_bad_statistics_name_their_key(key, value):
     assert exc.value.key == f"surface.{key}"
 
 
+@pytest.mark.parametrize("radius", [1e308, 1e-320])
+def test_a_summit_radius_whose_A_leaves_the_floating_point_range_names_its_key(radius, tmp_path):
+    """surface.asperity_radius = 1e308 or 1e-320 (and such a row of a summits file) passed as positive and
+    ended in a ValueError traceback from PowerProfile (A = 1/(2R) = 0 or inf)."""
+    with pytest.raises(SceneError) as exc:
+        Scene.from_dict(scene_dict(dict(GAUSS, asperity_radius=radius), load={"separation": 1e-9}))
+    assert exc.value.key == "surface.asperity_radius" and "floating-point range" in str(exc.value)
+    path = tmp_path / "s.csv"
+    path.write_text(f"height,radius\n0,1e-6\n1e-9,{radius!r}\n")
+    with pytest.raises(SceneError) as exc:
+        Scene.from_dict(scene_dict({"nominal_area": 1e-10, "summits": str(path)}, load={"separation": 0.0}))
+    assert exc.value.key == "surface.summits" and "line 3" in str(exc.value)
+
+
 def test_bad_summit_rows_are_named_by_line(tmp_path):
     path = tmp_path / "s.csv"
     path.write_text("height,radius\n0,1e-6\n# a comment\n1e-9,-1e-6\nx,1e-6\n2e-9,1e-6\n")

@@ -70,6 +70,14 @@ def test_power_radius_gives_A_of_the_sphere():
     assert s.profile.A == pytest.approx(1.0, rel=1e-14)
 
 
+@pytest.mark.parametrize("radius", [1e308, 1e-320])
+def test_a_radius_whose_A_leaves_the_floating_point_range_names_punch_radius(radius):
+    """punch.radius = 1e308 (2R overflows, A = 0) or 1e-320 (A = 1/(2R) overflows) passed the positivity
+    check and ended in a ValueError traceback from PowerProfile (exit 1 from the command line)."""
+    message = scene_error(si_scene(punch={"profile": "power", "n": 1, "radius": radius}), "punch.radius")
+    assert "floating-point range" in message and repr(radius) in message
+
+
 def test_power_with_A_real_n():
     s = Scene.from_dict(si_scene(punch={"profile": "power", "n": 1.5, "A": 1e12}))
     assert s.profile_si == PowerProfile(1.5, 1e12)

@@ -144,7 +144,11 @@ def read_punch(sec, units):
         radius = sec.positive("radius", what="a positive radius (m)")
         if n != 1.0:
             raise sec.error("radius", f"punch.radius (A = 1/(2R)) applies only to n = 1; for n = {n:g} give A")
-        return Punch(PowerProfile(1.0, 1.0 / (2.0 * radius)), radius=radius)
+        A = 1.0 / (2.0 * radius)
+        if not 0.0 < A < float("inf"):  # 2R overflows, or 1/(2R) does: no power law, a ValueError below
+            raise sec.error("radius", f"{sec.key('radius')} = {show(radius)} is out of floating-point range: "
+                                      f"A = 1/(2R) = {A!r} must be positive and finite")
+        return Punch(PowerProfile(1.0, A), radius=radius)
     if kind == "sphere":
         return Punch(SphereProfile(sec.positive("radius", what="a positive radius")))
     if kind == "table":

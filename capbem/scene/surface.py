@@ -102,6 +102,11 @@ def _resolve(file, source):
     return path
 
 
+def _radius_ok(r):
+    """Whether a summit radius gives a power law: r > 0 with 1/(2r) positive and finite."""
+    return math.isfinite(r) and r > 0 and 0.0 < 1.0 / (2.0 * r) < math.inf
+
+
 def read_summits(sec, key, file):
     """((height, radius), ...) from a CSV with header height,radius [m]; '#' lines are comments."""
     path = _resolve(file, sec.source)
@@ -117,7 +122,7 @@ def read_summits(sec, key, file):
     for line, row in rows[1:]:
         try:
             z, r = (float(c) for c in row)
-            if not (math.isfinite(z) and math.isfinite(r) and r > 0):
+            if not (math.isfinite(z) and _radius_ok(r)):
                 raise ValueError
         except ValueError:
             bad.append(f"line {line}: {','.join(row)!r}")
@@ -196,8 +201,11 @@ def read_surface(sec, load, sweep, units):
     laws = _laws(sec)
     if source == "heights":
         kind = sec.choice("heights", ("gaussian", "exponential"))
-        return Surface(kind, area, laws, seps,
-                       asperity_radius=sec.positive("asperity_radius", what="a positive summit radius, m"),
+        radius = sec.positive("asperity_radius", what="a positive summit radius, m")
+        if not _radius_ok(radius):
+            raise sec.error("asperity_radius", f"surface.asperity_radius = {radius!r} is out of floating-point "
+                                               "range: the summit's A = 1/(2R) must be positive and finite")
+        return Surface(kind, area, laws, seps, asperity_radius=radius,
                        asperity_density=sec.positive("asperity_density", what="a positive summit density, 1/m^2"),
                        height_std=sec.positive("height_std", what="a positive height standard deviation, m"),
                        humidity=humidity)
