@@ -367,6 +367,16 @@ def test_cli_map_plot_refusal_and_missing_dask(tmp_path, capsys, monkeypatch):
     assert os.path.exists(tmp_path / "m.csv")
 
 
+def test_cli_map_plot_onto_its_own_csv_is_refused_before_any_work(tmp_path, capsys, monkeypatch):
+    """`capbem map s.toml -o m.csv --plot m.csv` computed the map, wrote the CSV, then saved the PNG over it
+    (exit 0, "plot written to m.csv"): the map was lost. sweep and fit refused the same paths already."""
+    monkeypatch.setattr("capbem.apps.maps.results", lambda *a, **k: pytest.fail("the map ran"))
+    text = toml_text({**ALPHA, "count": 2}, {**KAX, "count": 1, "range": [1e-4, 1e-4]}, ["iterations"])
+    assert _cli(tmp_path, text, "--plot", str(tmp_path / "m.csv"), "--workers", "1") == 2
+    assert "are the same file" in capsys.readouterr().err
+    assert not (tmp_path / "m.csv").exists()
+
+
 @pytest.mark.parametrize("allowed_failures", [None, 0])
 def test_dask_worker_killed_mid_map_loses_no_point(tmp_path, allowed_failures):
     """One of two worker processes is killed (SIGKILL) while it holds map points; the CSV equals a serial run.

@@ -238,6 +238,7 @@ def _cmd_map(args):
     from capbem.scene.scene import load_scene
 
     scene = load_scene(args.scene)
+    refuse_existing(args.output, args.plot, force=True)  # the plot onto the CSV; run_map refuses the CSV
     refuse_existing(args.plot, force=args.force)
     try:
         res = run_map(scene, args.output, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
