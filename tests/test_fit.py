@@ -161,6 +161,20 @@ def test_unreadable_afm_file_exits_2(tmp_path, capsys):
     assert "afmformats cannot read" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("name, why", [("curve.jpk-force", "does not exist"), ("gone.csv", "does not exist"),
+                                       ("folder.jpk-force", "is a directory"), ("folder.csv", "is a directory")])
+def test_a_missing_data_file_or_a_directory_exits_2_saying_so(tmp_path, capsys, name, why):
+    """A missing curve.jpk-force, or a directory, was reported as afmformats' "Could not determine file
+    format recipe" (or "Unsupported file extension"), which does not say that there is no such file."""
+    (tmp_path / "folder.jpk-force").mkdir()
+    (tmp_path / "folder.csv").mkdir()
+    s = tmp_path / "s.toml"
+    s.write_text(SCENE)
+    assert main(["fit", str(s), str(tmp_path / name), "--fit", "volume"]) == 2
+    err = capsys.readouterr().err
+    assert f"{tmp_path / name} {why}" in err and "afmformats" not in err, err
+
+
 def test_reader_accepts_directions(tmp_path):
     d = tmp_path / "d.csv"
     d.write_text("approach,force,direction\n0,1,approach\n1,2,approach\n1,2,retract\n0,1,retract\n")

@@ -22,6 +22,7 @@ refused by both readers alike, never dropped.
 import csv
 import logging
 import math
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -64,6 +65,9 @@ class _ForeignHeader(SceneError):
 
 def read_data(path):
     """FitData from ``path``: a capbem CSV (by its header), else an AFM file through afmformats."""
+    if not os.path.isfile(path):  # else afmformats says only that it knows no format for the name
+        why = "is a directory, not a data file" if os.path.isdir(path) else "does not exist"
+        raise _error(str(path), None, f"cannot read the data file: {path} {why}")
     if not str(path).lower().endswith((".csv", ".txt")):
         return read_afm(path)
     try:
