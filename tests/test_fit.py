@@ -175,6 +175,17 @@ def test_a_missing_data_file_or_a_directory_exits_2_saying_so(tmp_path, capsys, 
     assert f"{tmp_path / name} {why}" in err and "afmformats" not in err, err
 
 
+def test_a_data_file_with_a_byte_order_mark_is_read(tmp_path):
+    """A data CSV saved as "UTF-8 with BOM" was refused: "header ['\\ufeffapproach', 'force'] is neither
+    ...". Reference: the same rows without the BOM."""
+    text = "approach,force,direction\n0,1,approach\n1,2,approach\n1,2,retract\n"
+    (tmp_path / "plain.csv").write_text(text)
+    (tmp_path / "bom.csv").write_bytes(b"\xef\xbb\xbf" + text.encode())
+    plain, bom = read_csv(tmp_path / "plain.csv"), read_csv(tmp_path / "bom.csv")
+    assert bom.x.tolist() == plain.x.tolist() and bom.y.tolist() == plain.y.tolist()
+    assert bom.direction == plain.direction
+
+
 def test_reader_accepts_directions(tmp_path):
     d = tmp_path / "d.csv"
     d.write_text("approach,force,direction\n0,1,approach\n1,2,approach\n1,2,retract\n0,1,retract\n")

@@ -105,6 +105,19 @@ def test_table_relative_to_scene_file(tmp_path):
     Scene.from_dict(s.to_dict())  # the echo holds the resolved path
 
 
+def test_a_table_with_a_byte_order_mark_is_read(tmp_path):
+    """A profile CSV saved as "UTF-8 with BOM" (Excel's CSV UTF-8) was refused: "must start with the header
+    row 'r,f'", which it did (the summits file of a [surface] was mended so already). Reference: the same
+    rows without the BOM."""
+    rows = "r,f\n" + "\n".join(f"{i * 1e-7},{(i * 1e-7) ** 2 / 2e-5}" for i in range(20)) + "\n"
+    (tmp_path / "plain.csv").write_text(rows)
+    (tmp_path / "bom.csv").write_bytes(b"\xef\xbb\xbf" + rows.encode())
+    src = tmp_path / "scene.toml"
+    plain, bom = (Scene.from_dict(si_scene(punch={"profile": "table", "file": f}), source=src).input_profile
+                  for f in ("plain.csv", "bom.csv"))
+    assert (bom.r, bom.f) == (plain.r, plain.f)
+
+
 def test_table_errors(tmp_path):
     src = tmp_path / "scene.toml"
     d = si_scene(punch={"profile": "table", "file": "missing.csv"})

@@ -94,7 +94,7 @@ def read_csv(path):
     """FitData from a CSV of ``approach, force[, direction]`` or ``relative_humidity, pulloff``."""
     source = str(path)
     try:
-        with open(path, newline="") as fh:
+        with open(path, newline="", encoding="utf-8-sig") as fh:  # not the locale's; a BOM is no header
             lines = [(i, ln) for i, ln in enumerate(fh, 1) if ln.strip() and not ln.lstrip().startswith("#")]
     except (OSError, UnicodeDecodeError) as exc:
         raise _error(source, None, f"cannot read the data file: {exc}") from None

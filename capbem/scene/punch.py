@@ -71,7 +71,7 @@ def read_table(sec, k, file, smoothing=None):
     """
     path = _resolve(file, sec.source)
     try:
-        lines = path.read_text(encoding="utf-8").splitlines()
+        lines = path.read_text(encoding="utf-8-sig").splitlines()  # -sig: a BOM (Excel's CSV) is no header
         rows = [
             (i, row)
             for i, row in enumerate(csv.reader(lines), start=1)
