@@ -292,6 +292,29 @@ def test_an_output_into_a_missing_folder_is_refused_before_any_work(capsys, tmp_
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["afile", *(p.name for p in tmp_path.glob("*.toml"))])
 
 
+@pytest.mark.parametrize("argv, work", [
+    (["solve", "{scene}", "-o", "{tmp}/out", "--force"], "capbem.api.run.solve"),
+    (["sweep", "{sweep}", "-o", "{tmp}/out", "--force"], "capbem.api.run.sweep"),
+    (["sweep", "{sweep}", "-o", "{tmp}/c.csv", "--plot", "{tmp}/out", "--force"], "capbem.api.run.sweep"),
+    (["map", "{map}", "-o", "{tmp}/out", "--force"], "capbem.apps.maps.results"),
+    (["map", "{map}", "-o", "{tmp}/out", "--resume"], "capbem.apps.maps.results"),
+    (["fit", "{fit_scene}", "{fit_data}", "--fit", "volume", "-o", "{tmp}/out", "--force"],
+     "capbem.apps.fit.fit_scene"),
+])
+def test_an_output_that_is_a_folder_is_refused_before_any_work(capsys, tmp_path, monkeypatch, argv, work):
+    """`capbem sweep s.toml -o somefolder --force` (and solve, map, fit) ran the whole computation, then failed
+    to rename its file onto the folder ("cannot write output: [Errno 21] Is a directory"); map --resume
+    said the same of reading it."""
+    monkeypatch.setattr(work, _no_work)
+    (tmp_path / "out").mkdir()
+    names = {"tmp": tmp_path, "scene": write(tmp_path, PAPER_N1 + "[load]\nalpha = 0.1\n"),
+             "sweep": write(tmp_path, SWEEP, "sweep.toml"), "map": EXAMPLES / "maps" / "n1_QK.toml",
+             "fit_scene": EXAMPLES / "fit_bridge.toml", "fit_data": EXAMPLES / "fit_bridge.csv"}
+    code, _, err = run(capsys, *[a.format(**names) for a in argv])
+    assert code == 1 and f"cannot write output {tmp_path / 'out'}: it is a folder" in err, err
+    assert list((tmp_path / "out").iterdir()) == [] and leftovers(tmp_path) == []
+
+
 def test_solve_fields(capsys, tmp_path):
     scene = write(tmp_path, PAPER_N1 + "[load]\nalpha = 0.1\n")
     code, out, _ = run(capsys, "solve", scene, "--json")

@@ -3,7 +3,8 @@
 Each file is written to a temporary file beside it and renamed, so it is
 complete or absent. An existing file is refused (:class:`OutputExists`, exit
 code 1) unless the caller passes ``force``, and so is an output whose folder does not exist
-(:class:`MissingFolder`, exit code 1, ``force`` or not); a missing optional extra (the
+(:class:`MissingFolder`, exit code 1, ``force`` or not) or that is a folder (:class:`OutputIsFolder`);
+a missing optional extra (the
 guard of :mod:`capbem.apps.plots`, Dask) is a :class:`MissingDependency`
 (exit code 1).
 """
@@ -13,7 +14,7 @@ import tempfile
 
 from capbem.errors import CapbemError, SceneError
 
-__all__ = ["OutputExists", "MissingFolder", "MissingDependency", "NO_MATPLOTLIB", "refuse_existing",
+__all__ = ["OutputExists", "MissingFolder", "OutputIsFolder", "MissingDependency", "NO_MATPLOTLIB", "refuse_existing",
            "replace_atomically", "write_text", "save_figure"]
 
 #: the one message for a plot requested without matplotlib
@@ -32,6 +33,12 @@ class MissingFolder(CapbemError, FileNotFoundError):
     exit_code = 1
 
 
+class OutputIsFolder(CapbemError, IsADirectoryError):
+    """An output path names a folder: no file can be written there, ``force`` or not; refused before any work."""
+
+    exit_code = 1
+
+
 class MissingDependency(CapbemError, ImportError):
     """An optional extra needed by the request is not installed."""
 
@@ -43,7 +50,8 @@ def refuse_existing(*paths, force=False, hint="pass --force to overwrite it"):
 
     Two of ``paths`` that name one file are a SceneError (exit 2), ``force`` or not: the second
     output would replace the first. A path whose folder does not exist, or is no folder, is a
-    MissingFolder (exit 1), ``force`` or not: nothing creates it, so the write would fail after the work.
+    MissingFolder (exit 1), ``force`` or not: nothing creates it, so the write would fail after the work;
+    a path that is itself a folder is an OutputIsFolder (exit 1), for the same reason.
     """
     given = [p for p in paths if p]
     for p in given:
@@ -52,6 +60,8 @@ def refuse_existing(*paths, force=False, hint="pass --force to overwrite it"):
             why = "is not a folder" if os.path.exists(folder) else "does not exist"
             raise MissingFolder(f"cannot write output {p}: its folder {folder} {why}; create the folder first, "
                                 "or give a path in an existing folder")
+        if os.path.isdir(p):
+            raise OutputIsFolder(f"cannot write output {p}: it is a folder; give the path of a file")
     real = [os.path.realpath(p) for p in given]
     for i, r in enumerate(real):
         if r in real[:i]:
