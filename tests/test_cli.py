@@ -682,6 +682,18 @@ def test_convergence_error_exits_4(capsys, monkeypatch, tmp_path):
     assert "nan" not in (out + err).lower()
 
 
+def test_running_out_of_memory_exits_4_with_a_message(capsys, monkeypatch, tmp_path):
+    """numerics.rings = 20000 (valid: 1 ... 100000) under a 4 GB limit ended in a MemoryError traceback from
+    the displacement matrix, exit 1; here the allocation failure is simulated where a solve makes it."""
+    def fail(*args, **kwargs):
+        raise MemoryError("Allocation failed (probably too large).")
+
+    monkeypatch.setattr("capbem.api.run.bem_solutions", fail)
+    code, out, err = run(capsys, "solve", write(tmp_path, PAPER_N1 + "[load]\nalpha = 0.1\n[numerics]\nrings = 20000\n"))
+    assert code == 4 and out == ""
+    assert "MemoryError" in err and "numerics.rings" in err
+
+
 def test_non_finite_result_exits_4_without_printing_it(capsys, monkeypatch, tmp_path):
     import capbem.api.run
 

@@ -2,7 +2,7 @@
 
 Exit codes: 0 success, 1 refused output (a file exists; pass --force), a
 missing extra or another I/O failure, 2 scene error, 3 no equilibrium, 4
-numerical failure: every CapbemError exits with its ``exit_code``.
+numerical failure (out of memory too): every CapbemError exits with its ``exit_code``.
 """
 
 import argparse
@@ -400,6 +400,11 @@ def main(argv=None):
     except OSError as exc:
         print(f"capbem: cannot write output: {exc}", file=sys.stderr)
         return 1
+    except MemoryError:  # e.g. numerics.rings = 20000 (valid up to 100000): a dense matrix beyond the RAM
+        print("capbem: MemoryError: the computation needs more memory than this machine gives; a scene that fixes "
+              "numerics.rings or numerics.degree high should lower them (or leave them to the graded mesh)",
+              file=sys.stderr)
+        return 4
 
 
 if __name__ == "__main__":
