@@ -63,6 +63,19 @@ def scene_error(d, key, source=None):
 # ---------------------------------------------------------------- profiles
 
 
+@pytest.mark.parametrize("given, words", [({"units": "paper"}, "Scene.from_dict"), (None, "NoneType"),
+                                          (17, "int"), (b"scene.toml", "bytes")])
+def test_a_scene_that_is_no_path_is_a_type_error_saying_what_is(given, words):
+    """capbem.solve(d) with the dict of a scene (and load_scene, sweep, a None) raised pathlib's "expected
+    str, bytes or os.PathLike object, not dict", which names neither the argument nor what would do."""
+    import capbem
+
+    for call in (capbem.load_scene, capbem.solve, capbem.sweep):
+        with pytest.raises(TypeError) as info:
+            call(given)
+        assert "a scene is a Scene or the path of a TOML file" in str(info.value) and words in str(info.value)
+
+
 def test_power_radius_gives_A_of_the_sphere():
     s = Scene.from_dict(si_scene())
     assert s.profile_si == PowerProfile(1.0, 1.0 / (2 * 10e-6))

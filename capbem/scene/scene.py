@@ -27,6 +27,7 @@ in the scene's units), ``range = [lo, hi]``, ``count`` and ``spacing``
 from collections.abc import Mapping
 from dataclasses import dataclass
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -382,6 +383,10 @@ def load_scene(path):
     SceneError
         If the file cannot be read, is not TOML, or is not a valid scene.
     """
+    if not isinstance(path, (str, os.PathLike)) or isinstance(os.fspath(path), bytes):
+        hint = "; a dict of sections is read by Scene.from_dict(d)" if isinstance(path, Mapping) else ""
+        raise TypeError(f"a scene is a Scene or the path of a TOML file (str or os.PathLike), got "
+                        f"{type(path).__name__} {path!r:.60}{hint}")
     path = Path(path)
     try:
         text = path.read_bytes().decode("utf-8")
