@@ -682,6 +682,22 @@ def test_convergence_error_exits_4(capsys, monkeypatch, tmp_path):
     assert "nan" not in (out + err).lower()
 
 
+@pytest.mark.parametrize("command, work", [("solve", "capbem.api.run.solve"), ("sweep", "capbem.api.run.sweep")])
+def test_ctrl_c_ends_a_solve_or_sweep_with_exit_130_and_no_traceback(capsys, monkeypatch, tmp_path, command, work):
+    """Ctrl-C during `capbem sweep` (or solve, fit) escaped as a KeyboardInterrupt traceback; only map said so."""
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(work, interrupted)
+    scene = write(tmp_path, PAPER_N1 + "[load]\nalpha = 0.1\n") if command == "solve" else write(tmp_path, SWEEP)
+    try:
+        code, out, err = run(capsys, command, scene, "-o", tmp_path / "out.csv")
+    except KeyboardInterrupt:
+        code, out, err = "KeyboardInterrupt escaped", "", ""
+    assert code == 130 and "interrupted" in err
+    assert not (tmp_path / "out.csv").exists() and leftovers(tmp_path) == []
+
+
 def test_running_out_of_memory_exits_4_with_a_message(capsys, monkeypatch, tmp_path):
     """numerics.rings = 20000 (valid: 1 ... 100000) under a 4 GB limit ended in a MemoryError traceback from
     the displacement matrix, exit 1; here the allocation failure is simulated where a solve makes it."""

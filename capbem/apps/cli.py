@@ -400,6 +400,9 @@ def main(argv=None):
     except OSError as exc:
         print(f"capbem: cannot write output: {exc}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:  # a map says more (its own handler); the others write their files only at the end
+        print("capbem: interrupted; no output of this run was left half-written", file=sys.stderr)
+        return 130
     except MemoryError:  # e.g. numerics.rings = 20000 (valid up to 100000): a dense matrix beyond the RAM
         print("capbem: MemoryError: the computation needs more memory than this machine gives; a scene that fixes "
               "numerics.rings or numerics.degree high should lower them (or leave them to the graded mesh)",
