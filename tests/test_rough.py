@@ -108,6 +108,13 @@ def test_a_summit_radius_whose_A_leaves_the_floating_point_range_names_its_key(r
     assert exc.value.key == "surface.summits" and "line 3" in str(exc.value)
 
 
+def test_a_separation_range_whose_width_overflows_is_a_scene_error():
+    """sweep.separation = [-1e308, 1e308] was accepted; np.linspace made the separations nan and inf."""
+    with pytest.raises(SceneError) as exc:
+        Scene.from_dict(scene_dict(GAUSS, sweep={"separation": [-1e308, 1e308], "points": 3}))
+    assert exc.value.key == "sweep.separation" and "hi - lo overflows" in str(exc.value)
+
+
 def test_bad_summit_rows_are_named_by_line(tmp_path):
     path = tmp_path / "s.csv"
     path.write_text("height,radius\n0,1e-6\n# a comment\n1e-9,-1e-6\nx,1e-6\n2e-9,1e-6\n")

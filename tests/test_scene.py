@@ -462,6 +462,17 @@ def test_map_errors(x, y, record, key, words):
     assert words in scene_error(map_scene(x, y, record), key)
 
 
+@pytest.mark.parametrize("d, key", [
+    (map_scene({**QAX, "range": [-1e308, 1e308]}, KAX), "map.x.range"),
+    (paper_scene(load=None, sweep={"Q": [-1e308, 1e308], "points": 3}), "sweep.Q"),
+    (paper_scene(sweep={"quantity": "Q", "range": [-1e308, 1e308], "points": 3}, load=None), "sweep.range"),
+])
+def test_a_range_whose_width_overflows_is_a_scene_error(d, key):
+    """map.x.range = [-1e308, 1e308] (each end finite) was accepted and np.linspace made its points nan, inf,
+    inf, ...: the map ran at Q = nan and wrote rows of nan and inf coordinates with exit 0."""
+    assert "hi - lo overflows" in scene_error(d, key)
+
+
 def test_map_cross_checks():
     nax = {"quantity": "n", "range": [1, 2], "count": 3}
     # a map is the BEM's alone (its records are BEM solves): under the series it is an error, not a silent BEM run

@@ -220,4 +220,7 @@ class Section(Table):
         hi = self.real_value(k, value[1], "an array [lo, hi] of two finite numbers")
         if lo > hi:
             raise self.error(k, f"{self.key(k)} = {show(value)} is invalid: it needs lo <= hi")
+        if not math.isfinite(hi - lo):  # the grid's step would overflow: NaN and inf points
+            raise self.error(k, f"{self.key(k)} = {show(value)} is out of floating-point range: its width "
+                                "hi - lo overflows")
         return lo, hi
