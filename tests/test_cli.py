@@ -412,6 +412,19 @@ def test_sweep_by_the_series_is_the_series(capsys, tmp_path, control):
     assert header == "alpha,beta,gamma,P0,Q,C,Fa,V,stable"
 
 
+def test_a_sweep_that_traces_no_point_writes_the_whole_header(capsys, tmp_path):
+    """A contact-radius sweep whose trace stops at its first point (sweep.contact_radius = [1e-300, 1e-299] m:
+    no meniscus radius fits there) wrote a CSV of the single line "stable": the header came from the first
+    row. Reference: the header of the same scene's sweep over a range that traces (docs/scene.md, [sweep])."""
+    text = (EXAMPLES / "sweep.toml").read_text(encoding="utf-8")
+    empty = re.sub(r"contact_radius = \[[^]]*\]", "contact_radius = [1e-300, 1e-299]", text)
+    empty = re.sub(r"points = \d+", "points = 3", empty)
+    code, out, err = run(capsys, "sweep", write(tmp_path, empty), "-o", tmp_path / "c.csv")
+    assert code == 4 and "0 points written" in out and "incomplete sweep" in err
+    assert (tmp_path / "c.csv").read_text().splitlines() == [
+        "a,b,p0,q,c,fa,volume,stable,a_error,b_error,p0_error,q_error,c_error,fa_error"]
+
+
 def test_a_load_sweep_that_misses_loads_says_so_and_exits_4(capsys, tmp_path):
     # a 1 mm sphere on PDMS with 1 nL of water: the load curve is traced up to a = 0.475 L = 0.95 R (0.95 of
     # the profile's r_max, continuation._REACH), whose load lies between 2.5 N and 5 N; the loads above it have

@@ -12,6 +12,7 @@ import math
 import numpy as np
 
 from capbem._version import __version__
+from capbem.equilibrium.solution import QUANTITIES
 from capbem.errors import ConvergenceError
 from capbem.model.profiles import PowerProfile
 from capbem.model.units import SOLUTION_QUANTITIES, quantity
@@ -112,8 +113,10 @@ class Curve:
         """Columns for CSV output: the SI block if present, else the paper block."""
         rows = [solution_dict(s, self.scene) for s in self.solutions]
         block = _block(rows, self.scene)
-        names = list(rows[0][block].keys()) if rows and block else []
-        data = np.array([[r[block][k] for k in names] for r in rows]) if names else np.empty((0, 0))
+        # the names from the block, not from a first row: a curve of no points keeps its header
+        names = ([q.attr for q in SOLUTION_QUANTITIES if q.kind != "ratio"] if block == "si"
+                 else [q.paper for q in SOLUTION_QUANTITIES] if block == "paper" else [])
+        data = np.array([[r[block][k] for k in names] for r in rows]) if rows else np.empty((0, len(names)))
         stable = [r["stable"] for r in rows]
         return names, data, stable
 
@@ -125,14 +128,14 @@ class Curve:
         series, whose solutions carry no estimate, has no such columns: ([], an empty array).
         """
         names, _, _ = self.table()
-        if not self.solutions or not all(s.error_estimate for s in self.solutions):
+        if self.method != "bem" or not all(s.error_estimate for s in self.solutions):
             return [], np.empty((len(self.solutions), 0))
         errors = [s.absolute_errors() for s in self.solutions]
-        si = _block([solution_dict(self.solutions[0], self.scene)], self.scene) == "si"
-        cols = [(n, quantity(n)) for n in names if quantity(n).attr in errors[0]]
+        si = _block([solution_dict(s, self.scene) for s in self.solutions[:1]], self.scene) == "si"
+        cols = [(n, quantity(n)) for n in names if quantity(n).attr in QUANTITIES]
         convert = (lambda kind, x: self.scene.scaling.from_paper(kind, x)) if si else (lambda kind, x: x)
         data = np.array([[_finite(convert(q.kind, e[q.attr])) for _, q in cols] for e in errors])
-        return [f"{n}_error" for n, _ in cols], data
+        return [f"{n}_error" for n, _ in cols], data.reshape(len(errors), len(cols))
 
 
 def _block(rows, scene):
