@@ -302,6 +302,18 @@ def test_fit_without_matplotlib_still_writes_the_json(tmp_path, capsys, monkeypa
     assert not (tmp_path / "f.png").exists()
 
 
+def test_humidity_data_on_a_scene_without_the_kelvin_control_name_the_data_and_the_liquid(tmp_path, capsys):
+    """Pull-offs against humidity fitted on a fixed-volume scene (`--fit volume`) failed with "--fit =
+    'relative_humidity': relative_humidity needs the Kelvin control": it blamed a --fit name never given."""
+    d, s = tmp_path / "rh.csv", tmp_path / "s.toml"
+    d.write_text("relative_humidity,pulloff\n0.1,-1e-7\n0.2,-1.1e-7\n0.3,-1.2e-7\n")
+    s.write_text(SCENE)
+    assert main(["fit", str(s), str(d), "--fit", "volume"]) == 2
+    err = capsys.readouterr().err
+    assert "[liquid]" in err and f"{d} holds pull-offs against relative_humidity" in err
+    assert "liquid.volume" in err and "--fit" not in err, err
+
+
 def test_order_error_prints_plain_numbers(tmp_path):
     """The message quoted numpy's repr, 'np.float64(1.0) after np.float64(2.0)'."""
     from capbem.errors import SceneError

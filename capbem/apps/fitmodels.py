@@ -228,6 +228,13 @@ def check_names(scene, data, names):
     if not names:
         raise SceneError(f"--fit names no parameter: give scene quantities (e.g. volume), or {', '.join(NUISANCE)} "
                          "to fit the nuisance parameters alone", key="--fit", source=scene.source)
+    liquid = scene.liquid if scene.effects.meniscus else None
+    if data.kind == "humidity" and (liquid is None or liquid.control != "relative_humidity"):
+        # else the first pull-off, at the data's humidity, blamed --fit for a relative_humidity it never named
+        what = "no meniscus" if liquid is None else f"its liquid fixed by liquid.{liquid.control}"
+        raise SceneError(f"{data.source} holds pull-offs against relative_humidity, which need a scene at the Kelvin "
+                         f"control (liquid.relative_humidity, temperature, molar_volume); this scene has {what}",
+                         key="liquid", source=scene.source)
     twice = sorted({n for n in names if names.count(n) > 1})
     if twice:
         raise SceneError(f"--fit names {', '.join(twice)} more than once", key="--fit", source=scene.source)
