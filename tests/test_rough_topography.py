@@ -97,6 +97,18 @@ def test_a_topography_that_fails_to_read_gives_the_readers_message_exit_2(tmp_pa
     assert main(["solve", str(scene)]) == 2
 
 
+@pytest.mark.parametrize("make, why", [(lambda p: p.mkdir(), "is a directory"), (lambda p: p.write_bytes(b""), "is empty")])
+def test_a_topography_that_is_a_directory_or_empty_says_so(tmp_path, make, why):
+    """topography = "." read as SurfaceTopography's "file topo not found", and an empty file as "the file
+    gives no physical size and no length unit": neither said what was wrong with the file."""
+    import capbem
+
+    make(tmp_path / "scan.nc")
+    with pytest.raises(SceneError) as exc:
+        capbem.solve(str(_dry_scan_scene(tmp_path, 1e-12)))
+    assert exc.value.key == "surface.topography" and f"scan.nc': it {why}" in str(exc.value)
+
+
 def test_undefined_points_of_a_measured_map_are_refused_not_read_as_their_fill_value(tmp_path):
     """A map with undefined (masked) points, as a measurement with dropouts: np.asarray kept the file's fill value
     (1e20 m in a NetCDF) as heights, and the run went on with them; now they are NaN and the scene error says so."""

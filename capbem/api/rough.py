@@ -18,6 +18,7 @@ same computation, so the results are the same.
 
 from dataclasses import dataclass
 import math
+from pathlib import Path
 import time
 
 import numpy as np
@@ -204,6 +205,10 @@ def _topography_summits(surf, source):
     def error(text):
         return SceneError(text, key="surface.topography", source=source)
 
+    path = Path(surf.path)
+    if not path.is_file() or path.stat().st_size == 0:  # else the readers say "not found", "no physical size"
+        why = "is a directory" if path.is_dir() else "does not exist" if not path.exists() else "is empty"
+        raise error(f"cannot read the topography {surf.path!r}: it {why}; give the path of a height map file")
     try:
         heights, dx, dy = read_topography(surf.path)
     except ImportError:
