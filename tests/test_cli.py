@@ -292,6 +292,29 @@ def test_an_output_into_a_missing_folder_is_refused_before_any_work(capsys, tmp_
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["afile", *(p.name for p in tmp_path.glob("*.toml"))])
 
 
+@pytest.mark.parametrize("argv, work", [
+    (["solve", "{scene}", "-o", "{tmp}/out", "--force"], "capbem.api.run.solve"),
+    (["sweep", "{sweep}", "-o", "{tmp}/out", "--force"], "capbem.api.run.sweep"),
+    (["sweep", "{sweep}", "-o", "{tmp}/c.csv", "--plot", "{tmp}/out", "--force"], "capbem.api.run.sweep"),
+    (["map", "{map}", "-o", "{tmp}/out", "--force"], "capbem.apps.maps.results"),
+    (["map", "{map}", "-o", "{tmp}/out", "--resume"], "capbem.apps.maps.results"),
+    (["fit", "{fit_scene}", "{fit_data}", "--fit", "volume", "-o", "{tmp}/out", "--force"],
+     "capbem.apps.fit.fit_scene"),
+])
+def test_an_output_that_is_a_folder_is_refused_before_any_work(capsys, tmp_path, monkeypatch, argv, work):
+    """`capbem sweep s.toml -o somefolder --force` (and solve, map, fit) ran the whole computation, then failed
+    to rename its file onto the folder ("cannot write output: [Errno 21] Is a directory"); map --resume
+    said the same of reading it."""
+    monkeypatch.setattr(work, _no_work)
+    (tmp_path / "out").mkdir()
+    names = {"tmp": tmp_path, "scene": write(tmp_path, PAPER_N1 + "[load]\nalpha = 0.1\n"),
+             "sweep": write(tmp_path, SWEEP, "sweep.toml"), "map": EXAMPLES / "maps" / "n1_QK.toml",
+             "fit_scene": EXAMPLES / "fit_bridge.toml", "fit_data": EXAMPLES / "fit_bridge.csv"}
+    code, _, err = run(capsys, *[a.format(**names) for a in argv])
+    assert code == 1 and f"cannot write output {tmp_path / 'out'}: it is a folder" in err, err
+    assert list((tmp_path / "out").iterdir()) == [] and leftovers(tmp_path) == []
+
+
 def test_solve_fields(capsys, tmp_path):
     scene = write(tmp_path, PAPER_N1 + "[load]\nalpha = 0.1\n")
     code, out, _ = run(capsys, "solve", scene, "--json")
@@ -387,6 +410,19 @@ def test_sweep_by_the_series_is_the_series(capsys, tmp_path, control):
     # its CSV has no error columns: the series carries no estimate
     header = (tmp_path / "c.csv").read_text().splitlines()[0]
     assert header == "alpha,beta,gamma,P0,Q,C,Fa,V,stable"
+
+
+def test_a_sweep_that_traces_no_point_writes_the_whole_header(capsys, tmp_path):
+    """A contact-radius sweep whose trace stops at its first point (sweep.contact_radius = [1e-300, 1e-299] m:
+    no meniscus radius fits there) wrote a CSV of the single line "stable": the header came from the first
+    row. Reference: the header of the same scene's sweep over a range that traces (docs/scene.md, [sweep])."""
+    text = (EXAMPLES / "sweep.toml").read_text(encoding="utf-8")
+    empty = re.sub(r"contact_radius = \[[^]]*\]", "contact_radius = [1e-300, 1e-299]", text)
+    empty = re.sub(r"points = \d+", "points = 3", empty)
+    code, out, err = run(capsys, "sweep", write(tmp_path, empty), "-o", tmp_path / "c.csv")
+    assert code == 4 and "0 points written" in out and "incomplete sweep" in err
+    assert (tmp_path / "c.csv").read_text().splitlines() == [
+        "a,b,p0,q,c,fa,volume,stable,a_error,b_error,p0_error,q_error,c_error,fa_error"]
 
 
 def test_a_load_sweep_that_misses_loads_says_so_and_exits_4(capsys, tmp_path):
@@ -657,6 +693,34 @@ def test_convergence_error_exits_4(capsys, monkeypatch, tmp_path):
     assert code == 4 and out == ""
     assert "Newton stalled" in err and "0.003" in err
     assert "nan" not in (out + err).lower()
+
+
+@pytest.mark.parametrize("command, work", [("solve", "capbem.api.run.solve"), ("sweep", "capbem.api.run.sweep")])
+def test_ctrl_c_ends_a_solve_or_sweep_with_exit_130_and_no_traceback(capsys, monkeypatch, tmp_path, command, work):
+    """Ctrl-C during `capbem sweep` (or solve, fit) escaped as a KeyboardInterrupt traceback; only map said so."""
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(work, interrupted)
+    scene = write(tmp_path, PAPER_N1 + "[load]\nalpha = 0.1\n") if command == "solve" else write(tmp_path, SWEEP)
+    try:
+        code, out, err = run(capsys, command, scene, "-o", tmp_path / "out.csv")
+    except KeyboardInterrupt:
+        code, out, err = "KeyboardInterrupt escaped", "", ""
+    assert code == 130 and "interrupted" in err
+    assert not (tmp_path / "out.csv").exists() and leftovers(tmp_path) == []
+
+
+def test_running_out_of_memory_exits_4_with_a_message(capsys, monkeypatch, tmp_path):
+    """numerics.rings = 20000 (valid: 1 ... 100000) under a 4 GB limit ended in a MemoryError traceback from
+    the displacement matrix, exit 1; here the allocation failure is simulated where a solve makes it."""
+    def fail(*args, **kwargs):
+        raise MemoryError("Allocation failed (probably too large).")
+
+    monkeypatch.setattr("capbem.api.run.bem_solutions", fail)
+    code, out, err = run(capsys, "solve", write(tmp_path, PAPER_N1 + "[load]\nalpha = 0.1\n[numerics]\nrings = 20000\n"))
+    assert code == 4 and out == ""
+    assert "MemoryError" in err and "numerics.rings" in err
 
 
 def test_non_finite_result_exits_4_without_printing_it(capsys, monkeypatch, tmp_path):

@@ -161,6 +161,31 @@ def test_unreadable_afm_file_exits_2(tmp_path, capsys):
     assert "afmformats cannot read" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("name, why", [("curve.jpk-force", "does not exist"), ("gone.csv", "does not exist"),
+                                       ("folder.jpk-force", "is a directory"), ("folder.csv", "is a directory")])
+def test_a_missing_data_file_or_a_directory_exits_2_saying_so(tmp_path, capsys, name, why):
+    """A missing curve.jpk-force, or a directory, was reported as afmformats' "Could not determine file
+    format recipe" (or "Unsupported file extension"), which does not say that there is no such file."""
+    (tmp_path / "folder.jpk-force").mkdir()
+    (tmp_path / "folder.csv").mkdir()
+    s = tmp_path / "s.toml"
+    s.write_text(SCENE)
+    assert main(["fit", str(s), str(tmp_path / name), "--fit", "volume"]) == 2
+    err = capsys.readouterr().err
+    assert f"{tmp_path / name} {why}" in err and "afmformats" not in err, err
+
+
+def test_a_data_file_with_a_byte_order_mark_is_read(tmp_path):
+    """A data CSV saved as "UTF-8 with BOM" was refused: "header ['\\ufeffapproach', 'force'] is neither
+    ...". Reference: the same rows without the BOM."""
+    text = "approach,force,direction\n0,1,approach\n1,2,approach\n1,2,retract\n"
+    (tmp_path / "plain.csv").write_text(text)
+    (tmp_path / "bom.csv").write_bytes(b"\xef\xbb\xbf" + text.encode())
+    plain, bom = read_csv(tmp_path / "plain.csv"), read_csv(tmp_path / "bom.csv")
+    assert bom.x.tolist() == plain.x.tolist() and bom.y.tolist() == plain.y.tolist()
+    assert bom.direction == plain.direction
+
+
 def test_reader_accepts_directions(tmp_path):
     d = tmp_path / "d.csv"
     d.write_text("approach,force,direction\n0,1,approach\n1,2,approach\n1,2,retract\n0,1,retract\n")
@@ -275,6 +300,18 @@ def test_fit_without_matplotlib_still_writes_the_json(tmp_path, capsys, monkeypa
     assert json.loads(out.read_text())["parameters"]["volume"]["value"] == 1e-18
     assert "matplotlib is not installed" in capsys.readouterr().err
     assert not (tmp_path / "f.png").exists()
+
+
+def test_humidity_data_on_a_scene_without_the_kelvin_control_name_the_data_and_the_liquid(tmp_path, capsys):
+    """Pull-offs against humidity fitted on a fixed-volume scene (`--fit volume`) failed with "--fit =
+    'relative_humidity': relative_humidity needs the Kelvin control": it blamed a --fit name never given."""
+    d, s = tmp_path / "rh.csv", tmp_path / "s.toml"
+    d.write_text("relative_humidity,pulloff\n0.1,-1e-7\n0.2,-1.1e-7\n0.3,-1.2e-7\n")
+    s.write_text(SCENE)
+    assert main(["fit", str(s), str(d), "--fit", "volume"]) == 2
+    err = capsys.readouterr().err
+    assert "[liquid]" in err and f"{d} holds pull-offs against relative_humidity" in err
+    assert "liquid.volume" in err and "--fit" not in err, err
 
 
 def test_order_error_prints_plain_numbers(tmp_path):

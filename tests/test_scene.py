@@ -63,11 +63,32 @@ def scene_error(d, key, source=None):
 # ---------------------------------------------------------------- profiles
 
 
+@pytest.mark.parametrize("given, words", [({"units": "paper"}, "Scene.from_dict"), (None, "NoneType"),
+                                          (17, "int"), (b"scene.toml", "bytes")])
+def test_a_scene_that_is_no_path_is_a_type_error_saying_what_is(given, words):
+    """capbem.solve(d) with the dict of a scene (and load_scene, sweep, a None) raised pathlib's "expected
+    str, bytes or os.PathLike object, not dict", which names neither the argument nor what would do."""
+    import capbem
+
+    for call in (capbem.load_scene, capbem.solve, capbem.sweep):
+        with pytest.raises(TypeError) as info:
+            call(given)
+        assert "a scene is a Scene or the path of a TOML file" in str(info.value) and words in str(info.value)
+
+
 def test_power_radius_gives_A_of_the_sphere():
     s = Scene.from_dict(si_scene())
     assert s.profile_si == PowerProfile(1.0, 1.0 / (2 * 10e-6))
     assert s.scaling.length == pytest.approx(20e-6, rel=1e-15)
     assert s.profile.A == pytest.approx(1.0, rel=1e-14)
+
+
+@pytest.mark.parametrize("radius", [1e308, 1e-320])
+def test_a_radius_whose_A_leaves_the_floating_point_range_names_punch_radius(radius):
+    """punch.radius = 1e308 (2R overflows, A = 0) or 1e-320 (A = 1/(2R) overflows) passed the positivity
+    check and ended in a ValueError traceback from PowerProfile (exit 1 from the command line)."""
+    message = scene_error(si_scene(punch={"profile": "power", "n": 1, "radius": radius}), "punch.radius")
+    assert "floating-point range" in message and repr(radius) in message
 
 
 def test_power_with_A_real_n():
@@ -95,6 +116,19 @@ def test_table_relative_to_scene_file(tmp_path):
     assert s.scaling.length == pytest.approx(19e-7)
     assert s.to_dict()["punch"]["file"] == str((tmp_path / "p.csv").resolve())
     Scene.from_dict(s.to_dict())  # the echo holds the resolved path
+
+
+def test_a_table_with_a_byte_order_mark_is_read(tmp_path):
+    """A profile CSV saved as "UTF-8 with BOM" (Excel's CSV UTF-8) was refused: "must start with the header
+    row 'r,f'", which it did (the summits file of a [surface] was mended so already). Reference: the same
+    rows without the BOM."""
+    rows = "r,f\n" + "\n".join(f"{i * 1e-7},{(i * 1e-7) ** 2 / 2e-5}" for i in range(20)) + "\n"
+    (tmp_path / "plain.csv").write_text(rows)
+    (tmp_path / "bom.csv").write_bytes(b"\xef\xbb\xbf" + rows.encode())
+    src = tmp_path / "scene.toml"
+    plain, bom = (Scene.from_dict(si_scene(punch={"profile": "table", "file": f}), source=src).input_profile
+                  for f in ("plain.csv", "bom.csv"))
+    assert (bom.r, bom.f) == (plain.r, plain.f)
 
 
 def test_table_errors(tmp_path):
@@ -426,6 +460,17 @@ def test_map_parses_and_builds_points():
 )
 def test_map_errors(x, y, record, key, words):
     assert words in scene_error(map_scene(x, y, record), key)
+
+
+@pytest.mark.parametrize("d, key", [
+    (map_scene({**QAX, "range": [-1e308, 1e308]}, KAX), "map.x.range"),
+    (paper_scene(load=None, sweep={"Q": [-1e308, 1e308], "points": 3}), "sweep.Q"),
+    (paper_scene(sweep={"quantity": "Q", "range": [-1e308, 1e308], "points": 3}, load=None), "sweep.range"),
+])
+def test_a_range_whose_width_overflows_is_a_scene_error(d, key):
+    """map.x.range = [-1e308, 1e308] (each end finite) was accepted and np.linspace made its points nan, inf,
+    inf, ...: the map ran at Q = nan and wrote rows of nan and inf coordinates with exit 0."""
+    assert "hi - lo overflows" in scene_error(d, key)
 
 
 def test_map_cross_checks():

@@ -2,7 +2,7 @@
 
 Exit codes: 0 success, 1 refused output (a file exists; pass --force), a
 missing extra or another I/O failure, 2 scene error, 3 no equilibrium, 4
-numerical failure: every CapbemError exits with its ``exit_code``.
+numerical failure (out of memory too): every CapbemError exits with its ``exit_code``.
 """
 
 import argparse
@@ -238,6 +238,7 @@ def _cmd_map(args):
     from capbem.scene.scene import load_scene
 
     scene = load_scene(args.scene)
+    refuse_existing(args.output, args.plot, force=True)  # the plot onto the CSV; run_map refuses the CSV
     refuse_existing(args.plot, force=args.force)
     try:
         res = run_map(scene, args.output, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
@@ -399,6 +400,14 @@ def main(argv=None):
     except OSError as exc:
         print(f"capbem: cannot write output: {exc}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:  # a map says more (its own handler); the others write their files only at the end
+        print("capbem: interrupted; no output of this run was left half-written", file=sys.stderr)
+        return 130
+    except MemoryError:  # e.g. numerics.rings = 20000 (valid up to 100000): a dense matrix beyond the RAM
+        print("capbem: MemoryError: the computation needs more memory than this machine gives; a scene that fixes "
+              "numerics.rings or numerics.degree high should lower them (or leave them to the graded mesh)",
+              file=sys.stderr)
+        return 4
 
 
 if __name__ == "__main__":
