@@ -9,7 +9,7 @@ import csv
 from dataclasses import dataclass
 from pathlib import Path
 
-from capbem.scene.validate import show
+from capbem.scene.validate import paraboloid_coefficient, show
 from capbem.model.profiles import PolynomialProfile, PowerProfile, SphereProfile, TableFitError, TableProfile
 
 __all__ = ["PROFILE_KEYS", "N_MAX", "Punch", "read_punch", "read_table"]
@@ -144,10 +144,10 @@ def read_punch(sec, units):
         radius = sec.positive("radius", what="a positive radius (m)")
         if n != 1.0:
             raise sec.error("radius", f"punch.radius (A = 1/(2R)) applies only to n = 1; for n = {n:g} give A")
-        A = 1.0 / (2.0 * radius)
-        if not 0.0 < A < float("inf"):  # 2R overflows, or 1/(2R) does: no power law, a ValueError below
+        A = paraboloid_coefficient(radius)
+        if A is None:  # 2R overflows, or 1/(2R) does: no power law, a ValueError below
             raise sec.error("radius", f"{sec.key('radius')} = {show(radius)} is out of floating-point range: "
-                                      f"A = 1/(2R) = {A!r} must be positive and finite")
+                                      "A = 1/(2R) must be positive and finite")
         return Punch(PowerProfile(1.0, A), radius=radius)
     if kind == "sphere":
         return Punch(SphereProfile(sec.positive("radius", what="a positive radius")))

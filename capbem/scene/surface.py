@@ -29,7 +29,7 @@ import math
 from pathlib import Path
 
 from capbem.errors import SceneError
-from capbem.scene.validate import Section
+from capbem.scene.validate import Section, paraboloid_coefficient
 
 __all__ = ["Surface", "read_surface", "read_summits", "SURFACE_LAWS"]
 
@@ -102,11 +102,6 @@ def _resolve(file, source):
     return path
 
 
-def _radius_ok(r):
-    """Whether a summit radius gives a power law: r > 0 with 1/(2r) positive and finite."""
-    return math.isfinite(r) and r > 0 and 0.0 < 1.0 / (2.0 * r) < math.inf
-
-
 def read_summits(sec, key, file):
     """((height, radius), ...) from a CSV with header height,radius [m]; '#' lines are comments."""
     path = _resolve(file, sec.source)
@@ -122,7 +117,7 @@ def read_summits(sec, key, file):
     for line, row in rows[1:]:
         try:
             z, r = (float(c) for c in row)
-            if not (math.isfinite(z) and _radius_ok(r)):
+            if not (math.isfinite(z) and paraboloid_coefficient(r) is not None):
                 raise ValueError
         except ValueError:
             bad.append(f"line {line}: {','.join(row)!r}")
@@ -202,7 +197,7 @@ def read_surface(sec, load, sweep, units):
     if source == "heights":
         kind = sec.choice("heights", ("gaussian", "exponential"))
         radius = sec.positive("asperity_radius", what="a positive summit radius, m")
-        if not _radius_ok(radius):
+        if paraboloid_coefficient(radius) is None:
             raise sec.error("asperity_radius", f"surface.asperity_radius = {radius!r} is out of floating-point "
                                                "range: the summit's A = 1/(2R) must be positive and finite")
         return Surface(kind, area, laws, seps, asperity_radius=radius,

@@ -12,7 +12,7 @@ import numbers
 
 from capbem.errors import SceneError
 
-__all__ = ["MISSING", "Table", "Section", "show", "type_name"]
+__all__ = ["MISSING", "Table", "Section", "show", "type_name", "paraboloid_coefficient"]
 
 
 class _Missing:
@@ -224,3 +224,12 @@ class Section(Table):
             raise self.error(k, f"{self.key(k)} = {show(value)} is out of floating-point range: its width "
                                 "hi - lo overflows")
         return lo, hi
+
+
+def paraboloid_coefficient(radius):
+    """A = 1/(2R) of the paraboloid A r**2 of tip radius R; None where R is not positive and finite or A
+    leaves the floating-point range (2R overflows, or 1/(2R) does), which no power law can take."""
+    if not (math.isfinite(radius) and radius > 0):
+        return None
+    A = 1.0 / (2.0 * radius)
+    return A if 0.0 < A < math.inf else None
