@@ -250,6 +250,16 @@ def test_what_the_laws_fix_is_not_taken_from_effects_or_numerics(extra, key):
     assert info.value.key == key
 
 
+def test_a_law_named_twice_is_an_error_that_shows_the_list():
+    # as map.record refuses a quantity twice; until session 13 ["exact", "exact"] was taken as ["exact"]
+    # without a word, and the error for a wrong name did not show what was given
+    with pytest.raises(SceneError, match=r"\['exact', 'exact'\].*names a law twice") as info:
+        Scene.from_dict(scene_dict({**GAUSS, "laws": ["exact", "exact"]}, load={"separation": 1e-9}))
+    assert info.value.key == "surface.laws"
+    with pytest.raises(SceneError, match=r"\['exakt'\] must be a non-empty list"):
+        Scene.from_dict(scene_dict({**GAUSS, "laws": ["exakt"]}, load={"separation": 1e-9}))
+
+
 def test_a_dry_surface_with_wet_laws_is_an_error():
     # with the meniscus off only the dry law applies; until session 9 laws = ["exact", "dry"] dropped "exact"
     from capbem.api.run import solve

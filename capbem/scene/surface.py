@@ -29,7 +29,7 @@ import math
 from pathlib import Path
 
 from capbem.errors import SceneError
-from capbem.scene.validate import Section, paraboloid_coefficient
+from capbem.scene.validate import Section, paraboloid_coefficient, show
 
 __all__ = ["Surface", "read_surface", "read_summits", "SURFACE_LAWS"]
 
@@ -181,7 +181,9 @@ def _humidity_sweep(sweep):
 def _laws(sec):
     laws = sec.data.get("laws", list(SURFACE_LAWS))
     if not isinstance(laws, list) or not laws or any(x not in SURFACE_LAWS for x in laws):
-        raise sec.error("laws", f"surface.laws must be a non-empty list of {', '.join(SURFACE_LAWS)}")
+        raise sec.error("laws", f"surface.laws = {show(laws)} must be a non-empty list of {', '.join(SURFACE_LAWS)}")
+    if len(set(laws)) < len(laws):  # as map.record: a law named twice is a slip, not a request
+        raise sec.error("laws", f"surface.laws = {show(laws)} names a law twice")
     return tuple(x for x in SURFACE_LAWS if x in laws)
 
 
