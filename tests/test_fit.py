@@ -239,6 +239,7 @@ IN_RANGE = "approach,force\n-3e-7,-1e-6\n-2e-7,-2e-6\n-1e-7,-3e-6\n"  # inside t
     (["--fit", "reduced_modulus,volume", "--fix", "volume"], "--fix 'volume'"),  # was: volume silently not fitted
     (["--fit", "offset", "--fix", "offset"], "--fix 'offset' and --fit 'offset'"),  # was: silently fixed
     (["--fit", "volume,volume"], "volume more than once"),
+    (["--fit", "volume", "--fix", "offset,offset"], "--fix names offset more than once"),  # was: taken once, silently
     (["--fit", ","], "--fit names no parameter"),  # was: a fit of offset and baseline alone
 ])
 def test_contradictory_or_empty_requests_exit_2_naming_the_key(tmp_path, capsys, args, named):

@@ -195,6 +195,9 @@ def _split(names, fix):
 
 def fit_scene(scene, data, names, fix=(), tol=MODEL_TOL, comparisons=True, max_nfev=60):
     """Fit ``names`` of ``scene`` (plus offset/baseline unless in ``fix``) to ``data`` (FitData); the JSON dict."""
+    twice = sorted({n for n in fix if list(fix).count(n) > 1})
+    if twice:  # as --fit: a name given twice is a slip, not a request
+        raise SceneError(f"--fix names {', '.join(twice)} more than once", key="--fix", source=scene.source)
     for n in fix:
         if n not in NUISANCE:
             raise SceneError(f"--fix {n!r}: only {', '.join(NUISANCE)} can be fixed (other quantities are "
