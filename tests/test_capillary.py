@@ -20,8 +20,8 @@ from capbem.equilibrium.continuation import find_pulloff, trace
 from capbem.equilibrium.loadroots import equilibria_at_load
 from capbem.errors import NoEquilibrium
 from capbem.model.problem import Effects, Numerics, Problem
-from capbem.model.profiles import PolynomialProfile, PowerProfile, SphereProfile
-from capbem.equilibrium.ladder import initial_state, solve_at
+from capbem.model.profiles import PolynomialProfile, PowerProfile, SphereProfile, TableProfile
+from capbem.equilibrium.ladder import gamma_start, initial_state, solve_at
 
 K, V = 1e-4, 1e-4
 
@@ -246,8 +246,6 @@ def test_the_simplified_start_meets_2_22_and_2_21(n, alpha, volume):
 def test_gamma_control_matches_alpha_control():
     ref = analytic.solve_alpha(0.1, 2, K, V)
     prob = Problem(PowerProfile(2), "gamma", ref.gamma, K=K, V=V)
-    from capbem.equilibrium.ladder import gamma_start
-
     sol = solve_at(prob, gamma_start(prob))
     assert sol.a == pytest.approx(0.1, rel=1e-8)
 
@@ -562,3 +560,58 @@ def test_a_located_pulloff_is_judged_by_the_asked_tol():
     pull = curve.pulloff
     assert pull.tol == 1e-6
     assert pull.above_tol() == {k: v for k, v in pull.error_estimate.items() if v > 1e-6}
+
+
+def _table(r_max, rows, f):
+    r = np.linspace(0.0, r_max, rows)
+    return TableProfile(tuple(r), tuple(f(r)))
+
+
+_SPHERE_TABLE = lambda R: lambda r: R - np.sqrt(R * R - r * r)  # noqa: E731
+_QUARTIC_TABLE = lambda r: r ** 2 + 0.5 * r ** 4  # noqa: E731
+
+
+@pytest.mark.parametrize("profile, liquid, tol, top, points", [
+    # the first point (a = 0.0071, b = 0.066: b/a - 1 = 8.3) seeded the second (a = 0.093) with its b/a - 1,
+    # which put b at 0.87, past the table's end (0.353), beyond its own b: the trace stopped at its second point
+    (_table(0.3527856369363123, 8, _QUARTIC_TABLE), dict(K=0.00017457479740909135, V=2.920144492917639e-05,
+                                                         cos_theta=0.01), 1e-4, 0.999, 5),
+    # the secant in log delta through the second and third points put b at 1.430, past the sphere's end (1.416)
+    (SphereProfile(1.4157143258623188), dict(K=6.645632668651027e-06, V=0.3216689666333489), 1e-4, 0.999, 5),
+])
+def test_a_trace_whose_start_puts_the_meniscus_past_the_profile_end_solves_there(profile, liquid, tol, top, points):
+    # hunt-edges sweep draws 1:16 and 1:12 (4 of 24 traces on bounded profiles stopped so, "the meniscus reaches
+    # the edge of the punch profile", a NoEquilibrium). Reference: each point solved from its own simplified
+    # start, which the continuation's start does not enter
+    rm = profile.r_max
+    prob = Problem(profile, "alpha", 0.5 * rm, numerics=Numerics(tol=tol), **liquid)
+    grid = np.linspace(0.02 * rm, top * rm, points)
+    curve = trace(prob, grid=grid[:4], stability=False, refine=False)
+    assert curve.complete, curve.message
+    for sol in curve.solutions:
+        fresh = solve_at(prob.replace(value=sol.a), initial_state(prob, sol.a), check=False, stability=False)
+        assert sol.b < rm and sol.b == pytest.approx(fresh.b, rel=10 * tol)
+        assert sol.q == pytest.approx(fresh.q, rel=10 * tol, abs=10 * tol * fresh.error_scales()[4])
+
+
+def test_a_gamma_control_on_a_table_starts_where_its_spline_rounds_the_volume_below_zero():
+    # hunt-edges draw 1:0: the bracket of the rigid-gap contact radius starts at a = 1e-12, where the table's
+    # spline (f(0) = 3e-19, not 0) rounds the volume to -4e-39; its log was a NaN and the solve stopped with
+    # "the rigid-gap meniscus at gamma = 0.01 is not finite" (a ConvergenceError). Reference: the contact-radius
+    # control at the radius found, whose rigid-gap meniscus radius is searched at fixed a, finds b = a / gamma
+    prof = _table(1.410696863222924, 8, _SPHERE_TABLE(2.821393726445848))
+    kw = dict(K=0.14662951780716169, V=0.018987662903735374, effects=Effects(outer_deformation=False))
+    prob = Problem(prof, "gamma", 0.01, numerics=Numerics(tol=1e-6), **kw)
+    sol = solve_at(prob, gamma_start(prob), check=False, stability=False)
+    alpha = Problem(prof, "alpha", sol.a, numerics=Numerics(tol=1e-6), **kw)
+    assert solve_at(alpha, initial_state(alpha, sol.a)).b == pytest.approx(sol.a / 0.01, rel=1e-9)
+
+
+def test_a_gamma_control_whose_liquid_overfills_a_table_says_what_bounds_it():
+    # hunt-edges draw 1:3: at gamma = 0.999 the meniscus of the widest contact the 0.598 table allows
+    # (b = a / gamma below its end) holds less than V; the message was "is not finite" (a NaN at the bracket's
+    # small end), and before that "no contact radius fits gamma" without what bounds it or what to change
+    prof = _table(0.5976634428796205, 8, _SPHERE_TABLE(0.5982617045842047))
+    prob = Problem(prof, "gamma", 0.999, K=0.20161144665801062, V=0.000213050528549382)
+    with pytest.raises(NoEquilibrium, match=r"r_max = 0\.597663.*a smaller volume, a smaller gamma .*extends further"):
+        gamma_start(prob)

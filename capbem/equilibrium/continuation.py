@@ -60,7 +60,11 @@ def solve_at_radius(problem, a, start=None, stability=False, jacobian=None, mesh
     ``first_degree`` as in :func:`solve_at`.
     """
     prob = problem.replace(control="alpha", value=a, stiffness=None)
-    if start is None:
+    if start is None or (prob.effects.meniscus and a * (1.0 + start[1]) >= prob.profile.r_max):
+        # a start whose meniscus lies at or past the profile's end (a seed's b/a - 1 carried to a larger radius,
+        # a secant in log delta that overshoots) says nothing of the state: Newton's first evaluation refused it
+        # as no equilibrium, and traces stopped where a fresh solve answers. The simplified approach's start at
+        # a knows the end (it raises NoEquilibrium where no rigid meniscus fits within it)
         start = initial_state(prob, a)
     else:
         start = (a, start[1], start[2])

@@ -204,12 +204,15 @@ def simplified_contact_radius(problem, g):
     """Contact radius and Laplace pressure of the simplified approach at fixed gamma = a/b: (a, p0)."""
     prof = problem.profile
 
+    # a tiny contact's rigid gap and volume are differences that round to 0 or below (a table's spline is
+    # f(0) = 3e-19, not 0): no liquid fits there, the side of the root they lie on, not a NaN (as in
+    # rigid_meniscus_radius; a gamma control on a table stopped with "... is not finite")
     def resid(log_a):
         a = math.exp(log_a)
         b = a / g
         if problem.P0 is not None:
-            return _log(laplace_ratio(problem, b, problem.P0, float(gap(prof, a, b))))
-        return _log(rigid_volume(problem, a, b) / problem.V)
+            return _log(max(laplace_ratio(problem, b, problem.P0, float(gap(prof, a, b))), 0.0))
+        return _log(max(rigid_volume(problem, a, b), 0.0) / problem.V)
 
     resid = _checked(resid, f"the rigid-gap meniscus at gamma = {g}")
 
@@ -217,8 +220,26 @@ def simplified_contact_radius(problem, g):
     with np.errstate(all="ignore"):
         r_lo, r_hi = resid(lo), resid(hi)
         if r_lo * r_hi > 0:
-            raise NoEquilibrium(f"no contact radius fits gamma = {g} with the rigid gap")
+            raise NoEquilibrium(_no_gamma_fit(problem, g, math.exp(hi), r_hi > 0))
         a = math.exp(bracketed_root(resid, lo, hi, f"the rigid-gap contact radius at gamma = {g}", xtol=1e-14,
                                     fa=r_lo, fb=r_hi))
     p0 = problem.P0 if problem.P0 is not None else _pulling(problem, a, a / g)
     return a, p0
+
+
+def _no_gamma_fit(problem, g, a_hi, too_much):
+    """The message of a gamma control whose rigid-gap meniscus fits at no contact radius up to a_hi: what
+    bounds a_hi, and what the liquid lacks there (too_much: it overfills even the smallest contact)."""
+    rmax = problem.profile.r_max
+    bound = f"b = a/gamma within the profile (r_max = {rmax:.6g})" if math.isfinite(rmax) else "the search's end"
+    if problem.P0 is not None:
+        what = f"the Laplace gap 2 K cos(theta) / P0 = {kelvin_gap(problem):.6g}"
+        change = "a larger Laplace pressure (a lower humidity)"
+    else:
+        what, change = f"the volume V = {problem.V:.6g}", "a smaller volume"
+    if too_much:  # more liquid meets it at a smaller contact, as does a narrower meniscus
+        return (f"no contact radius fits gamma = {g} with the rigid gap: {what} is already exceeded at the "
+                "smallest contact (a = 1e-12); a larger gamma or more liquid")
+    room = ", or a profile that extends further" if math.isfinite(rmax) else ""
+    return (f"no contact radius fits gamma = {g} with the rigid gap: up to a = {a_hi:.6g} ({bound}) the meniscus "
+            f"stays short of {what}; {change}, a smaller gamma (a wider meniscus){room}")
