@@ -4,6 +4,7 @@ equations it was asked to solve, checked outside the kernel."""
 
 import math
 
+import numpy as np
 import pytest
 
 from capbem.bem.basis import RingBasis
@@ -12,7 +13,7 @@ from capbem.equilibrium.ladder import initial_state
 from capbem.equilibrium.newton import Evaluator, solve_state
 from capbem.errors import ConvergenceError, NoEquilibrium
 from capbem.model.problem import Effects, Problem
-from capbem.model.profiles import PowerProfile, SphereProfile
+from capbem.model.profiles import PolynomialProfile, PowerProfile, SphereProfile, TableProfile
 
 import naive
 
@@ -66,3 +67,21 @@ def test_the_converged_state_satisfies_laplace_and_the_volume(effects):
         assert st.h_b == pytest.approx(st.b ** 4 - st.a ** 4, rel=1e-13)
     assert st.q == pytest.approx(st.response.q_dry + st.p0 * st.response.q_p, rel=1e-14)
     assert math.isfinite(st.c)  # on the rigid gap the simplified start is the state itself: 0 iterations
+
+
+def test_a_newton_step_past_the_end_of_a_table_is_no_equilibrium():
+    # hunt-edges sweep draw 1:5: at a = 0.999 of a table's end the deformed meniscus of the Laplace pressure needs
+    # b = 0.4899, past the end (0.4887): Newton's steps lead there, the kernel refused each trial past it and the
+    # line search failed, "the state may be beyond a turning point" (a ConvergenceError). Reference: the same f
+    # = r**2 + r**4/2 unbounded (PolynomialProfile; the 8-row spline meets it to 1e-4 of f there) puts b at
+    # 0.48990 > r_max, 1.2e-3 beyond it
+    r_max, a = 0.48865666235670463, 0.48816800569434793
+    r = np.linspace(0.0, r_max, 8)
+    liquid = dict(K=2.049971842161033e-06, cos_theta=0.5, P0=0.009219451638382281)
+    prob = Problem(TableProfile(tuple(r), tuple(r ** 2 + 0.5 * r ** 4)), "alpha", a, **liquid)
+    with pytest.raises(NoEquilibrium, match=r"reaches the edge of the punch profile \(r_max = 0\.488657\): the "
+                                            r"liquid needs more room .*a larger Laplace pressure"):
+        solve_state(prob, _evaluator(prob, delta=4e-3), *initial_state(prob, a))
+    unbounded = Problem(PolynomialProfile(((1.0, 2.0), (0.5, 4.0))), "alpha", a, **liquid)
+    st = solve_state(unbounded, _evaluator(unbounded, delta=4e-3), *initial_state(unbounded, a))
+    assert st.b > r_max + 1e-3

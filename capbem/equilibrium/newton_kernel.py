@@ -323,6 +323,7 @@ def newton_run(op, rules, code, prob, flags, fixed, free, x0, tol, max_iter, xto
     r, floor, sol, aff = np.zeros(m), 0.0, np.zeros((0, 2)), aff0
     phase, point, given = _START, fixed.copy(), aff0
     fresh, column, h, lam, norm0 = False, 0, 0.0, 1.0, 0.0
+    edge, edge_at = OK, fixed.copy()  # the first trial of the line search that the profile's end refused
     step, xn = np.zeros(n), x.copy()
     while True:
         e_status, e_r, e_floor, e_sol, e_aff = _evaluate(op, rules, code, prob, flags, point, tol, given)
@@ -350,6 +351,8 @@ def newton_run(op, rules, code, prob, flags, fixed, free, x0, tol, max_iter, xto
             solve = True
         else:  # _TRIAL: backtrack on the residual norm
             ok = e_status == OK and _finite(e_r, e_floor) and _norm(e_r) < (1 - 1e-4 * lam) * norm0
+            if e_status != OK and edge == OK:
+                edge, edge_at = e_status, point
             if not ok and not lam < 1e-4:
                 lam *= 0.5
                 xn = _axpy(x, lam, step)
@@ -359,7 +362,10 @@ def newton_run(op, rules, code, prob, flags, fixed, free, x0, tol, max_iter, xto
                 J, begin = np.zeros((0, 0)), True  # a stale Jacobian misled the step: retry with a fresh one
             elif not ok:
                 if not norm0 < 1e3 * floor:
-                    status = LINE_SEARCH
+                    # a fresh Newton step that leads past the profile's end, where no shorter one gains: the
+                    # state needs more room than the profile has (not a turning point)
+                    status = LINE_SEARCH if edge == OK else edge
+                    at = at if edge == OK else edge_at
                 break  # else stalled at the rounding floor of the residuals
             else:
                 last_J = J
@@ -398,7 +404,7 @@ def newton_run(op, rules, code, prob, flags, fixed, free, x0, tol, max_iter, xto
                 it -= 1  # no step taken: the iterate is within xtol of the root
                 last_J, step_left = J, size
                 break
-            norm0, lam, phase = _norm(r), 1.0, _TRIAL
+            norm0, lam, phase, edge = _norm(r), 1.0, _TRIAL, OK
             xn = _axpy(x, 1.0, step)
             point, given = _unpack(xn, fixed, free), none
     if status == OK and max_iter >= 0:
