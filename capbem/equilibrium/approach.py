@@ -215,7 +215,8 @@ def _contact_points(problem, touch, z_hi, stiffness, samples, contact_at=_contac
         a *= ratio
         if a >= 0.5 * rmax or len(pts) > 40 * samples:
             raise NoEquilibrium(f"the position {z_hi:.6g} is not reached before the contact radius "
-                                f"reaches {a:.6g} (profile r_max = {rmax:.6g})")
+                                f"reaches {a:.6g} (profile r_max = {rmax:.6g}; contact states are traced to "
+                                "half of it): a smaller approach, or a profile that extends further")
 
 
 def _refined(problem, pts, stiffness, samples, contact_at=_contact_point):
