@@ -149,6 +149,40 @@ def test_a_solve_short_of_tol_says_so(capsys, tmp_path):
     assert max(s["error_estimate"].values()) <= json.loads(out)["scene"]["numerics"]["tol"]
 
 
+BEYOND_THE_TABLE = """\
+units = "paper"
+[punch]
+profile = "{profile}"
+{shape}
+[liquid]
+K = 0.0032693356637306685
+{liquid}
+[load]
+alpha = {alpha}
+"""
+
+
+@pytest.mark.parametrize("profile, shape, alpha, r_max", [
+    ("table", 'file = "sphere.csv"', 0.4999, "0.45"),
+    ("sphere", "radius = 0.5", 0.6, "0.5"),
+])
+@pytest.mark.parametrize("liquid", ["P0 = 9.700756620824373e-05", "V = 1e-3"])
+def test_a_contact_radius_past_the_profile_end_is_no_equilibrium_naming_it(capsys, tmp_path, profile, shape, alpha,
+                                                                           r_max, liquid):
+    """hunt-edges CLI draw s034: [load] alpha past a table's last row (or a sphere's radius) with a Laplace
+    pressure stopped with a ValueError from the profile ("radius 0.4999 lies beyond the profile table"), exit 1
+    and a traceback; with a volume, "no meniscus radius fits the liquid", as if the liquid were the cause. The
+    dry contact (the kernel's edge status) says the contact radius reaches the edge: so do these now (exit 3)."""
+    r = np.linspace(0.0, 0.45, 12)
+    (tmp_path / "sphere.csv").write_text("r,f\n" + "".join(f"{x!r},{0.5 - math.sqrt(0.25 - x * x)!r}\n"
+                                                              for x in r.tolist()))
+    text = BEYOND_THE_TABLE.format(profile=profile, shape=shape, liquid=liquid, alpha=alpha)
+    code, out, err = run(capsys, "solve", write(tmp_path, text))
+    assert code == 3
+    assert f"NoEquilibrium: the contact radius {alpha} reaches the edge of the punch profile (r_max = {r_max}): " \
+           "a smaller load or contact radius" in err
+
+
 THIN_CONE = """\
 units = "si"
 [punch]

@@ -26,9 +26,10 @@ import numpy as np
 
 from capbem.bem.kernels import DEFORMED_GAP, DRY, RIGID_GAP
 from capbem.bem.operator import LinearResponse, contact_operator
-from capbem.errors import ConvergenceError, NoEquilibrium
+from capbem.errors import ConvergenceError
 from capbem.equilibrium import newton_kernel as kernel
 from capbem.equilibrium.steps import all_finite
+from capbem.model.meniscus import contact_at_edge, meniscus_at_edge
 
 __all__ = ["Affine", "State", "Evaluator", "solve_state"]
 
@@ -163,16 +164,10 @@ def _affine_of(problem, a, delta, sol, data):
 
 def _raise_at_edge(problem, status, vals):
     """NoEquilibrium where the kernel's evaluation reached the edge of the punch profile."""
-    r_max = problem.profile.r_max
-    further = "a profile that extends further (a table with rows beyond it, a larger sphere)"
     if status == kernel.CONTACT_AT_EDGE:
-        raise NoEquilibrium(f"the contact radius {vals[0]:.6g} reaches the edge of the punch profile "
-                            f"(r_max = {r_max:.6g}): a smaller load or contact radius, or {further}")
+        raise contact_at_edge(problem, vals[0])
     if status == kernel.MENISCUS_AT_EDGE:
-        liquid = "a smaller volume" if problem.V is not None else "a larger Laplace pressure (a lower humidity)"
-        raise NoEquilibrium(f"the meniscus (b = {vals[0] * (1.0 + vals[1]):.6g}) reaches the edge of the punch "
-                            f"profile (r_max = {r_max:.6g}): the liquid needs more room than the profile has; "
-                            f"{liquid}, a smaller contact radius, or {further}")
+        raise meniscus_at_edge(problem, vals[0] * (1.0 + vals[1]))
 
 
 def _free_names(problem):

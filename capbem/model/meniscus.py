@@ -15,7 +15,7 @@ from capbem.calculus.roots import bracketed_root
 from capbem.errors import ConvergenceError, NoEquilibrium
 from capbem.model.shape import PIECE_POINTS, laplace_ratio_value, rigid_gap_volume
 
-__all__ = ["gap", "volume_rules", "laplace_ratio", "laplace_pressure", "laplace_gap", "kelvin_gap", "rigid_volume",
+__all__ = ["gap", "contact_at_edge", "meniscus_at_edge", "volume_rules", "laplace_ratio", "laplace_pressure", "laplace_gap", "kelvin_gap", "rigid_volume",
            "rigid_laplace_pressure", "rigid_meniscus_radius", "pushing_onset", "simplified_geometry",
            "simplified_contact_radius", "start"]
 
@@ -97,6 +97,23 @@ def _checked(f, what):
     return checked
 
 
+_FURTHER = "a profile that extends further (a table with rows beyond it, a larger sphere)"
+
+
+def contact_at_edge(problem, a):
+    """The NoEquilibrium of a contact radius a at or past the end of the punch profile."""
+    return NoEquilibrium(f"the contact radius {a:.6g} reaches the edge of the punch profile (r_max = "
+                         f"{problem.profile.r_max:.6g}): a smaller load or contact radius, or {_FURTHER}")
+
+
+def meniscus_at_edge(problem, b):
+    """The NoEquilibrium of a meniscus radius b at or past the end of the punch profile."""
+    liquid = "a smaller volume" if problem.V is not None else "a larger Laplace pressure (a lower humidity)"
+    return NoEquilibrium(f"the meniscus (b = {b:.6g}) reaches the edge of the punch profile (r_max = "
+                         f"{problem.profile.r_max:.6g}): the liquid needs more room than the profile has; {liquid}, "
+                         f"a smaller contact radius, or {_FURTHER}")
+
+
 def _log(v):
     return math.log(v) if v > 0 else (-math.inf if v == 0 else math.nan)
 
@@ -115,6 +132,8 @@ def simplified_geometry(problem, a):
 def rigid_meniscus_radius(problem, a):
     """The meniscus radius b at contact radius a with the rigid gap: from the volume, or from P0 by (1.2)."""
     rmax = problem.profile.r_max
+    if not a < rmax:  # the profile is not defined past it (a [load] contact radius beyond a table's last row)
+        raise contact_at_edge(problem, a)
 
     # the narrowest menisci of the bracket (b within 1e-14 of a) can round the rigid gap f(b) - f(a) to 0 or
     # below (a table's spline): their gap has not opened, so no liquid fits (the volume's log is -inf) and
