@@ -11,6 +11,7 @@
 """
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -615,3 +616,30 @@ def test_a_gamma_control_whose_liquid_overfills_a_table_says_what_bounds_it():
     prob = Problem(prof, "gamma", 0.999, K=0.20161144665801062, V=0.000213050528549382)
     with pytest.raises(NoEquilibrium, match=r"r_max = 0\.597663.*a smaller volume, a smaller gamma .*extends further"):
         gamma_start(prob)
+
+
+def _sphere_volume_to_its_end(R, a):
+    """2 pi int_a^R r (f(r) - f(a)) dr for f = R - sqrt(R**2 - r**2), closed form: int r f dr = R r**2 / 2 +
+    (R**2 - r**2)**1.5 / 3."""
+    w = R * R - a * a
+    return 2 * math.pi * (R * w / 2 - w ** 1.5 / 3 - (R - math.sqrt(w)) * w / 2)
+
+
+@pytest.mark.parametrize("liquid, says", [
+    (dict(V=0.2), r"holds V = (\S+) of the liquid's V = 0\.2; a smaller volume, or a profile that extends further"),
+    (dict(P0=1e-4), r"narrower than the Laplace gap 2 K cos\(theta\) / P0 = 2 .*; a larger Laplace pressure"),
+])
+def test_a_liquid_that_overfills_the_sphere_says_how_much_fits(liquid, says):
+    # hunt-edges CLI draws (si039: 99.99 % RH on a 5 nm tip, h_K = 18 L): "no meniscus radius fits the liquid at
+    # a = 1e-09 with the rigid gap within the profile (r_max = 0.5)", without what the profile holds or what to
+    # change. Reference: the sphere's rigid volume out to its end, in closed form (above); the Laplace gap
+    # 2 K / P0 = 2 exceeds the sphere's whole height, R = 0.5
+    from capbem.model.meniscus import simplified_geometry
+
+    prob = Problem(SphereProfile(0.5), "alpha", 0.1, K=1e-4, **liquid)
+    with pytest.raises(NoEquilibrium, match=r"at a = 0\.1 with the rigid gap within the profile \(r_max = 0\.5\): .*"
+                       + says) as info:
+        simplified_geometry(prob, 0.1)
+    if "V" in liquid:
+        held = float(re.search(says, str(info.value)).group(1))
+        assert held == pytest.approx(_sphere_volume_to_its_end(0.5, 0.1), rel=1e-5)

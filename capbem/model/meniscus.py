@@ -151,7 +151,7 @@ def rigid_meniscus_radius(problem, a):
 
     g = _checked(g, f"the rigid-gap meniscus at a = {a:.6g}")
     with np.errstate(all="ignore"):
-        return a * (1.0 + math.exp(_bracketed_log_delta(g, a, rmax)))
+        return a * (1.0 + math.exp(_bracketed_log_delta(g, a, rmax, problem)))
 
 
 def _pulling(problem, a, b):
@@ -194,7 +194,7 @@ _LOG_DELTA_LO = math.log(1e-14)  # b = a (1 + 1e-14): the narrowest meniscus the
 _LOG_DELTA_TOL = 1e-12  # the start's relative precision in delta: Newton refines it, on the deformed gap
 
 
-def _bracketed_log_delta(g, a, rmax):
+def _bracketed_log_delta(g, a, rmax, problem):
     """log(b/a - 1) where g (the log of a ratio that is 1 at the meniscus radius) changes sign.
 
     The bracket starts at delta = 1e-14 and 1 and widens the upper end 16-fold in delta, up to the
@@ -209,14 +209,27 @@ def _bracketed_log_delta(g, a, rmax):
     g_hi = g(hi) if hi > lo else g_lo
     while g_hi * g_lo > 0:
         if hi >= cap:
-            raise NoEquilibrium(
-                f"no meniscus radius fits the liquid at a = {a:.6g} with the rigid gap"
-                + (f" within the profile (r_max = {rmax:.6g})" if math.isfinite(rmax) else "")
-            )
+            raise NoEquilibrium(_no_meniscus_fit(problem, a, a * (1.0 + math.exp(hi)), g_hi))
         hi = min(hi + math.log(16.0), cap)
         g_hi = g(hi)
     return bracketed_root(g, lo, hi, f"the rigid-gap meniscus radius at a = {a:.6g}", xtol=_LOG_DELTA_TOL,
                           fa=g_lo, fb=g_hi)
+
+
+def _no_meniscus_fit(problem, a, b, g_b):
+    """The message of a contact radius a at which no rigid-gap meniscus fits out to b, the widest the search
+    tries (the profile's end), where the log of the ratio that is 1 at the meniscus radius is g_b."""
+    rmax = problem.profile.r_max
+    within = f" within the profile (r_max = {rmax:.6g})" if math.isfinite(rmax) else f" out to b = {b:.6g}"
+    room = ", or a profile that extends further" if math.isfinite(rmax) else ""
+    if problem.V is not None:
+        why = (f"the gap out to b = {b:.6g} holds V = {problem.V * math.exp(g_b):.6g} of the liquid's "
+               f"V = {problem.V:.6g}; a smaller volume")
+    else:  # the rigid gap there is below the Laplace gap: its Laplace pressure is above P0
+        why = (f"the gap at b = {b:.6g} is narrower than the Laplace gap 2 K cos(theta) / P0 = "
+               f"{kelvin_gap(problem):.6g} (its Laplace pressure is {problem.P0 * math.exp(g_b):.6g} > P0 = "
+               f"{problem.P0:.6g}); a larger Laplace pressure (a lower humidity)")
+    return f"no meniscus radius fits the liquid at a = {a:.6g} with the rigid gap{within}: {why}{room}"
 
 
 def simplified_contact_radius(problem, g):
