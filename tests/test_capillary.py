@@ -608,6 +608,20 @@ def test_a_gamma_control_on_a_table_starts_where_its_spline_rounds_the_volume_be
     assert solve_at(alpha, initial_state(alpha, sol.a)).b == pytest.approx(sol.a / 0.01, rel=1e-9)
 
 
+def test_a_gamma_control_on_a_small_contact_of_a_table_converges():
+    # hunt-edges draw 3:17: gamma = 0.9 at a Laplace pressure puts a at 5.3e-5 on an 8-row table to r = 2.5,
+    # where de Boor's rounding of f (1e-9 of f(a), tests/test_shape.py) made the Laplace residual noise at 1e-8,
+    # 1e4 above Newton's floor: "Newton line search failed" (ConvergenceError). Reference: the contact-radius
+    # control at the radius found, whose rigid-gap meniscus radius is searched at fixed a, finds b = a / gamma
+    prof = _table(2.543318606488497, 8, _QUARTIC_TABLE)
+    kw = dict(K=6.59359905365092e-07, cos_theta=1e-4, P0=0.20337140777740917,
+              effects=Effects(outer_deformation=False, azimuthal_curvature=True), numerics=Numerics(tol=1e-6))
+    prob = Problem(prof, "gamma", 0.9, **kw)
+    sol = solve_at(prob, gamma_start(prob), check=False, stability=False)
+    alpha = Problem(prof, "alpha", sol.a, **kw)
+    assert solve_at(alpha, initial_state(alpha, sol.a)).b == pytest.approx(sol.a / 0.9, rel=1e-8)
+
+
 def test_a_gamma_control_whose_liquid_overfills_a_table_says_what_bounds_it():
     # hunt-edges draw 1:3: at gamma = 0.999 the meniscus of the widest contact the 0.598 table allows
     # (b = a / gamma below its end) holds less than V; the message was "is not finite" (a NaN at the bracket's

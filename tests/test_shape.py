@@ -1,6 +1,7 @@
 """The compiled profiles and rigid-gap volume (capbem.model.shape) against independent evaluations:
 the closed forms in numpy, scipy's own B-spline evaluation, and scipy's quad (tests/naive.py)."""
 
+from fractions import Fraction
 import math
 
 import numpy as np
@@ -45,6 +46,36 @@ def test_the_table_spline_matches_scipy_including_its_end_pieces():
     x = np.concatenate([np.linspace(0.0, 2.0, 1001), [2.0 * (1 + 1e-13)], r])
     np.testing.assert_allclose(_compiled(prof, x), mirrored(x), rtol=2e-15, atol=4e-16 * f.max())
     np.testing.assert_array_equal(prof(x[:5]), _compiled(prof, x[:5]))
+
+
+def _exact_spline(t, c, x):
+    """The cubic B-spline (t, c) at x in exact rational arithmetic (de Boor's recursion on Fractions)."""
+    t, c, x = [Fraction(v) for v in t], [Fraction(v) for v in c], Fraction(x)
+    lo = max(j for j in range(3, len(c)) if t[j] <= x)
+    d = c[lo - 3:lo + 1]
+    for level in range(1, 4):
+        for j in range(3, level - 1, -1):
+            i = lo - 3 + j
+            w = (x - t[i]) / (t[i + 4 - level] - t[i])
+            d[j] = (1 - w) * d[j - 1] + w * d[j]
+    return d[3]
+
+
+def test_a_table_near_its_axis_is_resolved_to_rounding_of_f():
+    # hunt-edges draw 3:17 (a gamma control on this 8-row table, a = 5.3e-5): de Boor's convex combinations of
+    # coefficients of 0.08 rounded f(5e-5) = 2.6e-9 at 1e-9 relative (f(1e-9) came out negative), the gap
+    # f(b) - f(a) at 3e-9 with it, as noise, and Newton stalled 1e4 above the floor it takes for f's rounding (a
+    # ConvergenceError). Reference: the same spline (its float knots and coefficients) evaluated exactly, in
+    # rationals. The power form's coefficients, from scipy's derivatives at 0, leave 2e-13 (f'(0) ~ 1e-16)
+    r = np.linspace(0.0, 2.543318606488497, 8)
+    prof = TableProfile(tuple(r), tuple(r ** 2 + 0.5 * r ** 4))
+    t, c = prof.compiled.t, prof.compiled.c
+    assert float(prof(1e-9)) > 0
+    for x in (5.296009432248542e-05, 5.884455e-05, 1e-3, 0.3, 0.36):
+        assert float(prof(x)) == pytest.approx(float(_exact_spline(t, c, x)), rel=1e-12, abs=0), x
+    a, b = 5.296009432248542e-05, 5.884455e-05
+    gap = _exact_spline(t, c, b) - _exact_spline(t, c, a)
+    assert float(prof(b)) - float(prof(a)) == pytest.approx(float(gap), rel=1e-12, abs=0)
 
 
 def test_a_spline_of_another_degree_is_refused():

@@ -213,6 +213,15 @@ class TableFitError(ValueError):
 _LAM_RANGE = (1e-24, 1e12)
 
 
+def _axis_piece(spline):
+    """(x_1, p_0, p_1, p_2, p_3): the cubic ``spline``'s polynomial sum p_j r**j on [0, x_1), x_1 its first
+    knot above 0 (Taylor coefficients at 0 from the right; the third derivative is constant on the piece)."""
+    t = np.asarray(spline.t)
+    x1 = float(np.min(t[t > 0.0]))
+    p = [float(spline(0.0)), float(spline.derivative(1)(0.0)), float(spline.derivative(2)(0.0)) / 2.0]
+    return (x1, *p, float(spline.derivative(3)(0.5 * x1)) / 6.0)
+
+
 def _mirrored(r, f):
     """The table evenly extended about r = 0, so that a spline through it has zero slope at the axis."""
     return np.concatenate([-r[:0:-1], r]), np.concatenate([f[:0:-1], f])
@@ -339,7 +348,8 @@ class TableProfile:
     def compiled(self):
         """The spline as plain arrays (:mod:`capbem.model.shape`, which evaluates it by de Boor's algorithm;
         scipy's own evaluation serves only the fit's checks, before there is a profile)."""
-        return compiled_spline(self._spline.t, self._spline.c, self._spline.k, self._knots)
+        sp = self._spline
+        return compiled_spline(sp.t, sp.c, sp.k, self._knots, _axis_piece(sp))
 
     def derivative(self, r):
         return self._spline.derivative()(np.asarray(r, dtype=float))

@@ -29,7 +29,8 @@ _EMPTY.setflags(write=False)
 
 
 class CompiledProfile(NamedTuple):
-    """f(r) as plain arrays. ``params``: [c_0, p_0, c_1, p_1, ...] (POWERS), [R] (SPHERE); a SPLINE's
+    """f(r) as plain arrays. ``params``: [c_0, p_0, c_1, p_1, ...] (POWERS), [R] (SPHERE), a SPLINE's
+    piece at the axis [x_1, p_0, p_1, p_2, p_3] (f = sum p_j r**j on [0, x_1); or none); a SPLINE's
     knots ``t`` and coefficients ``c`` (degree 3); ``breaks``: the radii in (0, r_max) where f is not
     analytic (a spline's interior knots, sorted; none for the closed forms)."""
 
@@ -55,11 +56,12 @@ def compiled_sphere(radius):
     return CompiledProfile(SPHERE, _frozen([radius]))
 
 
-def compiled_spline(t, c, k, breaks):
-    """A cubic (k = 3) B-spline with knots t and coefficients c; breaks as in :class:`CompiledProfile`."""
+def compiled_spline(t, c, k, breaks, axis_piece=()):
+    """A cubic (k = 3) B-spline with knots t and coefficients c; breaks as in :class:`CompiledProfile`;
+    ``axis_piece`` = (x_1, p_0, p_1, p_2, p_3), the spline's polynomial sum p_j r**j on [0, x_1), or ()."""
     if k != 3:
         raise ValueError(f"a compiled profile spline must be cubic, got degree {k}")
-    return CompiledProfile(SPLINE, _EMPTY, _frozen(t), _frozen(c), _frozen(breaks))
+    return CompiledProfile(SPLINE, _frozen(axis_piece), _frozen(t), _frozen(c), _frozen(breaks))
 
 
 def compiled_values(profile, r):
@@ -106,6 +108,11 @@ def profile_value(kind, params, t, c, r):
         R = params[0]
         # r**2 / (R + sqrt(R**2 - r**2)) avoids the cancellation of R - sqrt(...)
         return r * r / (R + math.sqrt((R - r) * (R + r)))
+    if params.size == 5 and 0.0 <= r < params[0]:
+        # the piece at the axis in power form: de Boor's convex combinations of coefficients of the size of
+        # the piece's far end round f(r) ~ r**2 at eps times those (f(5e-5) = 2.6e-9 to 1e-8 relative on an
+        # 8-row table to r = 2.5), and with it the gap f(b) - f(a) of a small contact
+        return ((params[4] * r + params[3]) * r + params[2]) * r + params[1]
     return _spline_value(t, c, r)
 
 
