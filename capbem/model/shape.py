@@ -3,7 +3,8 @@
 A profile is compiled to plain arrays (:class:`CompiledProfile`): a kind and its numbers. The
 closed forms are a sum of powers c_k r**p_k (the paper's punch A r**(2n) is one term) or the
 sphere; a table is its cubic B-spline, evaluated by de Boor's algorithm (de Boor, A Practical
-Guide to Splines, 1978, ch. X). Every evaluation of f, from Python (the profiles' ``__call__``)
+Guide to Splines, 1978, ch. X), and on its first piece, at the axis, in power form (where f ~ r**2
+is far below the coefficients de Boor combines). Every evaluation of f, from Python (the profiles' ``__call__``)
 or from a kernel of capbem.bem (one meniscus evaluation in one compiled call), runs
 :func:`profile_value`, and every rigid-gap volume :func:`rigid_gap_volume`. Laplace's law (1.2) is
 here too (:func:`laplace_ratio_value`), for the compiled Newton loop and for Python alike.
