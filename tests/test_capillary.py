@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from capbem.series import equilibria as analytic
-from capbem.equilibrium.continuation import find_pulloff, trace
+from capbem.equilibrium.continuation import find_pulloff, trace, unturned
 from capbem.equilibrium.loadroots import equilibria_at_load
 from capbem.errors import NoEquilibrium
 from capbem.model.problem import Effects, Numerics, Problem
@@ -657,3 +657,17 @@ def test_a_liquid_that_overfills_the_sphere_says_how_much_fits(liquid, says):
     if "V" in liquid:
         held = float(re.search(says, str(info.value)).group(1))
         assert held == pytest.approx(_sphere_volume_to_its_end(0.5, 0.1), rel=1e-5)
+
+
+def test_a_pulloff_beyond_the_sphere_says_the_profile_bounds_it():
+    # hunt-edges CLI draw si014: a 5 nm tip on a solid of E = 1e5 Pa at 1 % RH (K = 20.9): the load still falls
+    # where the curve reaches 0.95 of the sphere's radius, the end of its trace, and each row of the humidity
+    # sweep said "the load still falls at the end of the traced range", without that the profile ends there.
+    # Reference: the traced loads themselves, still falling at the last points
+    prob = Problem(SphereProfile(0.5), "alpha", 1.0, K=20.855663742761966, P0=1829.9871921412303,
+                   numerics=Numerics(tol=1e-6))
+    curve = find_pulloff(prob)
+    q = [s.q for s in curve.solutions]
+    assert curve.complete and q[-1] < q[-2] < q[-3] and curve.pulloff.a == curve.solutions[-1].a
+    assert re.search(r"^the load still falls at the end of the traced range \(a = 0\.95 of the profile's end "
+                     r"r_max.*a profile that extends further .* or a stiffer solid$", unturned(prob, curve))

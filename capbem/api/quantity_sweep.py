@@ -19,7 +19,7 @@ import math
 
 from capbem.api.result import THIN_GAP_LIMIT, QuantitySweep, above_tol_text
 from capbem.calculus.roots import find_root
-from capbem.equilibrium.continuation import find_pulloff
+from capbem.equilibrium.continuation import find_pulloff, unturned
 from capbem.equilibrium.loadroots import equilibria_at_load
 from capbem.errors import CapbemError, NoEquilibrium
 from capbem.scene.quantities import rigid_sphere_radius
@@ -167,7 +167,7 @@ def _pulloff(point, problem):
     if sol.a >= curve.solutions[-1].a:
         # a trace that broke off names its cause; only a complete one ran out of range
         why = f"the trace broke off before the load turned: {curve.message}" if not curve.complete else \
-            "the load still falls at the end of the traced range"
+            unturned(problem, curve)
         return sol, f"failed: {why}"
     return sol, ""
 

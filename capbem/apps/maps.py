@@ -152,14 +152,13 @@ def _shared_curve(scene, x, y, outer_deformation):
 
 def _pulloff(problem):
     """The pull-off load; a minimum at the end of a stopped or too short trace is no pull-off, so it fails."""
-    from capbem.equilibrium.continuation import find_pulloff
+    from capbem.equilibrium.continuation import find_pulloff, unturned
 
     curve = find_pulloff(problem)
     if not curve.complete:
         raise ConvergenceError(f"the load curve is incomplete, so its minimum is no pull-off: {curve.message}")
     if curve.pulloff.a >= curve.solutions[-1].a:
-        raise ConvergenceError(f"the load still falls at the end of the traced range (a = {curve.pulloff.a:.6g}), "
-                               "so its minimum is no pull-off")
+        raise ConvergenceError(f"{unturned(problem, curve)}; its minimum (a = {curve.pulloff.a:.6g}) is no pull-off")
     return curve.pulloff.q
 
 

@@ -22,7 +22,7 @@ from capbem.equilibrium.rootsolve import located_estimates
 from capbem.model.meniscus import pushing_onset, start as meniscus_start
 
 __all__ = ["Trace", "trace", "solve_at_radius", "find_pulloff", "bracketing_curve", "refine_pulloff",
-           "default_range", "located_extremum"]
+           "default_range", "located_extremum", "unturned"]
 
 _STRIDE = 2  # a load control's bracketing curve traces every other point of its grid first
 # How far toward a bounded profile's end (a sphere's R, a table's last r) a curve is extended: the last
@@ -320,6 +320,18 @@ def located_extremum(problem, control, x0, in_log, seed, near, degree):
     est = located_estimates(sol, est, floor if in_log else floor / x)
     # judged by the caller's tol (Solution.tol), not the explicit degree it was located at
     return dataclasses.replace(sol, error_estimate=est, levels=(tuple(finer), tuple(answer)), problem=problem)
+
+
+def unturned(problem, curve):
+    """Why the minimum of a complete ``curve`` at its last radius is no pull-off: its load still falls there,
+    and where that radius is the end of what a bounded profile allows (_REACH of r_max), that bound."""
+    a, rmax = curve.solutions[-1].a, problem.profile.r_max
+    text = "the load still falls at the end of the traced range"
+    if a >= 0.5 * _REACH * rmax:
+        text += (f" (a = {a / rmax:.3g} of the profile's end r_max, as far as a curve is traced): the pull-off lies "
+                 "beyond what the profile allows; a profile that extends further (a larger sphere, a table with "
+                 "rows beyond it) or a stiffer solid")
+    return text
 
 
 def find_pulloff(problem, lo=None, hi=None, points=40):
