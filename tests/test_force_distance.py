@@ -21,7 +21,7 @@ from capbem.equilibrium.continuation import find_pulloff, solve_at_radius
 from capbem.equilibrium.loadroots import equilibria_at_load
 from capbem.errors import NoEquilibrium
 from capbem.model.problem import Effects, Numerics, Problem
-from capbem.model.profiles import PowerProfile
+from capbem.model.profiles import PowerProfile, SphereProfile, TableProfile
 
 K0, V0, P00 = 1e-6, 1e-4, 1e-3
 
@@ -422,6 +422,27 @@ def test_hard_very_soft_fixed_volume_reference_touchdown():
     D, b, p0, q = ref.touchdown_separation(K=K, V=V0)
     # measured: c 0, b 2e-16, p0 2e-16, q 4e-16 relative
     assert rel(-td.c, D) < 1e-10 and rel(td.b, b) < 1e-12 and rel(td.p0, p0) < 1e-12 and rel(td.q, q) < 1e-12
+
+
+def test_a_touchdown_between_the_last_doubling_and_the_profile_end_is_found():
+    # hunt-edges: touchdown doubles b from 1e-6 V**(1/3) and refused as "the bridge reaches the edge" a step that
+    # passed r_max, though the surface touched between the last radius and the end (a sphere of R = 0.5 refused
+    # V = 0.014 to 0.12). Here a table of f = r**2 (a cubic spline reproduces it exactly) ends at 0.0933,
+    # between the touch-down b = 0.0892 and the next doubling, 0.0973. Reference: reference.touchdown_separation
+    # of the power law n = 1
+    D, b, p0, q = ref.touchdown_separation(K=K0, V=V0)
+    r_max = 0.5 * (b + 1e-6 * V0 ** (1 / 3) * 2 ** 21)
+    assert b < r_max < 1e-6 * V0 ** (1 / 3) * 2 ** 21
+    r = np.linspace(0.0, r_max, 9)
+    td = br.touchdown(Problem(TableProfile(tuple(r), tuple(r * r)), "C", 0.0, K=K0, V=V0))
+    assert rel(td.b, b) < 1e-12 and rel(-td.c, D) < 1e-10
+
+
+def test_a_bridge_of_a_kelvin_gap_wider_than_the_punch_names_the_gap():
+    # the message blamed the volume (liquid.volume / V) for a Laplace-pressure liquid too
+    with pytest.raises(NoEquilibrium, match=r"r_max = 0\.5\) before the surface touches it: the Kelvin gap 2 K "
+                                            r"cos\(theta\) / P0 = 2 is too wide .*a larger Laplace pressure"):
+        br.touchdown(Problem(SphereProfile(0.5), "C", 0.0, K=1e-3, P0=1e-3))
 
 
 def test_hard_theta_near_90_degrees():

@@ -228,6 +228,16 @@ def _open_radius(problem, lo, rmax, whole_lift):
                         f"for any meniscus radius b in [{lo:.6g}, {rmax:.6g}): the surface touches at once")
 
 
+def _bridge_at_edge(problem):
+    """The NoEquilibrium of a bridge whose surface has not touched the apex when its meniscus reaches r_max."""
+    liquid = ("the liquid volume (liquid.volume / V) is too large for this punch: a smaller volume"
+              if problem.V is not None else
+              f"the Kelvin gap 2 K cos(theta) / P0 = {2.0 * problem.K * problem.cos_theta / problem.P0:.6g} is too "
+              "wide for this punch: a larger Laplace pressure (a lower humidity)")
+    return NoEquilibrium(f"the bridge reaches the edge of the punch profile (r_max = {problem.profile.r_max:.6g}) "
+                         f"before the surface touches it: {liquid}, or a profile that extends further")
+
+
 def touchdown(problem, whole_lift=False):
     """The bridge whose lifted surface just touches the apex (h(0) = 0): where contact begins.
 
@@ -246,12 +256,13 @@ def touchdown(problem, whole_lift=False):
         lo *= 0.01
         if lo < 1e-150:  # b**2 would underflow
             raise NoEquilibrium("no separated bridge exists for this liquid: the surface touches at once")
-    hi = 2.0 * lo
+    # the doubling ends at the profile's end itself: a step past it skipped the touch-downs between the last
+    # radius and the end (a sphere of R = 0.5 refused V = 0.014 to 0.12, whose bridges touch at b = 0.25 to 0.46)
+    edge = rmax * (1.0 - 1e-12)
+    hi = min(2.0 * lo, edge)
     while _axis_gap(problem, hi, whole_lift) > 0:
-        lo, hi = hi, 2.0 * hi
-        if hi >= rmax:
-            raise NoEquilibrium(f"the bridge reaches the edge of the punch profile (r_max = {rmax:.6g}) "
-                                "before the surface touches it: the liquid volume (liquid.volume / V) is too "
-                                "large for this punch")
+        if hi >= edge:
+            raise NoEquilibrium(_bridge_at_edge(problem))
+        lo, hi = hi, min(2.0 * hi, edge)
     b = find_root(lambda x: _axis_gap(problem, x, whole_lift), lo, hi, xtol=1e-15 * hi)
     return bridge_at_radius(problem, b, whole_lift)
