@@ -438,6 +438,20 @@ def test_a_touchdown_between_the_last_doubling_and_the_profile_end_is_found():
     assert rel(td.b, b) < 1e-12 and rel(-td.c, D) < 1e-10
 
 
+def test_a_pushing_bridge_that_opens_before_the_profile_end_reaches_the_edge():
+    # hunt-edges: with the azimuthal term a fixed volume pulls with an open axis gap only from b = 0.0252 on (f = r**2,
+    # K = 1e-6, V = 1e-4); the doubling grid from 1e-6 V**(1/3) first lands there at 0.0487, and on a table ending
+    # at 0.035 it stepped past the end: "no separated bridge holds the volume ... the surface touches at once",
+    # the wrong cause. Reference: the power law's touch-down, b = 0.0892 (against scipy's solve of the closed
+    # model in test_fixed_volume_bridge_with_the_azimuthal_term_has_a_touchdown), lies beyond the table's end
+    eff = Effects(azimuthal_curvature=True)
+    assert br.touchdown(prob(K=1e-6, V=1e-4, effects=eff)).b > 0.035
+    r = np.linspace(0.0, 0.035, 9)
+    table = Problem(TableProfile(tuple(r), tuple(r * r)), "C", 0.0, K=1e-6, V=1e-4, effects=eff)
+    with pytest.raises(NoEquilibrium, match=r"the bridge reaches the edge of the punch profile \(r_max = 0\.035\)"):
+        br.touchdown(table)
+
+
 def test_a_bridge_of_a_kelvin_gap_wider_than_the_punch_names_the_gap():
     # the message blamed the volume (liquid.volume / V) for a Laplace-pressure liquid too
     with pytest.raises(NoEquilibrium, match=r"r_max = 0\.5\) before the surface touches it: the Kelvin gap 2 K "

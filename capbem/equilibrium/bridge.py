@@ -217,13 +217,14 @@ def _open_radius(problem, lo, rmax, whole_lift):
     With the azimuthal term a fixed volume pulls only where h(b) < 2 b cos(theta): a short meniscus radius
     holds it as a pushing (p0 < 0) meniscus, so the bridges start at a finite b, not at b -> 0.
     """
-    b = lo
-    while b < rmax:
+    edge = rmax * (1.0 - 1e-12)  # the grid ends at the profile's end itself, as touchdown's doubling does
+    b = min(lo, edge)
+    while True:
         if _axis_gap(problem, b, whole_lift) > 0:
             return b
-        if _holds_volume(problem, b, whole_lift):
+        if _holds_volume(problem, b, whole_lift) or b >= edge:
             break  # a pulling bridge whose surface already touches: the long bridges lie below
-        b *= 2.0
+        b = min(2.0 * b, edge)
     raise NoEquilibrium(f"no separated bridge holds the volume V = {problem.V:.6g} with an open gap on the axis "
                         f"for any meniscus radius b in [{lo:.6g}, {rmax:.6g}): the surface touches at once")
 
