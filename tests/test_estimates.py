@@ -370,3 +370,21 @@ def test_neighbouring_thin_menisci_short_of_tol_all_answer_flagged_with_honest_e
             assert true["fa"] > 1e-8  # the case is what it claims: F_a is resolved to no better than tol
             for name, err in true.items():
                 assert err < sol.error_estimate[name], (Q, degree, name, err, sol.error_estimate[name])
+
+
+def test_an_erratic_ladder_from_the_last_but_one_degree_climbs_from_the_lowest():
+    # hunt-edges sweep draw 9:10: a trace on a 101-row table (a sphere to 0.999 R) passes first_degree = 28, its
+    # neighbour's, to the next point; past 0.52 the contact holds more knots than the mesh makes edges, the levels
+    # converge erratically and each is measured by the one before it too, which the ladder (28, 32) does not
+    # have: an UnboundLocalError. Reference: the same solve from the lowest degree, which meets tol = 1e-4
+    from capbem.model.profiles import TableProfile
+
+    R, r_max = 0.8069852669376706, 0.8061782816707329
+    r = np.linspace(0.0, r_max, 101)
+    prob = Problem(TableProfile(tuple(r), tuple(R - np.sqrt(R * R - r * r))), "alpha", 0.6, K=0.0018732104205860505,
+                   cos_theta=1e-4, P0=0.02919466816169499, numerics=Numerics(tol=1e-4))
+    start = initial_state(prob, 0.6)
+    sol = solve_at(prob, start, check=False, stability=False, polish=False, first_degree=28)
+    ref = solve_at(prob, start, check=False, stability=False, polish=False)
+    assert max(sol.error_estimate.values()) < 1e-4
+    assert sol.b == pytest.approx(ref.b, rel=1e-12) and sol.q == pytest.approx(ref.q, rel=1e-12)

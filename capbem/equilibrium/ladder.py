@@ -192,7 +192,8 @@ def _climb(problem, start, jacobian=None, mesh=None, polish=True, first_degree=N
     values = []
     lefts = []  # each level's State.step_left
     total_it = 0
-    prev = None
+    prev = est = None
+    mesh_given = mesh
     for k, deg in enumerate(degrees):
         if k == 0:
             ev, state, mesh, total_it = _first_level(problem, deg, start, jacobian, mesh, xtol)
@@ -223,6 +224,10 @@ def _climb(problem, start, jacobian=None, mesh=None, polish=True, first_degree=N
             if explicit or max(est.values()) < tol:
                 return answer_ev, answer, est, total_it, tuple(pair)
         prev = (ev, state)
+    if est is None:
+        # an erratic ladder from the last but one degree (a curve's neighbour answered there) has no third level
+        # to measure by: climb from the lowest (an UnboundLocalError on est before)
+        return _climb(problem, start, jacobian, mesh_given, polish)
     limited = _rounding_limited(problem, answer_ev, answer, est)
     if limited is not None:
         return answer_ev, answer, limited, total_it, tuple(pair)
