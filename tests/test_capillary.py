@@ -671,3 +671,18 @@ def test_a_pulloff_beyond_the_sphere_says_the_profile_bounds_it():
     assert curve.complete and q[-1] < q[-2] < q[-3] and curve.pulloff.a == curve.solutions[-1].a
     assert re.search(r"^the load still falls at the end of the traced range \(a = 0\.95 of the profile's end "
                      r"r_max.*a profile that extends further .* or a stiffer solid$", unturned(prob, curve))
+
+
+def test_a_load_above_what_the_sphere_carries_says_the_profile_bounds_it():
+    # hunt-edges CLI draw s000 (seed 2): Q = 0.75 on a sphere of R = 0.5 said "no equilibrium at Q = 0.75 within
+    # a in [7.78e-05, 0.475]", not that 0.475 is as far as the curve goes on the sphere. Reference: the dry load
+    # of the exact sphere (Segedin 1957), q = E* ((a**2 + R**2) ln((R + a) / (R - a)) - 2 a R) / 2, in the paper's
+    # units Q = q / (pi E* L**2): 0.2017 at a = 0.475, far below 0.75; the meniscus only lowers it, a little
+    prob = Problem(SphereProfile(0.5), "Q", 0.75, K=6.386859608705636e-05, V=5.7660216731980073e-05,
+                   numerics=Numerics(tol=1e-6))
+    with pytest.raises(NoEquilibrium, match=r"the largest load traced is Q = (\S+) \(a = 0\.475\), where the curve "
+                       r"reaches 0\.95 of the profile's end \(r_max = 0\.5\); a smaller load") as info:
+        equilibria_at_load(prob)
+    top = float(re.search(r"traced is Q = (\S+) ", str(info.value)).group(1))
+    dry = ((0.475 ** 2 + 0.25) * math.log(0.975 / 0.025) - 0.475) / (2 * math.pi)
+    assert 0.95 * dry < top < dry

@@ -69,9 +69,21 @@ def equilibria_at_load(problem, curve=None, points=24):
             raise NoEquilibrium(f"no equilibrium at Q = {Q:.6g}: the load curve ends early ({curve.message})")
         if not curve.complete:
             raise ConvergenceError(f"no equilibrium found at Q = {Q:.6g} on the traced part: {curve.message}")
-        raise NoEquilibrium(f"no equilibrium at Q = {Q:.6g} within a in [{sols[0].a:.3g}, {sols[-1].a:.3g}]")
+        raise NoEquilibrium(_above_the_curve(problem, sols, Q))
     out = [root_solution(problem, sol, stable) for sol, stable in found]
     return sorted(out, key=lambda s: s.a)
+
+
+def _above_the_curve(problem, sols, Q):
+    """The message of a load that a complete curve does not reach; where the curve ends at a bounded profile's
+    end (as far as a curve is traced), what it carries there and what to change."""
+    text = f"no equilibrium at Q = {Q:.6g} within a in [{sols[0].a:.3g}, {sols[-1].a:.3g}]"
+    top, rmax = max(sols, key=lambda s: s.q), problem.profile.r_max
+    if Q > top.q and sols[-1].a >= 0.5 * rmax:
+        text += (f": the largest load traced is Q = {top.q:.6g} (a = {top.a:.3g}), where the curve reaches "
+                 f"{sols[-1].a / rmax:.3g} of the profile's end (r_max = {rmax:.6g}); a smaller load, or a profile "
+                 "that extends further")
+    return text
 
 
 def _ends_below(error, Q):
