@@ -217,15 +217,26 @@ def _open_radius(problem, lo, rmax, whole_lift):
     With the azimuthal term a fixed volume pulls only where h(b) < 2 b cos(theta): a short meniscus radius
     holds it as a pushing (p0 < 0) meniscus, so the bridges start at a finite b, not at b -> 0.
     """
-    b = lo
-    while b < rmax:
+    edge = rmax * (1.0 - 1e-12)  # the grid ends at the profile's end itself, as touchdown's doubling does
+    b = min(lo, edge)
+    while True:
         if _axis_gap(problem, b, whole_lift) > 0:
             return b
-        if _holds_volume(problem, b, whole_lift):
+        if _holds_volume(problem, b, whole_lift) or b >= edge:
             break  # a pulling bridge whose surface already touches: the long bridges lie below
-        b *= 2.0
+        b = min(2.0 * b, edge)
     raise NoEquilibrium(f"no separated bridge holds the volume V = {problem.V:.6g} with an open gap on the axis "
                         f"for any meniscus radius b in [{lo:.6g}, {rmax:.6g}): the surface touches at once")
+
+
+def _bridge_at_edge(problem):
+    """The NoEquilibrium of a bridge whose surface has not touched the apex when its meniscus reaches r_max."""
+    liquid = ("the liquid volume (liquid.volume / V) is too large for this punch: a smaller volume"
+              if problem.V is not None else
+              f"the Kelvin gap 2 K cos(theta) / P0 = {2.0 * problem.K * problem.cos_theta / problem.P0:.6g} is too "
+              "wide for this punch: a larger Laplace pressure (a lower humidity)")
+    return NoEquilibrium(f"the bridge reaches the edge of the punch profile (r_max = {problem.profile.r_max:.6g}) "
+                         f"before the surface touches it: {liquid}, or a profile that extends further")
 
 
 def touchdown(problem, whole_lift=False):
@@ -246,12 +257,13 @@ def touchdown(problem, whole_lift=False):
         lo *= 0.01
         if lo < 1e-150:  # b**2 would underflow
             raise NoEquilibrium("no separated bridge exists for this liquid: the surface touches at once")
-    hi = 2.0 * lo
+    # the doubling ends at the profile's end itself: a step past it skipped the touch-downs between the last
+    # radius and the end (a sphere of R = 0.5 refused V = 0.014 to 0.12, whose bridges touch at b = 0.25 to 0.46)
+    edge = rmax * (1.0 - 1e-12)
+    hi = min(2.0 * lo, edge)
     while _axis_gap(problem, hi, whole_lift) > 0:
-        lo, hi = hi, 2.0 * hi
-        if hi >= rmax:
-            raise NoEquilibrium(f"the bridge reaches the edge of the punch profile (r_max = {rmax:.6g}) "
-                                "before the surface touches it: the liquid volume (liquid.volume / V) is too "
-                                "large for this punch")
+        if hi >= edge:
+            raise NoEquilibrium(_bridge_at_edge(problem))
+        lo, hi = hi, min(2.0 * hi, edge)
     b = find_root(lambda x: _axis_gap(problem, x, whole_lift), lo, hi, xtol=1e-15 * hi)
     return bridge_at_radius(problem, b, whole_lift)

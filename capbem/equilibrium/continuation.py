@@ -22,7 +22,7 @@ from capbem.equilibrium.rootsolve import located_estimates
 from capbem.model.meniscus import pushing_onset, start as meniscus_start
 
 __all__ = ["Trace", "trace", "solve_at_radius", "find_pulloff", "bracketing_curve", "refine_pulloff",
-           "default_range", "located_extremum"]
+           "default_range", "located_extremum", "unturned"]
 
 _STRIDE = 2  # a load control's bracketing curve traces every other point of its grid first
 # How far toward a bounded profile's end (a sphere's R, a table's last r) a curve is extended: the last
@@ -60,7 +60,11 @@ def solve_at_radius(problem, a, start=None, stability=False, jacobian=None, mesh
     ``first_degree`` as in :func:`solve_at`.
     """
     prob = problem.replace(control="alpha", value=a, stiffness=None)
-    if start is None:
+    if start is None or (prob.effects.meniscus and a * (1.0 + start[1]) >= prob.profile.r_max):
+        # a start whose meniscus lies at or past the profile's end (a seed's b/a - 1 carried to a larger radius,
+        # a secant in log delta that overshoots) says nothing of the state: Newton's first evaluation refused it
+        # as no equilibrium, and traces stopped where a fresh solve answers. The simplified approach's start at
+        # a knows the end (it raises NoEquilibrium where no rigid meniscus fits within it)
         start = initial_state(prob, a)
     else:
         start = (a, start[1], start[2])
@@ -316,6 +320,18 @@ def located_extremum(problem, control, x0, in_log, seed, near, degree):
     est = located_estimates(sol, est, floor if in_log else floor / x)
     # judged by the caller's tol (Solution.tol), not the explicit degree it was located at
     return dataclasses.replace(sol, error_estimate=est, levels=(tuple(finer), tuple(answer)), problem=problem)
+
+
+def unturned(problem, curve):
+    """Why the minimum of a complete ``curve`` at its last radius is no pull-off: its load still falls there,
+    and where that radius is the end of what a bounded profile allows (_REACH of r_max), that bound."""
+    a, rmax = curve.solutions[-1].a, problem.profile.r_max
+    text = "the load still falls at the end of the traced range"
+    if a >= 0.5 * _REACH * rmax:
+        text += (f" (a = {a / rmax:.3g} of the profile's end r_max, as far as a curve is traced): the pull-off lies "
+                 "beyond what the profile allows; a profile that extends further (a larger sphere, a table with "
+                 "rows beyond it) or a stiffer solid")
+    return text
 
 
 def find_pulloff(problem, lo=None, hi=None, points=40):

@@ -15,7 +15,7 @@ from capbem.calculus.roots import bracketed_root
 from capbem.errors import ConvergenceError, NoEquilibrium
 from capbem.model.shape import PIECE_POINTS, laplace_ratio_value, rigid_gap_volume
 
-__all__ = ["gap", "volume_rules", "laplace_ratio", "laplace_pressure", "laplace_gap", "kelvin_gap", "rigid_volume",
+__all__ = ["gap", "contact_at_edge", "meniscus_at_edge", "volume_rules", "laplace_ratio", "laplace_pressure", "laplace_gap", "kelvin_gap", "rigid_volume",
            "rigid_laplace_pressure", "rigid_meniscus_radius", "pushing_onset", "simplified_geometry",
            "simplified_contact_radius", "start"]
 
@@ -97,6 +97,23 @@ def _checked(f, what):
     return checked
 
 
+_FURTHER = "a profile that extends further (a table with rows beyond it, a larger sphere)"
+
+
+def contact_at_edge(problem, a):
+    """The NoEquilibrium of a contact radius a at or past the end of the punch profile."""
+    return NoEquilibrium(f"the contact radius {a:.6g} reaches the edge of the punch profile (r_max = "
+                         f"{problem.profile.r_max:.6g}): a smaller load or contact radius, or {_FURTHER}")
+
+
+def meniscus_at_edge(problem, b):
+    """The NoEquilibrium of a meniscus radius b at or past the end of the punch profile."""
+    liquid = "a smaller volume" if problem.V is not None else "a larger Laplace pressure (a lower humidity)"
+    return NoEquilibrium(f"the meniscus (b = {b:.6g}) reaches the edge of the punch profile (r_max = "
+                         f"{problem.profile.r_max:.6g}): the liquid needs more room than the profile has; {liquid}, "
+                         f"a smaller contact radius, or {_FURTHER}")
+
+
 def _log(v):
     return math.log(v) if v > 0 else (-math.inf if v == 0 else math.nan)
 
@@ -115,6 +132,8 @@ def simplified_geometry(problem, a):
 def rigid_meniscus_radius(problem, a):
     """The meniscus radius b at contact radius a with the rigid gap: from the volume, or from P0 by (1.2)."""
     rmax = problem.profile.r_max
+    if not a < rmax:  # the profile is not defined past it (a [load] contact radius beyond a table's last row)
+        raise contact_at_edge(problem, a)
 
     # the narrowest menisci of the bracket (b within 1e-14 of a) can round the rigid gap f(b) - f(a) to 0 or
     # below (a table's spline): their gap has not opened, so no liquid fits (the volume's log is -inf) and
@@ -132,7 +151,7 @@ def rigid_meniscus_radius(problem, a):
 
     g = _checked(g, f"the rigid-gap meniscus at a = {a:.6g}")
     with np.errstate(all="ignore"):
-        return a * (1.0 + math.exp(_bracketed_log_delta(g, a, rmax)))
+        return a * (1.0 + math.exp(_bracketed_log_delta(g, a, rmax, problem)))
 
 
 def _pulling(problem, a, b):
@@ -175,7 +194,7 @@ _LOG_DELTA_LO = math.log(1e-14)  # b = a (1 + 1e-14): the narrowest meniscus the
 _LOG_DELTA_TOL = 1e-12  # the start's relative precision in delta: Newton refines it, on the deformed gap
 
 
-def _bracketed_log_delta(g, a, rmax):
+def _bracketed_log_delta(g, a, rmax, problem):
     """log(b/a - 1) where g (the log of a ratio that is 1 at the meniscus radius) changes sign.
 
     The bracket starts at delta = 1e-14 and 1 and widens the upper end 16-fold in delta, up to the
@@ -190,26 +209,42 @@ def _bracketed_log_delta(g, a, rmax):
     g_hi = g(hi) if hi > lo else g_lo
     while g_hi * g_lo > 0:
         if hi >= cap:
-            raise NoEquilibrium(
-                f"no meniscus radius fits the liquid at a = {a:.6g} with the rigid gap"
-                + (f" within the profile (r_max = {rmax:.6g})" if math.isfinite(rmax) else "")
-            )
+            raise NoEquilibrium(_no_meniscus_fit(problem, a, a * (1.0 + math.exp(hi)), g_hi))
         hi = min(hi + math.log(16.0), cap)
         g_hi = g(hi)
     return bracketed_root(g, lo, hi, f"the rigid-gap meniscus radius at a = {a:.6g}", xtol=_LOG_DELTA_TOL,
                           fa=g_lo, fb=g_hi)
 
 
+def _no_meniscus_fit(problem, a, b, g_b):
+    """The message of a contact radius a at which no rigid-gap meniscus fits out to b, the widest the search
+    tries (the profile's end), where the log of the ratio that is 1 at the meniscus radius is g_b."""
+    rmax = problem.profile.r_max
+    within = f" within the profile (r_max = {rmax:.6g})" if math.isfinite(rmax) else f" out to b = {b:.6g}"
+    room = ", or a profile that extends further" if math.isfinite(rmax) else ""
+    if problem.V is not None:
+        why = (f"the gap out to b = {b:.6g} holds V = {problem.V * math.exp(g_b):.6g} of the liquid's "
+               f"V = {problem.V:.6g}; a smaller volume")
+    else:  # the rigid gap there is below the Laplace gap: its Laplace pressure is above P0
+        why = (f"the gap at b = {b:.6g} is narrower than the Laplace gap 2 K cos(theta) / P0 = "
+               f"{kelvin_gap(problem):.6g} (its Laplace pressure is {problem.P0 * math.exp(g_b):.6g} > P0 = "
+               f"{problem.P0:.6g}); a larger Laplace pressure (a lower humidity)")
+    return f"no meniscus radius fits the liquid at a = {a:.6g} with the rigid gap{within}: {why}{room}"
+
+
 def simplified_contact_radius(problem, g):
     """Contact radius and Laplace pressure of the simplified approach at fixed gamma = a/b: (a, p0)."""
     prof = problem.profile
 
+    # a tiny contact's rigid gap and volume are differences that round to 0 or below (a table's spline is
+    # f(0) = 3e-19, not 0): no liquid fits there, the side of the root they lie on, not a NaN (as in
+    # rigid_meniscus_radius; a gamma control on a table stopped with "... is not finite")
     def resid(log_a):
         a = math.exp(log_a)
         b = a / g
         if problem.P0 is not None:
-            return _log(laplace_ratio(problem, b, problem.P0, float(gap(prof, a, b))))
-        return _log(rigid_volume(problem, a, b) / problem.V)
+            return _log(max(laplace_ratio(problem, b, problem.P0, float(gap(prof, a, b))), 0.0))
+        return _log(max(rigid_volume(problem, a, b), 0.0) / problem.V)
 
     resid = _checked(resid, f"the rigid-gap meniscus at gamma = {g}")
 
@@ -217,8 +252,26 @@ def simplified_contact_radius(problem, g):
     with np.errstate(all="ignore"):
         r_lo, r_hi = resid(lo), resid(hi)
         if r_lo * r_hi > 0:
-            raise NoEquilibrium(f"no contact radius fits gamma = {g} with the rigid gap")
+            raise NoEquilibrium(_no_gamma_fit(problem, g, math.exp(hi), r_hi > 0))
         a = math.exp(bracketed_root(resid, lo, hi, f"the rigid-gap contact radius at gamma = {g}", xtol=1e-14,
                                     fa=r_lo, fb=r_hi))
     p0 = problem.P0 if problem.P0 is not None else _pulling(problem, a, a / g)
     return a, p0
+
+
+def _no_gamma_fit(problem, g, a_hi, too_much):
+    """The message of a gamma control whose rigid-gap meniscus fits at no contact radius up to a_hi: what
+    bounds a_hi, and what the liquid lacks there (too_much: it overfills even the smallest contact)."""
+    rmax = problem.profile.r_max
+    bound = f"b = a/gamma within the profile (r_max = {rmax:.6g})" if math.isfinite(rmax) else "the search's end"
+    if problem.P0 is not None:
+        what = f"the Laplace gap 2 K cos(theta) / P0 = {kelvin_gap(problem):.6g}"
+        change = "a larger Laplace pressure (a lower humidity)"
+    else:
+        what, change = f"the volume V = {problem.V:.6g}", "a smaller volume"
+    if too_much:  # more liquid meets it at a smaller contact, as does a narrower meniscus
+        return (f"no contact radius fits gamma = {g} with the rigid gap: {what} is already exceeded at the "
+                "smallest contact (a = 1e-12); a larger gamma or more liquid")
+    room = ", or a profile that extends further" if math.isfinite(rmax) else ""
+    return (f"no contact radius fits gamma = {g} with the rigid gap: up to a = {a_hi:.6g} ({bound}) the meniscus "
+            f"stays short of {what}; {change}, a smaller gamma (a wider meniscus){room}")
