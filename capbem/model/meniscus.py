@@ -15,7 +15,8 @@ from capbem.calculus.roots import bracketed_root
 from capbem.errors import ConvergenceError, NoEquilibrium
 from capbem.model.shape import PIECE_POINTS, laplace_ratio_value, rigid_gap_volume
 
-__all__ = ["gap", "contact_at_edge", "meniscus_at_edge", "volume_rules", "laplace_ratio", "laplace_pressure", "laplace_gap", "kelvin_gap", "rigid_volume",
+__all__ = ["gap", "contact_at_edge", "meniscus_at_edge", "volume_rules", "laplace_ratio", "laplace_pressure",
+           "laplace_gap", "kelvin_gap", "rigid_volume",
            "rigid_laplace_pressure", "rigid_meniscus_radius", "pushing_onset", "simplified_geometry",
            "simplified_contact_radius", "start"]
 
