@@ -32,7 +32,7 @@ from capbem.bem.basis import disk_displacement
 from capbem.calculus.quadrature import tanh_sinh
 from capbem.calculus.roots import find_root
 from capbem.errors import NoEquilibrium
-from capbem.model.meniscus import laplace_gap, rigid_volume
+from capbem.model.meniscus import kelvin_gap, laplace_gap, rigid_volume
 
 __all__ = ["BridgeState", "bridge_at_radius", "bridge_errors", "bridge_estimate", "bridge_displacement", "touchdown",
            "lift_coefficients"]
@@ -233,7 +233,7 @@ def _bridge_at_edge(problem):
     """The NoEquilibrium of a bridge whose surface has not touched the apex when its meniscus reaches r_max."""
     liquid = ("the liquid volume (liquid.volume / V) is too large for this punch: a smaller volume"
               if problem.V is not None else
-              f"the Kelvin gap 2 K cos(theta) / P0 = {2.0 * problem.K * problem.cos_theta / problem.P0:.6g} is too "
+              f"the Kelvin gap 2 K cos(theta) / P0 = {kelvin_gap(problem):.6g} is too "
               "wide for this punch: a larger Laplace pressure (a lower humidity)")
     return NoEquilibrium(f"the bridge reaches the edge of the punch profile (r_max = {problem.profile.r_max:.6g}) "
                          f"before the surface touches it: {liquid}, or a profile that extends further")
@@ -263,7 +263,7 @@ def touchdown(problem, whole_lift=False):
     hi = min(2.0 * lo, edge)
     while _axis_gap(problem, hi, whole_lift) > 0:
         if hi >= edge:
-            raise NoEquilibrium(_bridge_at_edge(problem))
+            raise _bridge_at_edge(problem)
         lo, hi = hi, min(2.0 * hi, edge)
     b = find_root(lambda x: _axis_gap(problem, x, whole_lift), lo, hi, xtol=1e-15 * hi)
     return bridge_at_radius(problem, b, whole_lift)
