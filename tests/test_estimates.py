@@ -308,6 +308,22 @@ def test_a_solution_short_of_tol_names_its_estimates_above_it():
     assert max(met.error_estimate.values()) <= 1e-8 and met.above_tol() == {} and _status({}, met) == "ok"
 
 
+def test_a_derived_volume_that_the_recheck_does_not_resolve_is_flagged():
+    """At a fixed Laplace pressure the volume is derived and has no estimate of its own. On a meniscus of
+    b - a = 2e-8 (hunt-edges draw 438: n = 0.75 at a = 0.999999) its reciprocity sum cancels so far that it
+    came out 1.8e-16 at tol 1e-6, 1.0e-16 at 1e-8 and -1.0e-15 at degree 20, silently. Reference: the residual
+    re-check's direct quadrature of the gap (1.2e-15 at every tol), which disagrees with it 5-fold: the volume
+    is flagged above tol with that misfit. A resolved meniscus at the same tol keeps its volume unflagged."""
+    thin = Problem(PowerProfile(0.75), "alpha", 0.999999, K=4.082104286035073e-07, cos_theta=0.01,
+                   P0=0.31063115775432415, numerics=Numerics(tol=1e-6))
+    sol = solve_at(thin, initial_state(thin, thin.value), polish=False)
+    assert sol.b - sol.a < 1e-7 and sol.residuals["volume"] > 1.0
+    assert sol.above_tol()["volume"] == sol.residuals["volume"]
+    wide = Problem(PowerProfile(1.0), "alpha", 0.1, K=1e-4, P0=0.05, numerics=Numerics(tol=1e-6))
+    ok = solve_at(wide, initial_state(wide, wide.value))
+    assert ok.residuals["volume"] < 1e-10 and "volume" not in ok.above_tol()
+
+
 def test_a_root_solved_to_a_tighter_tol_is_judged_by_the_asked_one():
     """root_solution tightens tol where a flat q(a) magnifies the load's error; the root's Solution.tol and
     above_tol are still the caller's tol (the definition of tol_met, docs/scene.md [numerics]). Before, the
@@ -361,7 +377,9 @@ def test_neighbouring_thin_menisci_short_of_tol_all_answer_flagged_with_honest_e
                           numerics=Numerics(tol=1e-8))
         (sol,) = equilibria_at_load(problem)
         assert sol.b / sol.a - 1 < 1e-6
-        assert set(sol.above_tol()) == set(QUANTITIES)
+        # and the volume, derived at this fixed Laplace pressure: the re-check's direct quadrature differs from
+        # the reciprocity sum by 1e-3 (its terms cancel 1e7:1), so it is not resolved to tol either
+        assert set(sol.above_tol()) == set(QUANTITIES) | {"volume"} and sol.residuals["volume"] > 1e-4
         scale = dict(zip(QUANTITIES, sol.error_scales()))
         finer = contact_mesh(delta=sol.b / sol.a - 1, ratio=0.2, origin_layers=6)
         for mesh, degree in ((sol.mesh, 20), (sol.mesh, 28), (finer, 20)):

@@ -110,10 +110,21 @@ class Solution:
 
         A ladder solution lands here only where double precision cannot resolve the state to tol: a load
         near the pull-off, where dq/da -> 0 magnifies the load's error in a, or a very thin meniscus (the
-        residual re-check's spread, :func:`rechecked`). The estimate is honest there; tol is not met.
+        residual re-check's spread, :func:`rechecked`). The estimate is honest there; tol is not met. At a
+        fixed Laplace pressure ``volume`` is here too, with the re-check's relative misfit of the volume,
+        where that is above tol.
         """
         tol = self.tol
-        return {} if tol is None else {k: float(v) for k, v in self.error_estimate.items() if not v <= tol}
+        if tol is None:
+            return {}
+        out = {k: float(v) for k, v in self.error_estimate.items() if not v <= tol}
+        prob = self.problem
+        if prob.effects.meniscus and prob.V is None and not self.residuals.get("volume", 0.0) <= tol:
+            # at a fixed Laplace pressure the volume is derived, with no estimate of its own; the re-check's
+            # direct quadrature disagreeing with it beyond tol (a thin meniscus, whose volume by reciprocity
+            # cancels 1e4:1 or more: x10 off, or negative) says it is not resolved to tol
+            out["volume"] = float(self.residuals["volume"])
+        return out
 
 
 def error_scales(state):
