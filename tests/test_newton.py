@@ -85,3 +85,20 @@ def test_a_newton_step_past_the_end_of_a_table_is_no_equilibrium():
     unbounded = Problem(PolynomialProfile(((1.0, 2.0), (0.5, 4.0))), "alpha", a, **liquid)
     st = solve_state(unbounded, _evaluator(unbounded, delta=4e-3), *initial_state(unbounded, a))
     assert st.b > r_max + 1e-3
+
+
+def test_a_stall_at_the_profiles_end_says_the_liquid_may_need_more_room():
+    # hunt-edges: a sphere of R = 0.5 at a = 0.2758 holds at most V = 0.0662 in a Laplace-consistent deformed
+    # meniscus (the helper's scan of b up to 0.4999), less than the V = 0.0723 asked: Newton stalls with b at
+    # 0.99990 of R, and "line search failed; ... turning point" alone sent the user to trace a curve. The
+    # message now says where the iterate is and what to change; a ConvergenceError still (the stall proves
+    # no bound). The same contact with V = 0.06 converges inside the sphere.
+    from capbem.equilibrium.ladder import solve_at
+
+    prob = Problem(SphereProfile(0.5), "alpha", 0.2758, K=0.0097, V=0.0723)
+    with pytest.raises(ConvergenceError, match=r"line search failed.*meniscus b = 0\.499\d+ lies at the profile's "
+                                               r"end \(r_max = 0\.5\).*a smaller volume") as info:
+        solve_at(prob, initial_state(prob, 0.2758))
+    assert info.value.last["b"] > 0.999 * 0.5
+    fits = prob.replace(V=0.06)
+    assert solve_at(fits, initial_state(fits, 0.2758)).b < 0.999 * 0.5

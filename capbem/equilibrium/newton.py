@@ -225,7 +225,7 @@ def solve_state(problem, evaluator, a0, delta0, p00, tol=1e-13, max_iter=60, jac
     history = [tuple(row) for row in hist.tolist()]
     if status != kernel.OK:
         last = {"a": a, "b": a * (1 + d), "p0": p0}
-        raise ConvergenceError(_FAILURES[status].format(max_iter=max_iter), history,
+        raise ConvergenceError(_FAILURES[status].format(max_iter=max_iter) + _near_end(problem, last["b"]), history,
                                {k: v for k, v in last.items() if math.isfinite(v)})
     aff = kept if sol.shape[0] == 0 else evaluator._keep(a, d, sol, data)
     state = _state(problem, evaluator, (a, d, p0), aff, it, history, J if J.size else None, step_left)
@@ -244,6 +244,21 @@ _FAILURES = {
     kernel.START_NOT_FINITE: "the residuals at the start are not finite: the liquid or the load is beyond what "
                              "double precision resolves",
 }
+
+
+_NEAR_END = 1e-3  # a failed iterate's meniscus within this fraction of r_max of the profile's end
+
+
+def _near_end(problem, b):
+    """A hint for a failure whose last iterate's meniscus b lies at the profile's end: where the liquid
+    needs more room than the profile has, Newton stalls there (a sphere of R = 0.5 at a = 0.2758 holding at
+    most V = 0.0662 of V = 0.0723 stalled at b = 0.499951). Not a NoEquilibrium: the stall proves no bound."""
+    rmax = problem.profile.r_max
+    if not (problem.effects.meniscus and math.isfinite(rmax) and math.isfinite(b) and b >= (1.0 - _NEAR_END) * rmax):
+        return ""
+    return (f"; the last iterate's meniscus b = {b:.6g} lies at the profile's end (r_max = {rmax:.6g}), so the liquid "
+            "may need more room than the profile has: a smaller volume (or a larger Laplace pressure), a smaller "
+            "contact radius, or a profile that extends further")
 
 
 def _state(problem, evaluator, unknowns, aff, iterations, history, jacobian, step_left=0.0):
