@@ -146,6 +146,26 @@ def test_table_errors(tmp_path):
     assert "line 3" in scene_error(d, "punch.file", src)
 
 
+def test_a_table_out_of_order_names_the_files_line(tmp_path):
+    """The order errors named the table's row ("row 7"), while every other error of the reader names the
+    file's line; with a header and a comment above, row 7 is line 9 (the hunt of session 13). Reference: the
+    file as written."""
+    src = tmp_path / "scene.toml"
+    r = [i * 1e-7 for i in range(10)]
+    lines = ["r,f", "# measured"] + [f"{x},{x * x / 2e-5}" for x in r]
+    lines[8] = f"{r[5]},{r[6] ** 2 / 2e-5}"  # line 9 repeats the radius of line 8 (r not increasing)
+    (tmp_path / "order.csv").write_text("\n".join(lines) + "\n")
+    d = si_scene(punch={"profile": "table", "file": "order.csv"})
+    text = scene_error(d, "punch.file", src)
+    assert "line 9 of" in text and "r must increase strictly (r=5e-07)" in text and "row" not in text
+    lines = ["r,f", "# measured"] + [f"{x},{x * x / 2e-5}" for x in r]
+    lines[6] = f"{r[4]},0"  # line 7: f falls
+    (tmp_path / "falls.csv").write_text("\n".join(lines) + "\n")
+    d["punch"]["file"] = "falls.csv"
+    text = scene_error(d, "punch.file", src)
+    assert "line 7 of" in text and "f must be monotone non-decreasing (f=0.0); for measured" in text
+
+
 # ------------------------------------------------------- liquid controls
 
 

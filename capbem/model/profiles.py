@@ -25,6 +25,7 @@ __all__ = [
     "PolynomialProfile",
     "TableProfile",
     "TableFitError",
+    "TableRowError",
 ]
 
 
@@ -209,6 +210,15 @@ class TableFitError(ValueError):
     """A smoothing fit of a profile table that gives no usable profile (see :class:`TableProfile`)."""
 
 
+class TableRowError(ValueError):
+    """A profile table whose row ``row`` (0-based, of the table's rows) breaks its order: ``what`` is broken
+    there, at ``value``; ``hint`` what to do (a reader of a file names the file's line instead of the row)."""
+
+    def __init__(self, what, row, value, hint=""):
+        super().__init__(f"profile table {what} (row {row + 1}: {value}){hint}")
+        self.what, self.row, self.value, self.hint = what, row, value, hint
+
+
 #: The smoothing penalty is searched over lam / r_max**3 in this range (log-spaced Brent on log lam).
 _LAM_RANGE = (1e-24, 1e12)
 
@@ -313,13 +323,13 @@ class TableProfile:
             raise ValueError("profile table must start at r = 0 with f = 0")
         if np.any(np.diff(r) <= 0):
             i = int(np.argmax(np.diff(r) <= 0)) + 1
-            raise ValueError(f"profile table r must increase strictly (row {i + 1}: r={r[i]})")
+            raise TableRowError("r must increase strictly", i, f"r={r[i]}")
         sigma = self.smoothing
         if sigma is None:
             if np.any(np.diff(f) < 0):
                 i = int(np.argmax(np.diff(f) < 0)) + 1
-                raise ValueError(f"profile table f must be monotone non-decreasing (row {i + 1}: f={f[i]}); "
-                                 "for measured, noisy heights give a smoothing fit")
+                raise TableRowError("f must be monotone non-decreasing", i, f"f={f[i]}",
+                                    "; for measured, noisy heights give a smoothing fit")
             spline, lam = make_interp_spline(*_mirrored(r, f), k=3), None
             _monotone(spline, r[-1], 20 * r.size, "smooth interpolant", "")
         else:

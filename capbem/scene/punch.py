@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from capbem.scene.validate import paraboloid_coefficient, show
-from capbem.model.profiles import PolynomialProfile, PowerProfile, SphereProfile, TableFitError, TableProfile
+from capbem.model.profiles import PolynomialProfile, PowerProfile, SphereProfile, TableFitError, TableProfile, TableRowError
 
 __all__ = ["PROFILE_KEYS", "N_MAX", "Punch", "read_punch", "read_table"]
 
@@ -96,6 +96,9 @@ def read_table(sec, k, file, smoothing=None):
         return Punch(TableProfile(tuple(r), tuple(f), smoothing), file=str(path))
     except TableFitError as exc:
         raise sec.error("smoothing", f"{sec.key('smoothing')} = {show(smoothing)} for the table {path}: {exc}") from None
+    except TableRowError as exc:  # the file's line, as the readers above name it, not the table's row
+        raise sec.error(k, f"{sec.key(k)} = {show(file)}: line {rows[1 + exc.row][0]} of {path}: {exc.what} "
+                           f"({exc.value}){exc.hint}") from None
     except ValueError as exc:
         raise sec.error(k, f"{sec.key(k)} = {show(file)}: {exc}") from None
 
