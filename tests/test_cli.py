@@ -210,13 +210,18 @@ def test_neighbouring_thin_menisci_short_of_tol_both_answer_with_a_note(capsys, 
     first answered flagged (exit 0), the second stopped with "did not reach tol = 1e-08 by degree 28" (exit
     4), though double precision resolves both equally (tests/test_estimates.py, neighbouring_thin_menisci:
     F_a's true error 5e-7 against a tightly solved reference, under estimates of 2e-6 and 3e-6). Both now
-    answer with exit 0, tol_met false, every estimate above tol, and the note on stderr."""
+    answer with exit 0, tol_met false, every estimate above tol (and the derived volume), and the note on
+    stderr."""
     for radius in (0.000737038928271727, 0.0007431630797271651):
         scene = write(tmp_path, THIN_CONE.format(radius=radius))
         code, out, err = run(capsys, "solve", scene, "--json")
         (s,) = json.loads(out)["solutions"]
         assert code == 0 and s["tol_met"] is False and "capbem: note: equilibrium 1 of 1" in err, (radius, err)
-        assert set(s["above_tol"]) == set(QUANTITIES) and all(1e-6 < v < 1e-5 for v in s["above_tol"].values())
+        above = dict(s["above_tol"])
+        # the volume, derived at the Kelvin pressure, is flagged with the re-check's misfit (1e-3: its
+        # reciprocity sum cancels 1e7:1; tests/test_estimates.py, derived_volume)
+        assert above.pop("volume") > 1e-4
+        assert set(above) == set(QUANTITIES) and all(1e-6 < v < 1e-5 for v in above.values())
 
 
 def test_solve_json_keys_si_power(capsys):
