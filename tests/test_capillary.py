@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 from capbem.series import equilibria as analytic
+from capbem.api.run import bem_solutions
 from capbem.equilibrium.continuation import find_pulloff, trace, unturned
 from capbem.equilibrium.loadroots import equilibria_at_load
 from capbem.errors import NoEquilibrium
@@ -686,3 +687,22 @@ def test_a_load_above_what_the_sphere_carries_says_the_profile_bounds_it():
     top = float(re.search(r"traced is Q = (\S+) ", str(info.value)).group(1))
     dry = ((0.475 ** 2 + 0.25) * math.log(0.975 / 0.025) - 0.475) / (2 * math.pi)
     assert 0.95 * dry < top < dry
+
+
+def test_a_gamma_with_no_deformed_state_is_no_equilibrium_naming_the_ratio():
+    """hunt-edges draw 3:34: gamma = 0.5 on a 4-row table at a fixed Laplace pressure with the azimuthal
+    term. The rigid-gap start finds a root (its ratio grows with a); on the deformed gap, which grows as a
+    (the meniscus load's own displacement), the Laplace ratio stays at 1565-2436 for every a, and Newton
+    ended "line search failed" (exit 4). Reference: solves at fixed contact radius with this liquid, which
+    put every state at gamma = 0.9997 (b/a - 1 = 2.6e-4), nowhere near 0.5."""
+    rm = 0.1908277160788851
+    r = np.linspace(0.0, rm, 4)
+    liquid = dict(K=0.28707881355510034, cos_theta=1e-4, P0=0.19227612114758444,
+                  effects=Effects(azimuthal_curvature=True), numerics=Numerics(tol=1e-4))
+    prof = TableProfile(tuple(r), tuple(r ** 2 + 0.5 * r ** 4))
+    with pytest.raises(NoEquilibrium, match=r"gamma = 0\.5 with the deformed gap: the Laplace ratio .* stays "
+                                            r"between 15\d\d and .*a larger gamma"):
+        bem_solutions(Problem(prof, "gamma", 0.5, **liquid))
+    for a in (1e-4, 1e-2):
+        (sol,) = bem_solutions(Problem(prof, "alpha", a, **liquid))
+        assert sol.a / sol.b > 0.999

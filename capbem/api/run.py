@@ -19,7 +19,7 @@ from capbem.api.result import Curve, ForceCurve, Result
 from capbem.equilibrium.approach import equilibria_at_approach
 from capbem.equilibrium.bridge import BridgeState, bridge_displacement
 from capbem.equilibrium.path import approach_retract
-from capbem.equilibrium.ladder import QUANTITIES, Solution, gamma_start, initial_state, solve_at
+from capbem.equilibrium.ladder import QUANTITIES, Solution, initial_state, solve_at, solve_gamma
 
 __all__ = ["solve", "sweep", "compare", "analytic_solutions", "analytic_pulloff", "bem_solutions", "as_scene",
            "in_scene_units"]
@@ -42,7 +42,7 @@ def bem_solutions(problem):
         return equilibria_at_load(problem)
     # each solve below is an answer in itself, compared with no nearby one: unpolished (ladder.solve_at)
     if problem.control == "gamma":
-        return [solve_at(problem, gamma_start(problem), polish=False)]
+        return [solve_gamma(problem)]
     if problem.control == "Q":
         # dry: the load grows monotonically with a; start from the power-law scaling
         at = min(1.0, 0.5 * problem.profile.r_max)

@@ -26,11 +26,11 @@ from capbem.equilibrium.newton import Evaluator, solve_state
 from capbem.equilibrium.residuals import check_residuals, floor_spread, recheck_spread
 from capbem.equilibrium.solution import QUANTITIES, Solution, error_scales
 from capbem.equilibrium.stability import curve_derivatives, is_stable
-from capbem.errors import ConvergenceError, NoEquilibrium
+from capbem.errors import CapbemError, ConvergenceError, NoEquilibrium
 from capbem.model import meniscus
 
-__all__ = ["Solution", "QUANTITIES", "DEGREES", "solve_at", "initial_state", "gamma_start", "mesh_delta",
-           "derivatives_at", "level_estimates", "rechecked"]
+__all__ = ["Solution", "QUANTITIES", "DEGREES", "solve_at", "initial_state", "gamma_start", "solve_gamma",
+           "mesh_delta", "derivatives_at", "level_estimates", "rechecked"]
 
 DEGREES = (2, 4, 6, 8, 10, 12, 14, 16, 20, 24, 28, 32)
 _SAFETY = 2.0  # a level's error is twice its difference from the next level
@@ -74,6 +74,51 @@ def gamma_start(problem):
     """(a, delta, p0) of the simplified approach at fixed gamma = a/b (rigid gap)."""
     a, p0 = meniscus.simplified_contact_radius(problem, problem.value)
     return meniscus.start(a, a / problem.value, p0)
+
+
+_GAMMA_SCAN = 40  # contact radii, log-spaced over meniscus.gamma_contact_range, of the deformed-gap scan
+
+
+def solve_gamma(problem):
+    """The gamma control: the ladder from the rigid-gap start (:func:`gamma_start`). Where Newton fails
+    there, a scan of the deformed gap's Laplace ratio over the contact radii decides: no sign change of
+    ratio - 1 at any of _GAMMA_SCAN radii is no equilibrium (as the rigid start decides by its bracket's
+    ends); otherwise the failure stands. With the azimuthal term a tiny contact's deformed gap grows as a
+    (the meniscus load's own displacement) where the rigid one grows as a**2, so the ratio can be
+    scale-free and have no root the rigid start's root suggested (hunt-edges draw 3:34: 1565 to 1967)."""
+    try:
+        return solve_at(problem, gamma_start(problem), polish=False)
+    except ConvergenceError as exc:
+        why = _no_deformed_gamma_root(problem)
+        if why is None:
+            raise
+        raise NoEquilibrium(why) from exc
+
+
+def _no_deformed_gamma_root(problem):
+    """Why no contact radius fits the gamma control on the deformed gap (the scan's range of the Laplace
+    ratio), or None where ratio - 1 changes sign among the scan's radii (or no radius evaluates)."""
+    g = problem.value
+    ratios = []
+    for a in np.geomspace(*meniscus.gamma_contact_range(problem, g), _GAMMA_SCAN):
+        b = a / g
+        try:
+            aff = _evaluator(problem, _mesh(problem, a, b), DEGREES[0]).affine(a, b / a - 1.0)
+        except CapbemError:
+            continue
+        # the volume fixes p0 where it is given (affine in p0), else the Laplace pressure is P0
+        p0 = problem.P0 if problem.P0 is not None else (problem.V - aff.v0) / aff.v1
+        ratio = meniscus.laplace_ratio(problem, b, p0, aff.h0 + p0 * aff.h1)
+        if math.isfinite(ratio):
+            ratios.append(ratio)
+    if not ratios or min(ratios) <= 1.0 <= max(ratios):
+        return None
+    lo, hi = meniscus.gamma_contact_range(problem, g)
+    return (f"no contact radius fits gamma = {g} with the deformed gap: the Laplace ratio (p0 + K/b) h(b) / "
+            f"(2 K cos theta) stays between {min(ratios):.4g} and {max(ratios):.4g} at {len(ratios)} contact radii "
+            f"from {lo:.3g} to {hi:.3g} (the rigid gap's start found one); "
+            + ("a larger gamma (a narrower meniscus)" if min(ratios) > 1.0 else "a smaller gamma (a wider meniscus)")
+            + ", or another liquid (its P0 or contact angle)")
 
 
 def _levels(problem, first_degree=None):

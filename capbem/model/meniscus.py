@@ -18,7 +18,7 @@ from capbem.model.shape import PIECE_POINTS, laplace_ratio_value, rigid_gap_volu
 __all__ = ["gap", "contact_at_edge", "meniscus_at_edge", "volume_rules", "laplace_ratio", "laplace_pressure",
            "laplace_gap", "kelvin_gap", "rigid_volume",
            "rigid_laplace_pressure", "rigid_meniscus_radius", "pushing_onset", "simplified_geometry",
-           "simplified_contact_radius", "start"]
+           "simplified_contact_radius", "gamma_contact_range", "start"]
 
 
 def gap(profile, a, r, u=None, u_a=0.0, f_a=None):
@@ -233,6 +233,12 @@ def _no_meniscus_fit(problem, a, b, g_b):
     return f"no meniscus radius fits the liquid at a = {a:.6g} with the rigid gap{within}: {why}{room}"
 
 
+def gamma_contact_range(problem, g):
+    """The contact radii (lo, hi) over which a gamma control g = a/b is sought: from 1e-12 to where b = a/g
+    reaches 0.999 of the profile's end (at most 1e6)."""
+    return 1e-12, min(1e6, problem.profile.r_max * g * 0.999)
+
+
 def simplified_contact_radius(problem, g):
     """Contact radius and Laplace pressure of the simplified approach at fixed gamma = a/b: (a, p0)."""
     prof = problem.profile
@@ -249,7 +255,7 @@ def simplified_contact_radius(problem, g):
 
     resid = _checked(resid, f"the rigid-gap meniscus at gamma = {g}")
 
-    lo, hi = math.log(1e-12), math.log(min(1e6, prof.r_max * g * 0.999))
+    lo, hi = (math.log(x) for x in gamma_contact_range(problem, g))
     with np.errstate(all="ignore"):
         r_lo, r_hi = resid(lo), resid(hi)
         if r_lo * r_hi > 0:
