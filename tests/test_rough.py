@@ -1,5 +1,7 @@
 """Rough surfaces (capbem.rough, issue 15): GW sums of capbem's asperity law."""
 
+import dataclasses
+import json
 import math
 
 import numpy as np
@@ -288,3 +290,29 @@ def test_cli_json_of_a_rough_sweep_goes_to_stdout_and_the_csv_to_the_file(tmp_pa
     assert "law,separation,force" in out.read_text().splitlines()[0]
     d = json.loads(capsys.readouterr().out)
     assert d["kind"] == "rough" and len(d["rows"]) == 5 and d["columns"][:3] == ["law", "separation", "force"]
+
+
+def test_the_echo_of_a_surface_scene_reads_back(tmp_path, monkeypatch):
+    """Scene.to_dict() of a [surface] scene (what a rough run's scene is, and the echo every other scene reads
+    back from) could not be read: it held the implied [punch] (a conflict with [surface]), the reader's own
+    fields (surface.kind, separations, humidity) instead of the keys of [surface], and no [load] or [sweep].
+    Reference: the scene itself; each echo must read back to an equal scene and the same echo, wherever it is read
+    (a relative summits path is echoed resolved, as a table profile's is)."""
+    (tmp_path / "s.csv").write_text("height,radius\n0,1e-6\n2e-9,5e-7\n")
+    monkeypatch.chdir(tmp_path)
+    humidity = {"quantity": "relative_humidity", "range": [0.2, 0.8], "points": 4, "spacing": "log",
+                "separation": [-1e-9, 5e-9], "separation_points": 30}
+    cases = [scene_dict(GAUSS, load={"separation": 1e-9}),
+             scene_dict({**GAUSS, "heights": "exponential", "laws": ["dry", "rigid"]},
+                        sweep={"separation": [-1e-9, 8e-9], "points": 7}),
+             scene_dict({"nominal_area": 1e-10, "summits": "s.csv"}, sweep=humidity),
+             scene_dict({"nominal_area": 1e-10, "topography": "scan.nc", "lowpass": 2e-9, "radius_bins": 3},
+                        load={"separation": 0.0})]  # the scene reads no topography: the file need not exist
+    for d in cases:
+        scene = Scene.from_dict(d, source=tmp_path / "scene.toml")
+        echo = scene.to_dict()
+        monkeypatch.chdir("/")
+        again = Scene.from_dict(json.loads(json.dumps(echo)))
+        monkeypatch.chdir(tmp_path)
+        assert again.to_dict() == echo
+        assert dataclasses.replace(again, source=scene.source) == scene

@@ -147,6 +147,10 @@ class Scene:
                  "sweep": self.sweep and self.sweep.to_dict(), "effects": effects_dict(self.effects),
                  "numerics": numerics_dict(self.method, self.numerics), "map": self.map and self.map.to_dict(),
                  "surface": self.surface and self.surface.to_dict()}
+        if self.surface is not None:  # the summits are the punches; the separations are its [load] or [sweep]
+            del parts["punch"]
+            table, given = self.surface.separations_dict()
+            parts[table] = given
         return {k: v for k, v in parts.items() if v is not None}
 
     @classmethod

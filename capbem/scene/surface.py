@@ -47,8 +47,9 @@ class Surface:
     """A validated [surface] with its separations (SI).
 
     kind : "gaussian", "exponential", "summits" or "topography" (file, lowpass, radius_bins, path).
-    summits : ((height, radius), ...) for a summits file (None otherwise).
+    summits : ((height, radius), ...) for a summits file (None otherwise); file : its path, resolved.
     separations : (lo, hi, points) of a sweep, or (d, d, 1) for one separation.
+    humidity : the humidities of a humidity sweep, from ``humidity_axis`` (its MapAxis), else None.
     """
 
     kind: str
@@ -64,6 +65,7 @@ class Surface:
     lowpass: float | None = None
     radius_bins: int | None = None
     path: str | None = None
+    humidity_axis: object = None
 
     @property
     def humidity_sweep(self):
@@ -83,12 +85,25 @@ class Surface:
         return self.asperity_radius if self.asperity_radius is not None else self.summits[0][1]
 
     def to_dict(self):
-        out = {"kind": self.kind, "nominal_area": self.nominal_area, "laws": list(self.laws),
-               "separations": list(self.separations)}
-        for k in ("asperity_radius", "asperity_density", "height_std", "file", "humidity", "lowpass", "radius_bins"):
+        """The [surface] table as read (the keys of the file, a summits path resolved)."""
+        source = {"topography": "topography", "summits": "summits"}.get(self.kind, "heights")
+        out = {"nominal_area": self.nominal_area, source: self.kind if source == "heights" else self.file,
+               "laws": list(self.laws)}
+        for k in ("asperity_radius", "asperity_density", "height_std", "lowpass", "radius_bins"):
             if getattr(self, k) is not None:
                 out[k] = getattr(self, k)
         return out
+
+    def separations_dict(self):
+        """("load" or "sweep", its table): where the separations (and a humidity sweep) were given."""
+        lo, hi, points = self.separations
+        if self.humidity is not None:
+            axis = self.humidity_axis.to_dict()
+            axis["points"] = axis.pop("count")
+            return "sweep", {**axis, "separation": [lo, hi], "separation_points": points}
+        if points == 1:
+            return "load", {"separation": lo}
+        return "sweep", {"separation": [lo, hi], "points": points}
 
     def punch_section(self, source):
         """The [punch] a rough scene implies: the summit, a sphere-like paraboloid of radius R."""
@@ -134,12 +149,12 @@ def read_summits(sec, key, file):
 def _topography_surface(sec, area, laws, seps, humidity):
     """A measured topography: the file and the summit finder's settings; the summits are found when the
     scene runs (capbem.api.rough, with capbem.rough.summits), since the scene layer reads no topography."""
-    file = sec.string("topography")
+    file = str(_resolve(sec.string("topography"), sec.source))  # resolved, so that the echo reads back anywhere
     lowpass = sec.number("lowpass", lo=0.0, lo_open=False, what="a low-pass standard deviation >= 0, m") \
         if sec.has("lowpass") else None
     bins = sec.integer("radius_bins", 8, lo=1, hi=16)
-    return Surface("topography", area, laws, seps, file=file, humidity=humidity, lowpass=lowpass, radius_bins=bins,
-                   path=str(_resolve(file, sec.source)))
+    return Surface("topography", area, laws, seps, file=file, humidity=humidity and humidity.values(),
+                   lowpass=lowpass, radius_bins=bins, path=file, humidity_axis=humidity)
 
 
 def _separations(load, sweep):
@@ -160,7 +175,7 @@ def _separations(load, sweep):
 
 
 def _humidity_sweep(sweep):
-    """((lo, hi, points) of the separations searched at each humidity, the humidities) of a rough
+    """((lo, hi, points) of the separations searched at each humidity, the humidity MapAxis) of a rough
     [sweep] quantity = "relative_humidity", range, points, spacing, separation, separation_points."""
     from capbem.scene.axes import read_quantity_axis
 
@@ -175,7 +190,7 @@ def _humidity_sweep(sweep):
     lo, hi = sweep.pair("separation")
     if not lo < hi:
         raise sweep.error("separation", f"sweep.separation = [{lo!r}, {hi!r}] needs lo < hi")
-    return (lo, hi, sweep.integer("separation_points", 100, lo=2, hi=_MAX_POINTS)), axis.values()
+    return (lo, hi, sweep.integer("separation_points", 100, lo=2, hi=_MAX_POINTS)), axis
 
 
 def _laws(sec):
@@ -205,7 +220,7 @@ def read_surface(sec, load, sweep, units):
         return Surface(kind, area, laws, seps, asperity_radius=radius,
                        asperity_density=sec.positive("asperity_density", what="a positive summit density, 1/m^2"),
                        height_std=sec.positive("height_std", what="a positive height standard deviation, m"),
-                       humidity=humidity)
+                       humidity=humidity and humidity.values(), humidity_axis=humidity)
     for k in ("asperity_radius", "asperity_density", "height_std"):
         if sec.has(k):
             raise sec.error(k, f"surface.{k} applies to statistical heights only; surface.{source} gives the summits")
@@ -215,5 +230,6 @@ def read_surface(sec, load, sweep, units):
         if sec.has(k):
             raise sec.error(k, f"surface.{k} applies to surface.topography only")
     file = sec.string(source)
-    return Surface("summits", area, laws, seps, summits=read_summits(sec, "summits", file), file=file,
-                   humidity=humidity)
+    return Surface("summits", area, laws, seps, summits=read_summits(sec, "summits", file),
+                   file=str(_resolve(file, sec.source).resolve()), humidity=humidity and humidity.values(),
+                   humidity_axis=humidity)
