@@ -371,6 +371,30 @@ def test_solve_fields(capsys, tmp_path):
     assert all(math.isfinite(x) for x in f["u"] + f["h"] + f["p_contact"])
 
 
+def test_solve_fields_of_an_si_scene_are_in_si(capsys, tmp_path):
+    """--fields of an SI scene printed p(r), u(r), h(r) and their radii dimensionless (r in units of L = 2R,
+    p in p* = pi E*), unlabelled beside the solution's SI block. References, each in SI and independent of
+    capbem's scaling: the gap closes at the axis, so u(0) = c; Laplace's law h(b) = 2 sigma cos(theta) / p0;
+    the meniscus spans [a, b]; and the load is the resultant of the contact pressure (which falls to -p0 at the
+    edge) and of the suction p0 on the annulus, q = 2 pi int_0^a p r dr - p0 pi (b**2 - a**2) (trapezoid on
+    the 101 points; its error, about 1e-3 of the resultant, is that of the square-root fall of p at the edge)."""
+    sigma, theta = 0.072, 20.0
+    scene = write(tmp_path, f'units = "si"\n[punch]\nprofile = "power"\nn = 1\nradius = 1e-5\n[solid]\nE = 70e9\n'
+                            f'nu = 0.17\n[liquid]\nsurface_tension = {sigma}\ncontact_angle = {theta}\nvolume = 6e-22\n'
+                            '[load]\nforce = -2e-6\n[numerics]\ntol = 1e-6\n')
+    code, out, _ = run(capsys, "solve", scene, "--json", "--fields")
+    assert code == 0
+    s = json.loads(out)["solutions"][0]
+    f, si = s["fields"], s["si"]
+    assert f["u"][0] == pytest.approx(si["c"], rel=1e-9)
+    assert f["h"][-1] == pytest.approx(2 * sigma * math.cos(math.radians(theta)) / si["p0"], rel=1e-9)
+    assert f["r_meniscus"][0] == pytest.approx(si["a"], rel=1e-14) and f["r_contact"][-1] == pytest.approx(si["a"])
+    assert f["r_meniscus"][-1] == pytest.approx(si["b"], rel=1e-14) and f["r"][-1] == pytest.approx(2 * si["b"])
+    r, p = np.array(f["r_contact"]), np.array(f["p_contact"])
+    resultant = 2 * math.pi * np.sum(0.5 * (p[1:] * r[1:] + p[:-1] * r[:-1]) * np.diff(r))
+    assert resultant - si["p0"] * math.pi * (si["b"] ** 2 - si["a"] ** 2) == pytest.approx(si["q"], abs=2e-3 * resultant)
+
+
 def test_solve_on_a_sweep_scene_is_a_scene_error(capsys):
     code, _, err = run(capsys, "solve", EXAMPLES / "sweep.toml")
     assert code == 2 and "[load]" in err and "capbem sweep" in err

@@ -34,8 +34,14 @@ def above_tol_text(estimates):
     return ", ".join(f"{k} {v:.1e}" for k, v in estimates.items())
 
 
+#: The kind of each of the fields p(r), u(r), h(r) and their radii (``capbem.api.run``), which sets its SI unit.
+FIELD_KINDS = {"r_contact": "length", "p_contact": "pressure", "r": "length", "u": "length", "r_meniscus": "length",
+               "h": "length"}
+
+
 def solution_dict(sol, scene, fields=None):
-    """One equilibrium as a plain dict (the ``solutions`` entries of the JSON)."""
+    """One equilibrium as a plain dict (the ``solutions`` entries of the JSON); ``fields`` (dimensionless,
+    ``capbem.api.run``) are given in the scene's units, as the solution is."""
     sc = scene.scaling
     out = {}
     if scene.units == "si":
@@ -55,7 +61,8 @@ def solution_dict(sol, scene, fields=None):
     out["degree"] = int(sol.degree)
     out["iterations"] = int(sol.iterations)
     if fields is not None:
-        out["fields"] = fields
+        out["fields"] = fields if scene.units != "si" else {
+            k: [_finite(sc.from_paper(FIELD_KINDS[k], x)) for x in v] for k, v in fields.items()}
     return out
 
 
