@@ -155,6 +155,7 @@ def solve(scene, fields=False, map_tasks=None, store=None):
         A validated scene (or a TOML path).
     fields : bool
         Also compute p(r), u(r) and h(r): BEM solves only (a SceneError for the series or a surface).
+        ``Result.fields`` holds them dimensionless, ``Result.to_dict()`` in the scene's units.
     map_tasks : callable, optional
         Where a [surface] scene's asperity tables are built (:mod:`capbem.api.rough`).
     store : optional
