@@ -1058,6 +1058,30 @@ def test_a_bridge_extremum_below_double_precision_is_a_named_error():
     assert "no tol changes this" in str(info.value)
 
 
+def test_no_node_within_its_error_of_a_pass_end_gets_a_row_of_its_own(tmp_path):
+    """A contact-formation curve on a spring (R = 10 um, E = 50 MPa, 12 points to 20 nm): a traced node at
+    1.99999999997e-8 m, 1.5e-11 of Z from the approach's end at 2e-8 m, had a row beside the landing there,
+    and again beside the retract's start (hunt-units, session 13): beyond Z's rounding (1e-12), the test
+    below it did not see them, but within the node's own error in Z, which makes it the same state.
+    Reference: rows of one branch and direction are distinct states, their positions apart by more than
+    the rows' errors in Z (folds.position_error)."""
+    import capbem
+    from capbem.equilibrium.folds import position_error
+
+    scene = tmp_path / "s.toml"
+    scene.write_text('units = "si"\n[punch]\nprofile = "power"\nn = 1\nradius = 1e-05\n[solid]\nE = 5e7\n'
+                     'nu = 0.45\n[liquid]\nsurface_tension = 0.072\ncontact_angle = 15\nvolume = 1e-18\n'
+                     '[sweep]\napproach = [-0.9e-6, 20e-9]\npoints = 12\nformation = "contact"\n'
+                     'spring_stiffness = 0.05\n[numerics]\ntol = 1e-6\n')
+    result = capbem.sweep(str(scene))
+    curve, rows = result.curve, result.curve.rows
+    for prev, row in zip(rows, rows[1:]):
+        if prev.direction == row.direction and prev.branch == row.branch and row.point is not None \
+                and prev.point is not None:
+            err = position_error(curve.curve, row.point) + position_error(curve.curve, prev.point)
+            assert abs(row.position - prev.position) > err, (prev.position, row.position, err)
+
+
 def test_no_state_is_written_twice_at_the_end_of_a_pass():
     """A node of the traced curve within rounding of the range's end (9.99999999999973e-08 against 1e-7 m on the
     AFM example's approach) got its own row beside the landing at the end: the same state twice, 2.7e-14 apart

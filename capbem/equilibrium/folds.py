@@ -17,7 +17,7 @@ from capbem.errors import ConvergenceError
 from capbem.equilibrium.continuation import located_extremum
 from capbem.equilibrium.solution import QUANTITIES, Solution
 
-__all__ = ["position", "curve_folds", "load_minimum"]
+__all__ = ["position", "position_error", "curve_folds", "load_minimum"]
 
 
 def _fold(curve, left, mid, right, maximum):
@@ -126,10 +126,15 @@ def _rounding_wiggle(curve, three, z):
     return all(p.branch == "bridge" and p.s != 0.0 for p in three) and _within_errors(curve, three, z)
 
 
+def position_error(curve, pt):
+    """The absolute error of the control Z at a CurvePoint: its c's, and its q's over the spring."""
+    k = curve.stiffness
+    return pt.errors["c"] + (pt.errors["q"] / k if k else 0.0)
+
+
 def _within_errors(curve, three, z):
     """Whether a step of Z between the three points ``three`` (values z) lies within the points' errors."""
-    k = curve.stiffness
-    err = [p.errors["c"] + (p.errors["q"] / k if k else 0.0) for p in three]
+    err = [position_error(curve, p) for p in three]
     return min(abs(z[1] - z[0]) - err[0] - err[1], abs(z[2] - z[1]) - err[1] - err[2]) <= 0.0
 
 

@@ -30,7 +30,7 @@ import numpy as np
 
 from capbem.errors import CapbemError, NoEquilibrium
 from capbem.equilibrium.approach import equilibria_at_position, trace_approach
-from capbem.equilibrium.folds import load_minimum
+from capbem.equilibrium.folds import load_minimum, position_error
 from capbem.model.meniscus import kelvin_gap
 
 __all__ = ["PathRow", "Jump", "ForceDistance", "approach_retract", "FORMATIONS"]
@@ -164,7 +164,10 @@ def _sweep(curve, pieces, start, z_start, z_end, direction):
                 last = _landing_on_piece(curve, nodes, z_end)
                 rows.append(PathRow(z_end, last, direction, True))
                 return rows, jumps
-            if p is not end and not _same_position(z, z_end):  # else the landing at z_end is its row
+            # a node within its own error of where the pass entered this piece (z_at) or of z_end is that
+            # state: the entry's row, or the landing's at z_end, is its row
+            err = position_error(curve, p)
+            if p is not end and not (_same_position(z, z_end, err) or _same_position(z, z_at, err)):
                 rows.append(PathRow(z, p, direction, True))
         z_fold = curve.position(end)
         rows.append(PathRow(z_fold, end, direction, True))
@@ -182,9 +185,11 @@ def _sweep(curve, pieces, start, z_start, z_end, direction):
 _SAME = 1e-12  # positions this close (relative) are one state to the rounding of Z (~1e-13 relative)
 
 
-def _same_position(z, target):
-    """Whether a node at z is the state at ``target`` to the rounding of Z: its row would repeat the landing's."""
-    return abs(z - target) <= _SAME * max(abs(z), abs(target))
+def _same_position(z, target, error=0.0):
+    """Whether a node at z is the state at ``target``, to the rounding of Z or within the node's ``error`` in Z
+    (a node traced 1.5e-11 of Z from a pass's end at tol 1e-6 was written beside the landing there): its row
+    would repeat the landing's."""
+    return abs(z - target) <= max(_SAME * max(abs(z), abs(target)), error)
 
 
 def _landing_on_piece(curve, nodes, target):
