@@ -288,3 +288,29 @@ def test_cli_json_of_a_rough_sweep_goes_to_stdout_and_the_csv_to_the_file(tmp_pa
     assert "law,separation,force" in out.read_text().splitlines()[0]
     d = json.loads(capsys.readouterr().out)
     assert d["kind"] == "rough" and len(d["rows"]) == 5 and d["columns"][:3] == ["law", "separation", "force"]
+
+
+def test_a_narrow_gaussian_is_resolved_when_the_kelvin_gap_spans_many_std():
+    # h_K = 10 nm (90 % RH) over 1 pm heights: the bridge piece of the law spans 1e4 std. Reference: the rigid
+    # law (closed form) integrated over N(0, std**2) by scipy's adaptive quad, split at the law's breaks and at
+    # +-std. Before the bulk cuts the panels, scaled to the 10 nm piece, missed the density: 7 % of q0 off.
+    from scipy.integrate import quad
+
+    from capbem.model.units import kelvin_pressure
+    from capbem.rough.gw import Gaussian
+    from capbem.rough.laws import RigidLaw
+
+    std = 1e-12
+    law = RigidLaw(Summit(1e-6, ESTAR, SIGMA, 1.0, kelvin_pressure(0.9, 298.15, 1.807e-5)))
+    d = np.array([-2 * std, 0.0, 0.3 * law.h_k, 0.9 * law.h_k])
+    rows = statistical_sum(law, Gaussian(std), 1.0, 1e12, d)
+
+    def density_weighted(z, x):
+        return float(law.evaluate(np.array([z - x]))[0][0]) * math.exp(-0.5 * (z / std) ** 2) / (std * math.sqrt(2 * math.pi))
+
+    for x, force in zip(d, rows.force):
+        lo, hi = max(x - law.h_k, -12 * std), 12 * std
+        points = sorted(p for p in {x, -std, 0.0, std} if lo < p < hi)
+        ref = quad(density_weighted, lo, hi, args=(x,), points=points, epsabs=0, epsrel=1e-13, limit=1000)[0]
+        assert abs(force - ref) <= 1e-9 * abs(law.q0)
+    assert rows.quadrature_error < 1e-9

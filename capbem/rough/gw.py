@@ -8,7 +8,7 @@ with height density phi(z) the totals are
 
 (compressive F positive; A_wet is the area inside the meniscus edges, the
 contact included). The integrals are split at d + every break of the law (and
-at z = 0 for exponential heights), each interval [z0, z1] is mapped to
+at z = 0 for exponential heights, every 2 std from -6 to 6 std for Gaussian ones), each interval [z0, z1] is mapped to
 u = sqrt(z - z0), which removes the square-root ends of the tabulated laws and
 of Hertz, and integrated with composite 8-point Gauss-Legendre on uniform
 panels in u; the same with half the panels gives the stated quadrature error.
@@ -60,8 +60,10 @@ class Gaussian:
     def reach(self):
         return 8.0 * self.std
 
-    def kinks(self):
-        return ()
+    def cuts(self):
+        """Where the integral is split: every 2 std across the bulk, so that the panels resolve it even
+        when a law's smooth piece spans many std (a Kelvin gap of 10 nm over 1 pm heights lost 7 %)."""
+        return tuple(k * self.std for k in range(-6, 7, 2))
 
 
 @dataclass(frozen=True)
@@ -84,7 +86,8 @@ class Exponential:
     def reach(self):
         return 40.0 * self.scale
 
-    def kinks(self):
+    def cuts(self):
+        """Where the integral is split: the kink at 0 (the u = sqrt mapping then resolves the decay)."""
         return (0.0,)
 
 
@@ -129,7 +132,7 @@ def _flood_approach(law, b_flood, c_hi):
 def _integrals(law, dist, d, panels):
     """(F, A_contact, A_wet) per summit at separation d: E[q], E[pi a**2], E[pi b**2] over the heights."""
     z_lo, z_hi = dist.support(d)
-    cuts = sorted({z for z in [d + c for c in law.breaks] + list(dist.kinks()) if z_lo < z < z_hi}
+    cuts = sorted({z for z in [d + c for c in law.breaks] + list(dist.cuts()) if z_lo < z < z_hi}
                   | {max(z_lo, d + law.c_lo), z_hi})
     cuts = [z for z in cuts if z >= max(z_lo, d + law.c_lo)]
     x, w = gauss_legendre(8)
