@@ -8,7 +8,7 @@ with height density phi(z) the totals are
 
 (compressive F positive; A_wet is the area inside the meniscus edges, the
 contact included). The integrals are split at d + every break of the law (and
-at z = 0 for exponential heights, every 2 std from -6 to 6 std for Gaussian ones), each interval [z0, z1] is mapped to
+at z = 0 for exponential heights; every 2 std across a Gaussian's bulk where a piece is wider than 16 std), each interval [z0, z1] is mapped to
 u = sqrt(z - z0), which removes the square-root ends of the tabulated laws and
 of Hertz, and integrated with composite 8-point Gauss-Legendre on uniform
 panels in u; the same with half the panels gives the stated quadrature error.
@@ -60,10 +60,13 @@ class Gaussian:
     def reach(self):
         return 8.0 * self.std
 
-    def cuts(self):
-        """Where the integral is split: every 2 std across the bulk, so that the panels resolve it even
-        when a law's smooth piece spans many std (a Kelvin gap of 10 nm over 1 pm heights lost 7 %)."""
-        return tuple(k * self.std for k in range(-6, 7, 2))
+    def kinks(self):
+        return ()
+
+    def bulk(self, wide):
+        """Cuts every 2 std across the bulk when a piece of the law is ``wide`` there (m): beyond 16 std
+        its panels miss the density (h_K = 10 nm over 1 pm heights: 7 % of the force lost)."""
+        return tuple(k * self.std for k in range(-6, 7, 2)) if wide > 16.0 * self.std else ()
 
 
 @dataclass(frozen=True)
@@ -86,9 +89,12 @@ class Exponential:
     def reach(self):
         return 40.0 * self.scale
 
-    def cuts(self):
-        """Where the integral is split: the kink at 0 (the u = sqrt mapping then resolves the decay)."""
+    def kinks(self):
         return (0.0,)
+
+    def bulk(self, wide):
+        """None: the kink at 0 starts a piece there, where the u mapping resolves the decay."""
+        return ()
 
 
 @dataclass(frozen=True)
@@ -129,12 +135,26 @@ def _flood_approach(law, b_flood, c_hi):
     return hi
 
 
+def _split(law, dist, d, extra):
+    z_lo, z_hi = dist.support(d)
+    lo = max(z_lo, d + law.c_lo)
+    inner = [d + c for c in law.breaks] + list(dist.kinks()) + list(extra)
+    return [z for z in sorted({z for z in inner if lo < z < z_hi} | {lo, z_hi}) if z >= lo]
+
+
+def _cuts(law, dist, d):
+    """Where the heights' integral is split: the law's breaks, the density's kinks, and its bulk if a
+    piece of the law is wide across it (``bulk``)."""
+    cuts = _split(law, dist, d, ())
+    reach = dist.reach()
+    wide = max([z1 - z0 for z0, z1 in zip(cuts[:-1], cuts[1:]) if z0 < reach and z1 > -reach], default=0.0)
+    extra = dist.bulk(wide)
+    return _split(law, dist, d, extra) if extra else cuts
+
+
 def _integrals(law, dist, d, panels):
     """(F, A_contact, A_wet) per summit at separation d: E[q], E[pi a**2], E[pi b**2] over the heights."""
-    z_lo, z_hi = dist.support(d)
-    cuts = sorted({z for z in [d + c for c in law.breaks] + list(dist.cuts()) if z_lo < z < z_hi}
-                  | {max(z_lo, d + law.c_lo), z_hi})
-    cuts = [z for z in cuts if z >= max(z_lo, d + law.c_lo)]
+    cuts = _cuts(law, dist, d)
     x, w = gauss_legendre(8)
     total = np.zeros(3)
     for z0, z1 in zip(cuts[:-1], cuts[1:]):
