@@ -127,7 +127,11 @@ def _rounding_wiggle(curve, three, z):
 
 
 def position_error(curve, pt):
-    """The absolute error of the control Z at a CurvePoint: its c's, and its q's over the spring."""
+    """The absolute error of the control Z at a CurvePoint: its c's, and its q's over the spring. A point that
+    carries no absolute errors (a fit's interpolated contact state, whose estimate is the interpolant's
+    relative one) has 0: it is then one state with another only to the rounding of Z."""
+    if not pt.errors:
+        return 0.0
     k = curve.stiffness
     return pt.errors["c"] + (pt.errors["q"] / k if k else 0.0)
 
