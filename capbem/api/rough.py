@@ -205,22 +205,22 @@ def _topography_summits(surf, source):
     def error(text):
         return SceneError(text, key="surface.topography", source=source)
 
-    path = Path(surf.path)
+    path = Path(surf.file)
     if not path.is_file() or path.stat().st_size == 0:  # else the readers say "not found", "no physical size"
         why = "is a directory" if path.is_dir() else "does not exist" if not path.exists() else "is empty"
-        raise error(f"cannot read the topography {surf.path!r}: it {why}; give the path of a height map file")
+        raise error(f"cannot read the topography {surf.file!r}: it {why}; give the path of a height map file")
     try:
-        heights, dx, dy = read_topography(surf.path)
+        heights, dx, dy = read_topography(surf.file)
     except ImportError:
         raise error("reading a topography needs SurfaceTopography: pip install 'capbem[topography]'") from None
     except Exception as exc:  # noqa: BLE001 - the reader's own message, whatever its type
-        raise error(f"cannot read the topography {surf.path!r}: {type(exc).__name__}: {exc}") from None
+        raise error(f"cannot read the topography {surf.file!r}: {type(exc).__name__}: {exc}") from None
     try:
         z, radii = find_summits(heights, dx, dy, surf.lowpass)
     except ValueError as exc:
-        raise error(f"{surf.path}: {exc}") from None
+        raise error(f"{surf.file}: {exc}") from None
     if z.size == 0:
-        raise error(f"{surf.path}: no summits found (no point above its 8 neighbours)")
+        raise error(f"{surf.file}: no summits found (no point above its 8 neighbours)")
     return z, bin_radii(radii, surf.radius_bins)
 
 

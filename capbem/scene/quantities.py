@@ -140,8 +140,7 @@ def _rough_with_values(scene, values, blame):
             raise
         raise SceneError(f"{blame}: at {values}: {exc.args[0] if exc.args else exc}", key=blame,
                          source=scene.source) from None
-    return dataclasses.replace(scene, liquid=liquid, surface=dataclasses.replace(scene.surface, humidity=None,
-                                                                                    humidity_axis=None))
+    return dataclasses.replace(scene, liquid=liquid, surface=dataclasses.replace(scene.surface, humidity_axis=None))
 
 
 def problem_at(scene, values, control=None, value=None, blame=None):

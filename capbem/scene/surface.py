@@ -46,10 +46,11 @@ TOPOGRAPHY_RADIUS = 1e-6
 class Surface:
     """A validated [surface] with its separations (SI).
 
-    kind : "gaussian", "exponential", "summits" or "topography" (file, lowpass, radius_bins, path).
-    summits : ((height, radius), ...) for a summits file (None otherwise); file : its path, resolved.
+    kind : "gaussian", "exponential", "summits" or "topography" (file, lowpass, radius_bins).
+    summits : ((height, radius), ...) for a summits file (None otherwise); file : its path (or the
+    topography's), resolved.
     separations : (lo, hi, points) of a sweep, or (d, d, 1) for one separation.
-    humidity : the humidities of a humidity sweep, from ``humidity_axis`` (its MapAxis), else None.
+    humidity_axis : the MapAxis of a humidity sweep (``humidity`` its values), else None.
     """
 
     kind: str
@@ -61,11 +62,14 @@ class Surface:
     height_std: float | None = None
     summits: tuple | None = None
     file: str | None = None
-    humidity: tuple | None = None
     lowpass: float | None = None
     radius_bins: int | None = None
-    path: str | None = None
     humidity_axis: object = None
+
+    @property
+    def humidity(self):
+        """The humidities of a humidity sweep (its axis's values), else None."""
+        return None if self.humidity_axis is None else self.humidity_axis.values()
 
     @property
     def humidity_sweep(self):
@@ -153,8 +157,8 @@ def _topography_surface(sec, area, laws, seps, humidity):
     lowpass = sec.number("lowpass", lo=0.0, lo_open=False, what="a low-pass standard deviation >= 0, m") \
         if sec.has("lowpass") else None
     bins = sec.integer("radius_bins", 8, lo=1, hi=16)
-    return Surface("topography", area, laws, seps, file=file, humidity=humidity and humidity.values(),
-                   lowpass=lowpass, radius_bins=bins, path=file, humidity_axis=humidity)
+    return Surface("topography", area, laws, seps, file=file, lowpass=lowpass, radius_bins=bins,
+                   humidity_axis=humidity)
 
 
 def _separations(load, sweep):
@@ -220,7 +224,7 @@ def read_surface(sec, load, sweep, units):
         return Surface(kind, area, laws, seps, asperity_radius=radius,
                        asperity_density=sec.positive("asperity_density", what="a positive summit density, 1/m^2"),
                        height_std=sec.positive("height_std", what="a positive height standard deviation, m"),
-                       humidity=humidity and humidity.values(), humidity_axis=humidity)
+                       humidity_axis=humidity)
     for k in ("asperity_radius", "asperity_density", "height_std"):
         if sec.has(k):
             raise sec.error(k, f"surface.{k} applies to statistical heights only; surface.{source} gives the summits")
@@ -231,5 +235,4 @@ def read_surface(sec, load, sweep, units):
             raise sec.error(k, f"surface.{k} applies to surface.topography only")
     file = sec.string(source)
     return Surface("summits", area, laws, seps, summits=read_summits(sec, "summits", file),
-                   file=str(_resolve(file, sec.source).resolve()), humidity=humidity and humidity.values(),
-                   humidity_axis=humidity)
+                   file=str(_resolve(file, sec.source).resolve()), humidity_axis=humidity)
