@@ -41,7 +41,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from capbem.apps.fitcompare import COMPARISONS, comparison_model, comparison_names, comparison_starts, unsupported
-from capbem.apps.fitmodels import NUISANCE, check_names, curve_model, humidity_model
+from capbem.apps.fitmodels import NUISANCE, check_names, curve_model, humidity_model, refuse_repeats
 from capbem.apps.fitparams import SPREAD, Parameter, parameters_for
 from capbem.errors import CapbemError, SceneError
 
@@ -195,9 +195,7 @@ def _split(names, fix):
 
 def fit_scene(scene, data, names, fix=(), tol=MODEL_TOL, comparisons=True, max_nfev=60):
     """Fit ``names`` of ``scene`` (plus offset/baseline unless in ``fix``) to ``data`` (FitData); the JSON dict."""
-    twice = sorted({n for n in fix if list(fix).count(n) > 1})
-    if twice:  # as --fit: a name given twice is a slip, not a request
-        raise SceneError(f"--fix names {', '.join(twice)} more than once", key="--fix", source=scene.source)
+    refuse_repeats(scene, "--fix", fix)
     for n in fix:
         if n not in NUISANCE:
             raise SceneError(f"--fix {n!r}: only {', '.join(NUISANCE)} can be fixed (other quantities are "

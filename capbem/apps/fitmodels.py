@@ -221,6 +221,13 @@ def humidity_model(scene, data, tol):
     return predict
 
 
+def refuse_repeats(scene, option, names):
+    """A SceneError naming what the command-line ``option`` (--fit, --fix) names twice: a slip, not a request."""
+    twice = sorted({n for n in names if list(names).count(n) > 1})
+    if twice:
+        raise SceneError(f"{option} names {', '.join(twice)} more than once", key=option, source=scene.source)
+
+
 def check_names(scene, data, names):
     """SceneError naming ``--fit`` unless every name is a scene quantity this scene uses, or a nuisance."""
     from capbem.scene.quantities import check_quantity
@@ -235,9 +242,7 @@ def check_names(scene, data, names):
         raise SceneError(f"{data.source} holds pull-offs against relative_humidity, which need a scene at the Kelvin "
                          f"control (liquid.relative_humidity, temperature, molar_volume); this scene has {what}",
                          key="liquid", source=scene.source)
-    twice = sorted({n for n in names if names.count(n) > 1})
-    if twice:
-        raise SceneError(f"--fit names {', '.join(twice)} more than once", key="--fit", source=scene.source)
+    refuse_repeats(scene, "--fit", names)
     for name in names:
         if name in NUISANCE:
             continue

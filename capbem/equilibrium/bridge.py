@@ -217,7 +217,7 @@ def _open_radius(problem, lo, rmax, whole_lift):
     With the azimuthal term a fixed volume pulls only where h(b) < 2 b cos(theta): a short meniscus radius
     holds it as a pushing (p0 < 0) meniscus, so the bridges start at a finite b, not at b -> 0.
     """
-    edge = rmax * (1.0 - 1e-12)  # the grid ends at the profile's end itself, as touchdown's doubling does
+    edge = _last_radius(rmax)  # the grid ends at the profile's end itself, as touchdown's doubling does
     b = min(lo, edge)
     while True:
         if _axis_gap(problem, b, whole_lift) > 0:
@@ -227,6 +227,11 @@ def _open_radius(problem, lo, rmax, whole_lift):
         b = min(2.0 * b, edge)
     raise NoEquilibrium(f"no separated bridge holds the volume V = {problem.V:.6g} with an open gap on the axis "
                         f"for any meniscus radius b in [{lo:.6g}, {rmax:.6g}): the surface touches at once")
+
+
+def _last_radius(rmax):
+    """The largest meniscus radius a doubling search tries: the profile's end, within its rounding."""
+    return rmax * (1.0 - 1e-12)
 
 
 def _bridge_at_edge(problem):
@@ -259,7 +264,7 @@ def touchdown(problem, whole_lift=False):
             raise NoEquilibrium("no separated bridge exists for this liquid: the surface touches at once")
     # the doubling ends at the profile's end itself: a step past it skipped the touch-downs between the last
     # radius and the end (a sphere of R = 0.5 refused V = 0.014 to 0.12, whose bridges touch at b = 0.25 to 0.46)
-    edge = rmax * (1.0 - 1e-12)
+    edge = _last_radius(rmax)
     hi = min(2.0 * lo, edge)
     while _axis_gap(problem, hi, whole_lift) > 0:
         if hi >= edge:

@@ -99,8 +99,9 @@ def _no_deformed_gamma_root(problem):
     """Why no contact radius fits the gamma control on the deformed gap (the scan's range of the Laplace
     ratio), or None where ratio - 1 changes sign among the scan's radii (or no radius evaluates)."""
     g = problem.value
+    lo, hi = meniscus.gamma_contact_range(problem, g)
     ratios = []
-    for a in np.geomspace(*meniscus.gamma_contact_range(problem, g), _GAMMA_SCAN):
+    for a in np.geomspace(lo, hi, _GAMMA_SCAN):
         b = a / g
         try:
             aff = _evaluator(problem, _mesh(problem, a, b), DEGREES[0]).affine(a, b / a - 1.0)
@@ -113,7 +114,6 @@ def _no_deformed_gamma_root(problem):
             ratios.append(ratio)
     if not ratios or min(ratios) <= 1.0 <= max(ratios):
         return None
-    lo, hi = meniscus.gamma_contact_range(problem, g)
     return (f"no contact radius fits gamma = {g} with the deformed gap: the Laplace ratio (p0 + K/b) h(b) / "
             f"(2 K cos theta) stays between {min(ratios):.4g} and {max(ratios):.4g} at {len(ratios)} contact radii "
             f"from {lo:.3g} to {hi:.3g} (the rigid gap's start found one); "

@@ -29,7 +29,7 @@ from capbem.bem.operator import LinearResponse, contact_operator
 from capbem.errors import ConvergenceError
 from capbem.equilibrium import newton_kernel as kernel
 from capbem.equilibrium.steps import all_finite
-from capbem.model.meniscus import contact_at_edge, meniscus_at_edge
+from capbem.model.meniscus import contact_at_edge, meniscus_at_edge, more_room
 
 __all__ = ["Affine", "State", "Evaluator", "solve_state"]
 
@@ -257,8 +257,7 @@ def _near_end(problem, b):
     if not (problem.effects.meniscus and math.isfinite(rmax) and math.isfinite(b) and b >= (1.0 - _NEAR_END) * rmax):
         return ""
     return (f"; the last iterate's meniscus b = {b:.6g} lies at the profile's end (r_max = {rmax:.6g}), so the liquid "
-            "may need more room than the profile has: a smaller volume (or a larger Laplace pressure), a smaller "
-            "contact radius, or a profile that extends further")
+            f"may need more room than the profile has: {more_room(problem)}")
 
 
 def _state(problem, evaluator, unknowns, aff, iterations, history, jacobian, step_left=0.0):

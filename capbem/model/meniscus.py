@@ -15,7 +15,7 @@ from capbem.calculus.roots import bracketed_root
 from capbem.errors import ConvergenceError, NoEquilibrium
 from capbem.model.shape import PIECE_POINTS, laplace_ratio_value, rigid_gap_volume
 
-__all__ = ["gap", "contact_at_edge", "meniscus_at_edge", "volume_rules", "laplace_ratio", "laplace_pressure",
+__all__ = ["gap", "contact_at_edge", "meniscus_at_edge", "more_room", "volume_rules", "laplace_ratio", "laplace_pressure",
            "laplace_gap", "kelvin_gap", "rigid_volume",
            "rigid_laplace_pressure", "rigid_meniscus_radius", "pushing_onset", "simplified_geometry",
            "simplified_contact_radius", "gamma_contact_range", "start"]
@@ -107,12 +107,17 @@ def contact_at_edge(problem, a):
                          f"{problem.profile.r_max:.6g}): a smaller load or contact radius, or {_FURTHER}")
 
 
+def more_room(problem):
+    """What gives a liquid that needs more room than the profile has that room (a message's remedy)."""
+    liquid = "a smaller volume" if problem.V is not None else "a larger Laplace pressure (a lower humidity)"
+    return f"{liquid}, a smaller contact radius, or {_FURTHER}"
+
+
 def meniscus_at_edge(problem, b):
     """The NoEquilibrium of a meniscus radius b at or past the end of the punch profile."""
-    liquid = "a smaller volume" if problem.V is not None else "a larger Laplace pressure (a lower humidity)"
     return NoEquilibrium(f"the meniscus (b = {b:.6g}) reaches the edge of the punch profile (r_max = "
-                         f"{problem.profile.r_max:.6g}): the liquid needs more room than the profile has; {liquid}, "
-                         f"a smaller contact radius, or {_FURTHER}")
+                         f"{problem.profile.r_max:.6g}): the liquid needs more room than the profile has; "
+                         f"{more_room(problem)}")
 
 
 def _log(v):
